@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.22)
+project(stabnet VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(STABNET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STABNET_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(SUNDIALS 6.4 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(GTest REQUIRED)
+
+# Warnings are errors in our own code.
+add_library(stabnet_warnings INTERFACE)
+target_compile_options(stabnet_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
+if(STABNET_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(control)
+add_subdirectory(plant)
+add_subdirectory(analysis)
+add_subdirectory(app)
+
+enable_testing()
+add_subdirectory(tests)
+if(STABNET_BUILD_BENCH AND NOT STABNET_SANITIZE)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,22 @@
+#include "app/trace_csv.h"
+
+#include <cmath>
+#include <iomanip>
+#include <stdexcept>
+
+namespace stabnet::app {
+
+TraceCsv::TraceCsv(const std::string& path) : path_(path), out_(path) {
+    if (!out_) throw std::runtime_error(path + ": cannot open for writing");
+    out_ << "time_s,omega_pu,dw_pu,delta_deg,Pe_pu,Qe_pu,Vt_pu,Efd_pu,XadIfd_pu,Pm_pu,Te_pu,upss_pu\n";
+    out_ << std::setprecision(10);
+}
+
+void TraceCsv::write(const plant::PlantOutputs& o) {
+    out_ << o.tS << ',' << o.omegaPu << ',' << o.dwPu << ',' << o.deltaRad * 180.0 / M_PI << ',' << o.pePu << ','
+         << o.qePu << ',' << o.vtPu << ',' << o.efdPu << ',' << o.ifdPu << ',' << o.pmPu << ',' << o.tePu << ','
+         << o.upssPu << '\n';
+    if (!out_) throw std::runtime_error(path_ + ": write failed");
+}
+
+}  // namespace stabnet::app

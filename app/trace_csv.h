@@ -1,0 +1,23 @@
+// CSV trace of plant outputs: time in s first, one column per signal, units
+// in the header, one row per output step. Opens in any spreadsheet.
+#pragma once
+
+#include <fstream>
+#include <string>
+
+#include "plant/smib.h"
+
+namespace stabnet::app {
+
+class TraceCsv {
+public:
+    explicit TraceCsv(const std::string& path);
+    void write(const plant::PlantOutputs& o);
+    const std::string& path() const { return path_; }
+
+private:
+    std::string path_;
+    std::ofstream out_;
+};
+
+}  // namespace stabnet::app

@@ -1,0 +1,22 @@
+# The SMIB plant: models, network, SUNDIALS integration, scenarios. No DDS.
+add_library(stabnet_plant
+  solver/cvode_integrator.cpp
+  machine/machine_model.cpp
+  machine/gencls.cpp
+  machine/field_circuit.cpp
+  machine/genrou.cpp
+  network/network.cpp
+  exciter/static_exciter.cpp
+  exciter/sexs.cpp
+  governor/tgov1.cpp
+  events.cpp
+  smib.cpp
+  simulation.cpp
+  modal.cpp
+  config/scenario.cpp
+)
+target_include_directories(stabnet_plant PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stabnet_plant
+  PUBLIC stabnet_control Eigen3::Eigen
+  PRIVATE stabnet_warnings SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
+          SUNDIALS::sunmatrixdense_shared yaml-cpp)

@@ -1,0 +1,562 @@
+#include "plant/config/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace stabnet::plant {
+
+namespace {
+
+// Reads one YAML mapping, remembers which keys were used, and reports unknown
+// or missing keys and wrong types with the file, line and field path.
+class MapReader {
+public:
+    MapReader(const YAML::Node& node, std::string path, const std::string& file)
+        : node_(node), path_(std::move(path)), file_(file) {
+        if (!node_.IsMap()) fail(node_.Mark(), path_, "must be a mapping of keys to values");
+    }
+
+    [[noreturn]] void fail(const YAML::Mark& m, const std::string& field, const std::string& why) const {
+        std::ostringstream s;
+        s << file_;
+        if (!m.is_null()) s << ":" << m.line + 1 << ":" << m.column + 1;
+        s << ": " << field << ": " << why;
+        throw ScenarioError(s.str());
+    }
+    [[noreturn]] void failAt(const std::string& key, const std::string& why) const {
+        const YAML::Node n = node_[key];
+        fail(n ? n.Mark() : node_.Mark(), field(key), why);
+    }
+    std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+    bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+    YAML::Mark mark() const { return node_.Mark(); }
+    const std::string& file() const { return file_; }
+    const std::string& path() const { return path_; }
+
+    double number(const std::string& key) {
+        if (!has(key)) fail(node_.Mark(), field(key), "missing (required)");
+        return toNumber(key);
+    }
+    double number(const std::string& key, double fallback) { return has(key) ? toNumber(key) : fallback; }
+    std::optional<double> optionalNumber(const std::string& key) {
+        if (!has(key)) return std::nullopt;
+        return toNumber(key);
+    }
+    std::string text(const std::string& key) {
+        if (!has(key)) fail(node_.Mark(), field(key), "missing (required)");
+        return toText(key);
+    }
+    std::string text(const std::string& key, const std::string& fallback) { return has(key) ? toText(key) : fallback; }
+    bool flag(const std::string& key, bool fallback) {
+        if (!has(key)) return fallback;
+        used_.insert(key);
+        try {
+            return node_[key].as<bool>();
+        } catch (const YAML::Exception&) {
+            failAt(key, "must be true or false");
+        }
+    }
+    YAML::Node child(const std::string& key) {
+        if (!has(key)) fail(node_.Mark(), field(key), "missing (required)");
+        used_.insert(key);
+        return node_[key];
+    }
+    std::optional<YAML::Node> optionalChild(const std::string& key) {
+        if (!has(key)) return std::nullopt;
+        used_.insert(key);
+        return node_[key];
+    }
+    void ignore(const std::string& key) { used_.insert(key); }
+
+    // Every key must have been read: a misspelt key is an error, not a default.
+    void finish() const {
+        for (auto it = node_.begin(); it != node_.end(); ++it) {
+            const std::string key = it->first.as<std::string>();
+            if (!used_.count(key)) fail(it->first.Mark(), field(key), "unknown key");
+        }
+    }
+
+private:
+    double toNumber(const std::string& key) {
+        used_.insert(key);
+        const YAML::Node n = node_[key];
+        double v = 0.0;
+        try {
+            if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
+            v = n.as<double>();
+        } catch (const YAML::Exception&) {
+            failAt(key, "must be a number");
+        }
+        if (!std::isfinite(v)) failAt(key, "must be a finite number");
+        return v;
+    }
+    std::string toText(const std::string& key) {
+        used_.insert(key);
+        const YAML::Node n = node_[key];
+        if (!n.IsScalar()) failAt(key, "must be a string");
+        return n.as<std::string>();
+    }
+
+    YAML::Node node_;
+    std::string path_;
+    std::string file_;
+    std::set<std::string> used_;
+};
+
+std::string lower(std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+
+// Runs a params validate() and turns its ParamError into a ScenarioError at
+// the line of the offending key (or of the section if the key is absent).
+template <class F>
+void validateAt(const MapReader& r, F&& validate) {
+    try {
+        validate();
+    } catch (const ParamError& e) {
+        // The field may be nested ("saturation.Asat"): point at the top key.
+        const std::string top = e.field().substr(0, e.field().find('.'));
+        if (r.has(top)) r.failAt(top, e.field() == top ? e.why() : e.field().substr(top.size() + 1) + ": " + e.why());
+        r.fail(r.mark(), r.field(e.field()), e.why());
+    } catch (const control::BlockParameterError& e) {
+        r.fail(r.mark(), r.path(), e.what());
+    }
+}
+
+MechanicalParams readMechanical(MapReader& r, double fHz) {
+    MechanicalParams m;
+    m.hS = r.number("H");
+    m.kdPu = r.number("KD", 0.0);
+    m.omega0 = 2.0 * M_PI * fHz;
+    return m;
+}
+
+SaturationParams readSaturation(MapReader& parent, bool* frozen) {
+    SaturationParams s;
+    auto node = parent.optionalChild("saturation");
+    if (!node) return s;
+    MapReader r(*node, parent.field("saturation"), parent.file());
+    s.enabled = true;
+    s.aSat = r.number("Asat");
+    s.bSat = r.number("Bsat");
+    s.psiT1 = r.number("psiT1");
+    if (frozen) {
+        const std::string mode = lower(r.text("mode", "frozen"));
+        if (mode != "frozen" && mode != "dynamic") r.failAt("mode", "must be 'frozen' or 'dynamic', got '" + mode + "'");
+        *frozen = mode == "frozen";
+    }
+    r.finish();
+    validateAt(r, [&] { s.validate(); });
+    return s;
+}
+
+void readMachine(MapReader& r, Scenario& sc) {
+    const std::string model = lower(r.text("model"));
+    sc.baseMva = r.number("MVA", 0.0);
+    sc.baseKv = r.number("kV", 0.0);
+    const MechanicalParams mech = readMechanical(r, sc.frequencyHz);
+    if (model == "gencls") {
+        GenclsParams p;
+        p.mech = mech;
+        p.ra = r.number("Ra", 0.0);
+        p.xdp = r.number("Xdp");
+        r.finish();
+        validateAt(r, [&] { p.validate(); });
+        sc.machine = p;
+    } else if (model == "field_circuit") {
+        FieldCircuitParams p;
+        p.mech = mech;
+        p.ra = r.number("Ra");
+        p.ladu = r.number("Ladu");
+        p.laqu = r.number("Laqu");
+        p.ll = r.number("Ll");
+        p.lfd = r.number("Lfd");
+        p.rfd = r.number("Rfd");
+        p.saturation = readSaturation(r, &p.saturationFrozen);
+        r.finish();
+        validateAt(r, [&] { p.validate(); });
+        sc.machine = p;
+    } else if (model == "two_axis") {
+        TwoAxisParams p;
+        p.mech = mech;
+        p.ra = r.number("Ra");
+        p.xd = r.number("Xd");
+        p.xq = r.number("Xq");
+        p.xdp = r.number("Xdp");
+        p.xqp = r.number("Xqp");
+        p.tdop = r.number("Tdop");
+        p.tqop = r.number("Tqop");
+        r.finish();
+        validateAt(r, [&] { p.validate(); });
+        sc.machine = p;
+    } else if (model == "genrou") {
+        GenrouParams p;
+        p.mech = mech;
+        p.ra = r.number("Ra");
+        p.xd = r.number("Xd");
+        p.xq = r.number("Xq");
+        p.xdp = r.number("Xdp");
+        p.xqp = r.number("Xqp");
+        p.xdpp = r.number("Xdpp");
+        p.xqpp = r.number("Xqpp");
+        p.xl = r.number("Xl");
+        p.tdop = r.number("Tdop");
+        p.tqop = r.number("Tqop");
+        p.tdopp = r.number("Tdopp");
+        p.tqopp = r.number("Tqopp");
+        p.saturation = readSaturation(r, nullptr);
+        r.finish();
+        validateAt(r, [&] { p.validate(); });
+        sc.machine = p;
+    } else {
+        r.failAt("model", "unknown machine model '" + model + "' (GENCLS, FIELD_CIRCUIT, TWO_AXIS, GENROU)");
+    }
+}
+
+void readExciter(MapReader& r, Scenario& sc) {
+    const std::string model = lower(r.text("model"));
+    if (model == "none") {
+        r.finish();
+        sc.exciter = NoExciter{};
+    } else if (model == "static") {
+        StaticExciterParams p;
+        p.ka = r.number("KA");
+        p.trS = r.number("TR");
+        p.taS = r.number("TA", 0.0);
+        p.tbS = r.number("TB", 0.0);
+        p.efdMaxPu = r.number("Efd_max");
+        p.efdMinPu = r.number("Efd_min");
+        r.finish();
+        validateAt(r, [&] { p.validate(); });
+        sc.exciter = p;
+    } else if (model == "sexs") {
+        SexsParams p;
+        p.taOverTb = r.number("TA_TB");
+        p.tbS = r.number("TB");
+        p.k = r.number("K");
+        p.teS = r.number("TE");
+        p.eMinPu = r.number("EMIN");
+        p.eMaxPu = r.number("EMAX");
+        r.finish();
+        validateAt(r, [&] { p.validate(); });
+        sc.exciter = p;
+    } else {
+        r.failAt("model", "unknown exciter model '" + model + "' (none, STATIC, SEXS)");
+    }
+}
+
+void readGovernor(MapReader& r, Scenario& sc) {
+    const std::string model = lower(r.text("model"));
+    if (model == "constant") {
+        r.finish();
+        sc.governor = ConstantGovernor{};
+    } else if (model == "tgov1") {
+        Tgov1Params p;
+        p.r = r.number("R");
+        p.t1S = r.number("T1");
+        p.vMaxPu = r.number("VMAX");
+        p.vMinPu = r.number("VMIN");
+        p.t2S = r.number("T2");
+        p.t3S = r.number("T3");
+        p.dt = r.number("Dt", 0.0);
+        r.finish();
+        validateAt(r, [&] { p.validate(); });
+        sc.governor = p;
+    } else {
+        r.failAt("model", "unknown governor model '" + model + "' (constant, TGOV1)");
+    }
+}
+
+void readPss(MapReader& r, Scenario& sc) {
+    const std::string model = lower(r.text("model"));
+    if (model == "none") {
+        r.finish();
+        sc.pss = NoPss{};
+    } else if (model == "cpss") {
+        stabilizers::LeadLagPssParams p;
+        p.gain = r.number("K");
+        p.tWashoutS = r.number("Tw");
+        p.t1S = r.number("T1");
+        p.t2S = r.number("T2");
+        p.t3S = r.number("T3", 0.0);
+        p.t4S = r.number("T4", 0.0);
+        p.vsMaxPu = r.number("VSmax");
+        p.vsMinPu = r.number("VSmin");
+        r.finish();
+        validateAt(r, [&] { p.validate(); });
+        sc.pss = p;
+    } else {
+        r.failAt("model", "unknown PSS model '" + model + "' (none, CPSS)");
+    }
+}
+
+void readNetwork(MapReader& r, Scenario& sc) {
+    NetworkParams& n = sc.network;
+    {
+        MapReader t(r.child("transformer"), r.field("transformer"), r.file());
+        n.rTransformer = t.number("R", 0.0);
+        n.xTransformer = t.number("X");
+        t.finish();
+    }
+    const YAML::Node circuits = r.child("circuits");
+    if (!circuits.IsSequence() || circuits.size() == 0)
+        r.failAt("circuits", "must be a list of one or more circuits");
+    for (std::size_t i = 0; i < circuits.size(); ++i) {
+        MapReader c(circuits[i], r.field("circuits[" + std::to_string(i + 1) + "]"), r.file());
+        CircuitParams p;
+        p.r = c.number("R", 0.0);
+        p.x = c.number("X");
+        p.b = c.number("B", 0.0);
+        p.inService = c.flag("in_service", true);
+        c.finish();
+        if (!(p.r >= 0.0)) c.failAt("R", "must be >= 0, got " + fmtValue(p.r));
+        if (!(p.x > 0.0)) c.failAt("X", "must be > 0, got " + fmtValue(p.x));
+        if (!(p.b >= 0.0)) c.failAt("B", "must be >= 0, got " + fmtValue(p.b));
+        n.circuits.push_back(p);
+    }
+    if (auto load = r.optionalChild("load")) {
+        MapReader l(*load, r.field("load"), r.file());
+        n.loadP = l.number("P");
+        n.loadQ = l.number("Q");
+        l.finish();
+        if (!(n.loadP >= 0.0)) l.failAt("P", "must be >= 0, got " + fmtValue(n.loadP));
+    }
+    r.finish();
+    validateAt(r, [&] { n.validate(); });
+}
+
+int readCircuitIndex(MapReader& e, const Scenario& sc) {
+    const double c = e.number("circuit");
+    if (c != std::floor(c) || c < 1 || c > static_cast<double>(sc.network.circuits.size()))
+        e.failAt("circuit", "must name a circuit from 1 to " + std::to_string(sc.network.circuits.size()) + ", got " +
+                                fmtValue(c));
+    return static_cast<int>(c) - 1;
+}
+
+Event readEvent(MapReader& e, const Scenario& sc) {
+    Event ev;
+    ev.tS = e.number("t");
+    if (!(ev.tS >= 0.0)) e.failAt("t", "must be >= 0 s, got " + fmtValue(ev.tS));
+    const std::string type = lower(e.text("type"));
+    if (type == "fault") {
+        ev.type = Event::Type::Fault;
+        const std::string where = lower(e.text("location"));
+        if (where == "terminal_bus") {
+            ev.fault.location.kind = FaultLocation::Kind::TerminalBus;
+        } else if (where == "hv_bus") {
+            ev.fault.location.kind = FaultLocation::Kind::HighVoltageBus;
+        } else if (where == "circuit") {
+            ev.fault.location.kind = FaultLocation::Kind::Circuit;
+            ev.fault.location.circuit = readCircuitIndex(e, sc);
+            ev.fault.location.position = e.number("position");
+            if (!(ev.fault.location.position > 0.0 && ev.fault.location.position < 1.0))
+                e.failAt("position", "must lie strictly between 0 (HV bus) and 1 (infinite bus), got " +
+                                         fmtValue(ev.fault.location.position) +
+                                         "; a fault at the HV bus is location: hv_bus");
+        } else {
+            e.failAt("location", "must be terminal_bus, hv_bus or circuit, got '" + where + "'");
+        }
+        const double rf = e.number("R", 0.0), xf = e.number("X", 0.0);
+        if (!(rf >= 0.0)) e.failAt("R", "fault resistance must be >= 0, got " + fmtValue(rf));
+        if (!(xf >= 0.0)) e.failAt("X", "fault reactance must be >= 0, got " + fmtValue(xf));
+        ev.fault.impedance = Complex(rf, xf);
+    } else if (type == "clear_fault") {
+        ev.type = Event::Type::ClearFault;
+        ev.tripFaultedCircuit = e.flag("trip", false);
+    } else if (type == "trip" || type == "reclose") {
+        ev.type = type == "trip" ? Event::Type::TripCircuit : Event::Type::RecloseCircuit;
+        ev.circuit = readCircuitIndex(e, sc);
+    } else if (type == "load_step") {
+        ev.type = Event::Type::LoadStep;
+        ev.dpPercent = e.number("dP_percent");
+        ev.dqPercent = e.number("dQ_percent");
+        if (sc.network.loadP == 0.0 && sc.network.loadQ == 0.0)
+            e.failAt("type", "a load step needs a local load: network.load is zero or absent");
+    } else if (type == "pm_step") {
+        ev.type = Event::Type::MechanicalPowerStep;
+        ev.deltaPu = e.number("dP");
+    } else if (type == "vref_step") {
+        ev.type = Event::Type::VoltageReferenceStep;
+        ev.deltaPu = e.number("dV");
+        if (std::holds_alternative<NoExciter>(sc.exciter))
+            e.failAt("type", "a voltage reference step needs an exciter (exciter.model is none)");
+    } else {
+        e.failAt("type", "unknown event type '" + type +
+                             "' (fault, clear_fault, trip, reclose, load_step, pm_step, vref_step)");
+    }
+    e.finish();
+    return ev;
+}
+
+void readEvents(MapReader& top, Scenario& sc) {
+    auto node = top.optionalChild("events");
+    if (!node) return;
+    if (!node->IsSequence()) top.failAt("events", "must be a list");
+    // Check the sequence of faults and clearings as it will happen.
+    bool faulted = false;
+    double tPrevious = 0.0;
+    for (std::size_t i = 0; i < node->size(); ++i) {
+        MapReader e((*node)[i], "events[" + std::to_string(i + 1) + "]", top.file());
+        Event ev = readEvent(e, sc);
+        if (ev.tS < tPrevious) e.failAt("t", "events must be listed in time order");
+        tPrevious = ev.tS;
+        if (ev.type == Event::Type::Fault && faulted) e.failAt("type", "a fault is already applied: clear it first");
+        if (ev.type == Event::Type::ClearFault && !faulted) e.failAt("type", "no fault to clear");
+        if (ev.type == Event::Type::Fault) faulted = true;
+        if (ev.type == Event::Type::ClearFault) faulted = false;
+        sc.events.push_back(ev);
+    }
+}
+
+void readSimulation(MapReader& r, Scenario& sc) {
+    SimulationSettings& s = sc.simulation;
+    s.tEndS = r.number("t_end");
+    s.outputStepS = r.number("output_step", 0.01);
+    s.tolerances.relative = r.number("rtol", 1e-6);
+    s.tolerances.absolute = r.number("atol", 1e-8);
+    s.poleSlipAngleDeg = r.number("pole_slip_angle_deg", 180.0);
+    r.finish();
+    if (!(s.tEndS > 0.0)) r.failAt("t_end", "must be > 0 s, got " + fmtValue(s.tEndS));
+    if (!(s.outputStepS > 0.0 && s.outputStepS <= s.tEndS))
+        r.failAt("output_step", "must be > 0 s and <= t_end, got " + fmtValue(s.outputStepS));
+    if (!(s.tolerances.relative > 0.0 && s.tolerances.relative < 1e-2))
+        r.failAt("rtol", "must lie in (0, 1e-2), got " + fmtValue(s.tolerances.relative));
+    if (!(s.tolerances.absolute > 0.0 && s.tolerances.absolute < 1e-2))
+        r.failAt("atol", "must lie in (0, 1e-2), got " + fmtValue(s.tolerances.absolute));
+    if (!(s.poleSlipAngleDeg > 90.0 && s.poleSlipAngleDeg <= 360.0))
+        r.failAt("pole_slip_angle_deg", "must lie in (90, 360], got " + fmtValue(s.poleSlipAngleDeg));
+}
+
+}  // namespace
+
+std::string Scenario::machineModelName() const {
+    return std::visit(
+        [](const auto& p) -> std::string {
+            using T = std::decay_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, GenclsParams>) return "GENCLS";
+            if constexpr (std::is_same_v<T, FieldCircuitParams>) return "FIELD_CIRCUIT";
+            if constexpr (std::is_same_v<T, TwoAxisParams>) return "TWO_AXIS";
+            return "GENROU";
+        },
+        machine);
+}
+
+Scenario parseScenario(const std::string& yamlText, const std::string& file) {
+    YAML::Node root;
+    try {
+        root = YAML::Load(yamlText);
+    } catch (const YAML::ParserException& e) {
+        throw ScenarioError(file + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                            ": YAML syntax error: " + e.msg);
+    }
+    if (!root || root.IsNull()) throw ScenarioError(file + ": the file is empty");
+    Scenario sc;
+    sc.sourceFile = file;
+    MapReader top(root, "", file);
+    sc.name = top.text("name");
+    sc.description = top.text("description", "");
+    sc.frequencyHz = top.number("frequency_Hz");
+    if (sc.frequencyHz != 50.0 && sc.frequencyHz != 60.0) top.failAt("frequency_Hz", "must be 50 or 60");
+    {
+        MapReader op(top.child("operating_point"), "operating_point", file);
+        sc.operatingPoint.pPu = op.number("P");
+        sc.operatingPoint.etPu = op.number("Et");
+        sc.operatingPoint.qPu = op.optionalNumber("Q");
+        sc.operatingPoint.vInfPu = op.optionalNumber("Vinf");
+        op.finish();
+        try {
+            sc.operatingPoint.validate();
+        } catch (const ParamError& e) {
+            const std::string key = e.field().substr(e.field().find('.') + 1);
+            if (op.has(key)) op.failAt(key, e.why());
+            op.fail(op.mark(), e.field(), e.why());
+        }
+    }
+    {
+        MapReader m(top.child("machine"), "machine", file);
+        readMachine(m, sc);
+    }
+    {
+        MapReader e(top.child("exciter"), "exciter", file);
+        readExciter(e, sc);
+        if (std::holds_alternative<GenclsParams>(sc.machine) && !std::holds_alternative<NoExciter>(sc.exciter))
+            e.failAt("model", "GENCLS has no field circuit, so it takes no exciter: use model: none");
+    }
+    {
+        MapReader g(top.child("governor"), "governor", file);
+        readGovernor(g, sc);
+    }
+    {
+        MapReader p(top.child("pss"), "pss", file);
+        readPss(p, sc);
+        if (sc.hasEmbeddedPss() && std::holds_alternative<NoExciter>(sc.exciter))
+            p.failAt("model", "a PSS acts through the AVR: it needs an exciter");
+    }
+    {
+        MapReader n(top.child("network"), "network", file);
+        readNetwork(n, sc);
+    }
+    readEvents(top, sc);
+    {
+        MapReader s(top.child("simulation"), "simulation", file);
+        readSimulation(s, sc);
+    }
+    top.finish();
+    return sc;
+}
+
+Scenario loadScenario(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw ScenarioError(path + ": cannot open the file");
+    std::stringstream buf;
+    buf << in.rdbuf();
+    return parseScenario(buf.str(), path);
+}
+
+std::unique_ptr<SmibPlant> buildPlant(const Scenario& s) {
+    std::unique_ptr<MachineModel> machine = std::visit(
+        [](const auto& p) -> std::unique_ptr<MachineModel> {
+            using T = std::decay_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, GenclsParams>) return std::make_unique<Gencls>(p);
+            if constexpr (std::is_same_v<T, FieldCircuitParams>) return std::make_unique<FieldCircuit>(p);
+            if constexpr (std::is_same_v<T, TwoAxisParams>) return std::make_unique<TwoAxis>(p);
+            if constexpr (std::is_same_v<T, GenrouParams>) return std::make_unique<Genrou>(p);
+        },
+        s.machine);
+    std::unique_ptr<Exciter> exciter = std::visit(
+        [](const auto& p) -> std::unique_ptr<Exciter> {
+            using T = std::decay_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, NoExciter>) return std::make_unique<ConstantFieldVoltage>();
+            if constexpr (std::is_same_v<T, StaticExciterParams>) return std::make_unique<StaticExciter>(p);
+            if constexpr (std::is_same_v<T, SexsParams>) return std::make_unique<Sexs>(p);
+        },
+        s.exciter);
+    std::unique_ptr<Governor> governor = std::visit(
+        [](const auto& p) -> std::unique_ptr<Governor> {
+            using T = std::decay_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, ConstantGovernor>) return std::make_unique<ConstantMechanicalPower>();
+            if constexpr (std::is_same_v<T, Tgov1Params>) return std::make_unique<Tgov1>(p);
+        },
+        s.governor);
+    std::unique_ptr<EmbeddedCpss> pss;
+    if (const auto* p = std::get_if<stabilizers::LeadLagPssParams>(&s.pss)) pss = std::make_unique<EmbeddedCpss>(*p);
+    try {
+        return std::make_unique<SmibPlant>(std::move(machine), std::move(exciter), std::move(governor), std::move(pss),
+                                           Network(s.network), s.operatingPoint,
+                                           s.simulation.poleSlipAngleDeg * M_PI / 180.0);
+    } catch (const std::exception& e) {
+        throw ScenarioError(s.sourceFile + ": operating_point: cannot initialise the plant: " + e.what());
+    }
+}
+
+std::unique_ptr<Simulation> buildSimulation(const Scenario& s) {
+    return std::make_unique<Simulation>(buildPlant(s), s.events, s.simulation);
+}
+
+}  // namespace stabnet::plant

@@ -1,0 +1,65 @@
+#include "plant/modal.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stabnet::plant {
+
+ModalResult analyseModes(solver::OdeSystem& system, const std::vector<double>& x0,
+                         const std::vector<std::string>& stateNames, double t) {
+    const auto n = static_cast<Eigen::Index>(system.numStates());
+    ModalResult r;
+    r.stateNames = stateNames;
+    r.stateMatrix.resize(n, n);
+    std::vector<double> xp = x0, xm = x0, fp(static_cast<std::size_t>(n)), fm(static_cast<std::size_t>(n));
+    for (Eigen::Index j = 0; j < n; ++j) {
+        const auto jj = static_cast<std::size_t>(j);
+        const double h = 1e-6 * std::max(1.0, std::abs(x0[jj]));
+        xp[jj] = x0[jj] + h;
+        xm[jj] = x0[jj] - h;
+        system.rhs(t, xp.data(), fp.data());
+        system.rhs(t, xm.data(), fm.data());
+        for (Eigen::Index i = 0; i < n; ++i)
+            r.stateMatrix(i, j) = (fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / (2.0 * h);
+        xp[jj] = xm[jj] = x0[jj];
+    }
+    Eigen::EigenSolver<Eigen::MatrixXd> es(r.stateMatrix);
+    const Eigen::MatrixXcd v = es.eigenvectors();
+    const Eigen::MatrixXcd w = v.inverse();
+    for (Eigen::Index k = 0; k < n; ++k) {
+        const std::complex<double> lambda = es.eigenvalues()(k);
+        if (lambda.imag() < 0.0) continue;  // report each conjugate pair once
+        Mode m;
+        m.eigenvalue = lambda;
+        m.frequencyHz = lambda.imag() / (2.0 * M_PI);
+        const double mag = std::abs(lambda);
+        m.dampingRatio = mag > 0.0 ? -lambda.real() / mag : 1.0;
+        double sum = 0.0;
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const double p = std::abs(w(k, i) * v(i, k));
+            m.participation.push_back(p);
+            sum += p;
+        }
+        for (double& p : m.participation) p = sum > 0.0 ? p / sum : 0.0;
+        r.modes.push_back(std::move(m));
+    }
+    std::sort(r.modes.begin(), r.modes.end(), [](const Mode& a, const Mode& b) {
+        const bool ao = a.eigenvalue.imag() > 0.0, bo = b.eigenvalue.imag() > 0.0;
+        if (ao != bo) return ao;  // oscillatory modes first
+        return a.dampingRatio < b.dampingRatio;
+    });
+    return r;
+}
+
+const Mode* dominantMode(const ModalResult& r) {
+    // The electromechanical mode: the oscillatory mode with the largest
+    // participation of the speed state (index 1 by convention).
+    const Mode* best = nullptr;
+    for (const auto& m : r.modes) {
+        if (m.eigenvalue.imag() <= 0.0) continue;
+        if (!best || m.participation[1] > best->participation[1]) best = &m;
+    }
+    return best;
+}
+
+}  // namespace stabnet::plant

@@ -1,0 +1,45 @@
+// A parameter that breaks a rule. Carries the field name so that the
+// scenario loader can add the file and line where the value came from.
+#pragma once
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace stabnet::plant {
+
+class ParamError : public std::invalid_argument {
+public:
+    ParamError(std::string field, const std::string& why)
+        : std::invalid_argument(field + ": " + why), field_(std::move(field)), why_(why) {}
+    const std::string& field() const { return field_; }
+    const std::string& why() const { return why_; }
+
+private:
+    std::string field_;
+    std::string why_;
+};
+
+inline std::string fmtValue(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+inline void requirePositive(const char* field, double v) {
+    if (!(v > 0.0)) throw ParamError(field, "must be > 0, got " + fmtValue(v));
+}
+inline void requireNonNegative(const char* field, double v) {
+    if (!(v >= 0.0)) throw ParamError(field, "must be >= 0, got " + fmtValue(v));
+}
+inline void requireRange(const char* field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+        throw ParamError(field, "must lie in [" + fmtValue(lo) + ", " + fmtValue(hi) + "], got " + fmtValue(v));
+}
+inline void requireLess(const char* smallField, double small, const char* bigField, double big) {
+    if (!(small < big))
+        throw ParamError(smallField, "must be < " + std::string(bigField) + " (" + fmtValue(big) + "), got " +
+                                         fmtValue(small));
+}
+
+}  // namespace stabnet::plant
