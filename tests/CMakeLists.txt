@@ -1,1 +1,18 @@
+include(GoogleTest)
+add_executable(stabnet_unit_tests
+  control/blocks_test.cpp
+  analysis/ringdown_test.cpp
+  plant/plant_test.cpp
+  plant/scenario_test.cpp
+)
+target_include_directories(stabnet_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_analysis GTest::gtest_main stabnet_warnings)
+gtest_discover_tests(stabnet_unit_tests DISCOVERY_TIMEOUT 60)
 
+# The command line, end to end on the shipped scenarios.
+add_test(NAME cli_simulate_fault_a COMMAND stabnet simulate ${PROJECT_SOURCE_DIR}/scenarios/kharrazi2015_a.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+set_tests_properties(cli_simulate_fault_a PROPERTIES PASS_REGULAR_EXPRESSION "outcome    stable")
+add_test(NAME cli_modal_json COMMAND stabnet modal ${PROJECT_SOURCE_DIR}/scenarios/kundur_ex12_4.yaml --json)
+set_tests_properties(cli_modal_json PROPERTIES PASS_REGULAR_EXPRESSION "\"damping_ratio\"")
+add_test(NAME cli_bad_scenario_fails COMMAND stabnet simulate ${CMAKE_CURRENT_SOURCE_DIR}/plant/data/unknown_key.yaml)
+set_tests_properties(cli_bad_scenario_fails PROPERTIES WILL_FAIL TRUE)

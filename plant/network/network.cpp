@@ -67,6 +67,9 @@ void Network::setCircuitInService(int circuit, bool inService) {
 }
 
 Thevenin Network::thevenin() const {
+    bool connected = false;
+    for (const auto& c : params_.circuits) connected = connected || c.inService;
+    if (!connected) throw std::runtime_error("the network is islanded: no circuit connects the machine to the infinite bus");
     // Nodes: 0 = T, 1 = H, 2 = F (only with a fault along a circuit); source B.
     const bool alongCircuit = fault_ && fault_->location.kind == FaultLocation::Kind::Circuit;
     const int n = alongCircuit ? 3 : 2;
@@ -124,13 +127,11 @@ Thevenin Network::thevenin() const {
     }
     // Y V = I_inj + yToSource * Vinf  =>  V_T = Zth It + k Vinf
     Eigen::FullPivLU<Eigen::MatrixXcd> lu(yr);
-    if (!lu.isInvertible()) throw std::runtime_error("the network is islanded: no path from the machine to the infinite bus");
+    if (!lu.isInvertible()) throw std::runtime_error("the network equations are singular");
     Eigen::VectorXcd e0 = Eigen::VectorXcd::Zero(m);
     e0(0) = 1.0;  // node T is always kept (keep[0] == 0)
     const Eigen::VectorXcd zCol = lu.solve(e0);
     const Eigen::VectorXcd kCol = lu.solve(sr);
-    if (std::abs(kCol(0)) < 1e-12)
-        throw std::runtime_error("the network is islanded: no path from the machine to the infinite bus");
     return {kCol(0), zCol(0)};
 }
 

@@ -1,0 +1,39 @@
+# stabnet: the two commands that do everything on a fresh Debian 12 machine.
+#   make demo   install dependencies, build, simulate the shipped fault scenario
+#   make test   install dependencies, build (normal and ASan+UBSan), run every test
+JOBS ?= $(shell nproc)
+BUILD ?= build
+ASAN_BUILD ?= build-asan
+DEMO_SCENARIO ?= scenarios/kharrazi2015_a.yaml
+DEMO_OUT ?= out/demo
+
+.PHONY: all deps build build-asan demo test bench clean
+
+all: build
+
+deps:
+	@scripts/install-deps.sh
+
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD) -j$(JOBS)
+
+build-asan: deps
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSTABNET_SANITIZE=ON
+	cmake --build $(ASAN_BUILD) -j$(JOBS) --target stabnet_unit_tests
+
+demo: build
+	./$(BUILD)/stabnet simulate $(DEMO_SCENARIO) --out $(DEMO_OUT)
+	@echo "demo: the trace CSV and the summary are in $(DEMO_OUT)/"
+
+test: build build-asan
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+	@echo "== unit tests under AddressSanitizer + UndefinedBehaviorSanitizer =="
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ./$(ASAN_BUILD)/tests/stabnet_unit_tests --gtest_brief=1
+
+bench: build
+	./$(BUILD)/stabnet_plant_bench
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD) out

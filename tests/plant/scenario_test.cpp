@@ -1,0 +1,120 @@
+// Bad scenario input: every error names the file, the line and the field.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "plant/config/scenario.h"
+#include "tests/plant/scenario_text.h"
+
+using namespace stabnet::plant;
+using stabnet::testing::ScenarioText;
+
+namespace {
+std::string errorOf(const std::string& yaml) {
+    try {
+        parseScenario(yaml, "bad.yaml");
+    } catch (const ScenarioError& e) {
+        return e.what();
+    }
+    return "";
+}
+// The line number of the first line containing `needle`, 1-based.
+int lineOf(const std::string& text, const std::string& needle) {
+    const auto pos = text.find(needle);
+    return static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n')) + 1;
+}
+void expectError(const std::string& yaml, const std::string& field, const std::string& why, int line) {
+    const std::string msg = errorOf(yaml);
+    ASSERT_FALSE(msg.empty()) << "no error for " << field;
+    EXPECT_NE(msg.find("bad.yaml:" + std::to_string(line) + ":"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(field), std::string::npos) << msg;
+    EXPECT_NE(msg.find(why), std::string::npos) << msg;
+}
+}  // namespace
+
+TEST(ScenarioFile, TheShippedTextParses) { EXPECT_NO_THROW(parseScenario(ScenarioText{}.str(), "ok.yaml")); }
+
+TEST(ScenarioFile, UnknownKeyIsAnError) {
+    ScenarioText t;
+    t.exciter = "{model: STATIC, KA: 200, TR: 0.02, Efd_max: 7.0, Efd_min: -6.4, Kaa: 3}";
+    const std::string y = t.str();
+    expectError(y, "exciter.Kaa", "unknown key", lineOf(y, "exciter:"));
+}
+
+TEST(ScenarioFile, MissingFieldIsAnError) {
+    ScenarioText t;
+    t.exciter = "{model: STATIC, TR: 0.02, Efd_max: 7.0, Efd_min: -6.4}";
+    const std::string y = t.str();
+    expectError(y, "exciter.KA", "missing", lineOf(y, "exciter:"));
+}
+
+TEST(ScenarioFile, NonPositiveInertiaIsAnError) {
+    ScenarioText t;
+    t.machine = "{model: GENCLS, H: 0, Xdp: 0.3}";
+    t.exciter = t.pss = "{model: none}";
+    const std::string y = t.str();
+    expectError(y, "machine.H", "must be > 0", lineOf(y, "machine:"));
+}
+
+TEST(ScenarioFile, NegativeTimeConstantIsAnError) {
+    ScenarioText t;
+    t.pss = "{model: CPSS, K: 9.5, Tw: 1.4, T1: -0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}";
+    const std::string y = t.str();
+    expectError(y, "pss.T1", "must be >= 0", lineOf(y, "pss:"));
+}
+
+TEST(ScenarioFile, TransientReactanceAboveSynchronousIsAnError) {
+    ScenarioText t;
+    t.machine = "{model: TWO_AXIS, H: 3.5, Ra: 0.003,\n  Xd: 1.81,\n  Xq: 1.76,\n  Xdp: 1.9,\n  Xqp: 0.65, Tdop: 8, Tqop: 1}";
+    const std::string y = t.str();
+    expectError(y, "machine.Xdp", "must be < Xd", lineOf(y, "Xdp: 1.9"));
+}
+
+TEST(ScenarioFile, ValueOfTheWrongTypeIsAnError) {
+    ScenarioText t;
+    t.operatingPoint = "{P: lots, Q: 0.3, Et: 1.0}";
+    const std::string y = t.str();
+    expectError(y, "operating_point.P", "must be a number", lineOf(y, "operating_point:"));
+}
+
+TEST(ScenarioFile, EventOnAMissingCircuitIsAnError) {
+    ScenarioText t;
+    t.events = "\n  - {t: 0.2, type: trip, circuit: 3}";
+    const std::string y = t.str();
+    expectError(y, "events[1].circuit", "from 1 to 2", lineOf(y, "type: trip"));
+}
+
+TEST(ScenarioFile, ClearingWithoutAFaultIsAnError) {
+    ScenarioText t;
+    t.events = "\n  - {t: 0.2, type: clear_fault}";
+    const std::string y = t.str();
+    expectError(y, "events[1].type", "no fault to clear", lineOf(y, "clear_fault"));
+}
+
+TEST(ScenarioFile, YamlSyntaxErrorNamesTheLine) {
+    const std::string y = "name: x\nmachine: {model: GENCLS\n";
+    const std::string msg = errorOf(y);
+    EXPECT_NE(msg.find("bad.yaml:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
+}
+
+TEST(ScenarioFile, OperatingPointOutsideTheExciterCeilingIsReported) {
+    ScenarioText t;
+    t.exciter = "{model: STATIC, KA: 200, TR: 0.02, Efd_max: 2.0, Efd_min: -2.0}";
+    try {
+        buildPlant(parseScenario(t.str(), "bad.yaml"));
+        FAIL() << "no error";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("outside the limits"), std::string::npos) << e.what();
+    }
+}
+
+TEST(ScenarioFile, InfiniteBusVoltageGivenInsteadOfReactivePower) {
+    ScenarioText t;
+    t.operatingPoint = "{P: 0.9, Et: 1.0, Vinf: 0.98}";
+    auto p = buildPlant(parseScenario(t.str(), "ok.yaml"));
+    EXPECT_NEAR(p->infiniteBusVoltage(), 0.98, 1e-10);
+    t.operatingPoint = "{P: 0.9, Et: 1.0, Q: " + std::to_string(p->initialReactivePower()) + "}";
+    auto q = buildPlant(parseScenario(t.str(), "ok.yaml"));
+    EXPECT_NEAR(q->infiniteBusVoltage(), 0.98, 1e-6);
+}
