@@ -46,7 +46,8 @@ ModalResult analyseModes(solver::OdeSystem& system, const std::vector<double>& x
     std::sort(r.modes.begin(), r.modes.end(), [](const Mode& a, const Mode& b) {
         const bool ao = a.eigenvalue.imag() > 0.0, bo = b.eigenvalue.imag() > 0.0;
         if (ao != bo) return ao;  // oscillatory modes first
-        return a.dampingRatio < b.dampingRatio;
+        if (ao) return a.dampingRatio < b.dampingRatio;
+        return a.eigenvalue.real() > b.eigenvalue.real();  // real modes: slowest (or unstable) first
     });
     return r;
 }
