@@ -131,11 +131,14 @@ Outcome Simulation::advance(double dtS, double upssPu) {
         // A step in the input is a discontinuity for the BDF history.
         integrator_->reinit(time(), integrator_->state());
     }
-    integrateTo(time() + dtS, false);
+    // Exchange steps are added up in floating point: a target within 1e-9 s
+    // of the end is the end.
+    double target = time() + dtS;
+    if (std::abs(target - settings_.tEndS) < 1e-9) target = settings_.tEndS;
+    integrateTo(target, false);
     track(outputs());
     summary_.solver = integrator_->statistics();
-    if (summary_.outcome == Outcome::Running && time() >= settings_.tEndS - kTimeEps)
-        stop(Outcome::Completed, "");
+    if (summary_.outcome == Outcome::Running && time() >= settings_.tEndS - 1e-9) stop(Outcome::Completed, "");
     return summary_.outcome;
 }
 

@@ -4,8 +4,10 @@ add_executable(stabnet_unit_tests
   analysis/ringdown_test.cpp
   plant/plant_test.cpp
   plant/scenario_test.cpp
+  stabilizers/lead_lag_pss_test.cpp
 )
 target_include_directories(stabnet_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(stabnet_unit_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_analysis GTest::gtest_main stabnet_warnings)
 gtest_discover_tests(stabnet_unit_tests DISCOVERY_TIMEOUT 60)
 

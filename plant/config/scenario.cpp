@@ -129,6 +129,14 @@ void validateAt(const MapReader& r, F&& validate) {
     }
 }
 
+// Closes a model section: no unknown keys, the parameters' own rules, then store.
+template <class Params, class Slot>
+void acceptSection(const MapReader& r, const Params& p, Slot& slot) {
+    r.finish();
+    validateAt(r, [&] { p.validate(); });
+    slot = p;
+}
+
 MechanicalParams readMechanical(MapReader& r, double fHz) {
     MechanicalParams m;
     m.hS = r.number("H");
@@ -166,9 +174,7 @@ void readMachine(MapReader& r, Scenario& sc) {
         p.mech = mech;
         p.ra = r.number("Ra", 0.0);
         p.xdp = r.number("Xdp");
-        r.finish();
-        validateAt(r, [&] { p.validate(); });
-        sc.machine = p;
+        acceptSection(r, p, sc.machine);
     } else if (model == "field_circuit") {
         FieldCircuitParams p;
         p.mech = mech;
@@ -179,9 +185,7 @@ void readMachine(MapReader& r, Scenario& sc) {
         p.lfd = r.number("Lfd");
         p.rfd = r.number("Rfd");
         p.saturation = readSaturation(r, &p.saturationFrozen);
-        r.finish();
-        validateAt(r, [&] { p.validate(); });
-        sc.machine = p;
+        acceptSection(r, p, sc.machine);
     } else if (model == "two_axis") {
         TwoAxisParams p;
         p.mech = mech;
@@ -192,9 +196,7 @@ void readMachine(MapReader& r, Scenario& sc) {
         p.xqp = r.number("Xqp");
         p.tdop = r.number("Tdop");
         p.tqop = r.number("Tqop");
-        r.finish();
-        validateAt(r, [&] { p.validate(); });
-        sc.machine = p;
+        acceptSection(r, p, sc.machine);
     } else if (model == "genrou") {
         GenrouParams p;
         p.mech = mech;
@@ -211,9 +213,7 @@ void readMachine(MapReader& r, Scenario& sc) {
         p.tdopp = r.number("Tdopp");
         p.tqopp = r.number("Tqopp");
         p.saturation = readSaturation(r, nullptr);
-        r.finish();
-        validateAt(r, [&] { p.validate(); });
-        sc.machine = p;
+        acceptSection(r, p, sc.machine);
     } else {
         r.failAt("model", "unknown machine model '" + model + "' (GENCLS, FIELD_CIRCUIT, TWO_AXIS, GENROU)");
     }
@@ -232,9 +232,7 @@ void readExciter(MapReader& r, Scenario& sc) {
         p.tbS = r.number("TB", 0.0);
         p.efdMaxPu = r.number("Efd_max");
         p.efdMinPu = r.number("Efd_min");
-        r.finish();
-        validateAt(r, [&] { p.validate(); });
-        sc.exciter = p;
+        acceptSection(r, p, sc.exciter);
     } else if (model == "sexs") {
         SexsParams p;
         p.taOverTb = r.number("TA_TB");
@@ -243,9 +241,7 @@ void readExciter(MapReader& r, Scenario& sc) {
         p.teS = r.number("TE");
         p.eMinPu = r.number("EMIN");
         p.eMaxPu = r.number("EMAX");
-        r.finish();
-        validateAt(r, [&] { p.validate(); });
-        sc.exciter = p;
+        acceptSection(r, p, sc.exciter);
     } else {
         r.failAt("model", "unknown exciter model '" + model + "' (none, STATIC, SEXS)");
     }
@@ -265,9 +261,7 @@ void readGovernor(MapReader& r, Scenario& sc) {
         p.t2S = r.number("T2");
         p.t3S = r.number("T3");
         p.dt = r.number("Dt", 0.0);
-        r.finish();
-        validateAt(r, [&] { p.validate(); });
-        sc.governor = p;
+        acceptSection(r, p, sc.governor);
     } else {
         r.failAt("model", "unknown governor model '" + model + "' (constant, TGOV1)");
     }
@@ -288,9 +282,7 @@ void readPss(MapReader& r, Scenario& sc) {
         p.t4S = r.number("T4", 0.0);
         p.vsMaxPu = r.number("VSmax");
         p.vsMinPu = r.number("VSmin");
-        r.finish();
-        validateAt(r, [&] { p.validate(); });
-        sc.pss = p;
+        acceptSection(r, p, sc.pss);
     } else {
         r.failAt("model", "unknown PSS model '" + model + "' (none, CPSS)");
     }

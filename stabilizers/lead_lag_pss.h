@@ -1,0 +1,45 @@
+// The conventional lead-lag PSS as a sampled (digital) stabilizer: the same
+// block diagram as the plant's embedded continuous CPSS, each stage
+// discretised by the bilinear transform at the exchange step h.
+// Input: speed deviation dw (pu) sampled at step k; output UPSS(k) (pu),
+// held by the plant over [k h, (k+1) h).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "control/blocks.h"
+#include "stabilizers/lead_lag_pss_params.h"
+
+namespace stabnet::stabilizers {
+
+class LeadLagPss {
+public:
+    LeadLagPss(const LeadLagPssParams& p, double stepS)
+        : p_((p.validate(), p)),
+          washout_(control::Washout(p.tWashoutS), stepS),
+          stage1_(control::LeadLag(p.t1S, p.t2S), stepS),
+          stage2_(control::LeadLag(p.t3S, p.t4S), stepS) {
+        if (!(stepS > 0.0)) throw std::invalid_argument("LeadLagPss: step must be > 0");
+        reset();
+    }
+    // Rest state at rated speed.
+    void reset() {
+        washout_.reset(0.0);
+        stage1_.reset(0.0);
+        stage2_.reset(0.0);
+    }
+    double step(double dwPu) {
+        if (!std::isfinite(dwPu)) throw std::invalid_argument("LeadLagPss: speed deviation is not finite");
+        const double y = stage2_.step(stage1_.step(washout_.step(p_.gain * dwPu)));
+        return std::clamp(y, p_.vsMinPu, p_.vsMaxPu);
+    }
+
+private:
+    LeadLagPssParams p_;
+    control::DiscreteWashout washout_;
+    control::DiscreteLeadLag stage1_, stage2_;
+};
+
+}  // namespace stabnet::stabilizers
