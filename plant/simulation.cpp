@@ -35,6 +35,7 @@ void Simulation::stop(Outcome o, const std::string& reason) {
     summary_.outcome = o;
     summary_.reason = reason;
     summary_.tStopS = time();
+    summary_.solver = integrator_->statistics();
 }
 
 void Simulation::track(const PlantOutputs& o) {
@@ -120,7 +121,6 @@ const RunSummary& Simulation::run(const std::function<void(const PlantOutputs&)>
         if (sink) sink(o);
     }
     if (summary_.outcome == Outcome::Running) stop(Outcome::Completed, "");
-    summary_.solver = integrator_->statistics();
     return summary_;
 }
 
@@ -137,7 +137,6 @@ Outcome Simulation::advance(double dtS, double upssPu) {
     if (std::abs(target - settings_.tEndS) < 1e-9) target = settings_.tEndS;
     integrateTo(target, false);
     track(outputs());
-    summary_.solver = integrator_->statistics();
     if (summary_.outcome == Outcome::Running && time() >= settings_.tEndS - 1e-9) stop(Outcome::Completed, "");
     return summary_.outcome;
 }

@@ -34,7 +34,7 @@ struct RunSummary {
     double peakAbsDwPu = 0.0;
     double tPeakS = 0.0;
     PlantOutputs final;
-    solver::CvodeIntegrator::Statistics solver;
+    solver::CvodeIntegrator::Statistics solver;  // filled when the run stops
     long modeSwitches = 0;    // limiter mode changes (a chattering limiter shows here)
     long rootStops = 0;
     std::vector<std::string> eventLog;

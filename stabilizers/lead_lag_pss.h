@@ -17,7 +17,7 @@ namespace stabnet::stabilizers {
 class LeadLagPss {
 public:
     LeadLagPss(const LeadLagPssParams& p, double stepS)
-        : p_((p.validate(), p)),
+        : p_(validated(p)),
           washout_(control::Washout(p.tWashoutS), stepS),
           stage1_(control::LeadLag(p.t1S, p.t2S), stepS),
           stage2_(control::LeadLag(p.t3S, p.t4S), stepS) {

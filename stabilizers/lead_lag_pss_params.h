@@ -34,4 +34,10 @@ struct LeadLagPssParams {
     }
 };
 
+// For member initialiser lists: checks, then passes the parameters on.
+inline const LeadLagPssParams& validated(const LeadLagPssParams& p) {
+    p.validate();
+    return p;
+}
+
 }  // namespace stabnet::stabilizers

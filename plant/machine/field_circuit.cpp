@@ -12,10 +12,10 @@ double FieldCircuit::airGapFlux(const StatorSolution& s) const {
 }
 
 double FieldCircuit::saturationFactor(const StatorSolution& s) const {
-    if (!p_.saturation.enabled) return 1.0;
-    if (p_.saturationFrozen) return frozenKsat_;
-    return p_.saturation.factor(airGapFlux(s));
+    return dynamicSaturation() ? p_.saturation.factor(airGapFlux(s)) : constantSaturationFactor();
 }
+
+double FieldCircuit::constantSaturationFactor() const { return p_.saturation.enabled ? frozenKsat_ : 1.0; }
 
 MachineModel::BehindReactance FieldCircuit::behindReactanceAt(const double* x, double ksat) const {
     const double lads = ksat * p_.ladu, laqs = ksat * p_.laqu;
@@ -24,7 +24,7 @@ MachineModel::BehindReactance FieldCircuit::behindReactanceAt(const double* x, d
 }
 
 StatorSolution FieldCircuit::solveStator(const double* x, const TheveninDq& th) const {
-    if (!dynamicSaturation()) return solveBehindReactance(behindReactanceAt(x, saturationFactor({})), p_.ra, th);
+    if (!dynamicSaturation()) return solveBehindReactance(behindReactanceAt(x, constantSaturationFactor()), p_.ra, th);
     // The saturation factor depends on the air-gap flux, which depends on the
     // currents: fixed-point iteration, contracting because dKsat/dpsi is small
     // against the network's stiffness.

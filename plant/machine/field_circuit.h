@@ -68,6 +68,8 @@ protected:
 
 private:
     bool dynamicSaturation() const { return p_.saturation.enabled && !p_.saturationFrozen; }
+    // The factor when it does not follow the flux: frozen, or 1 without saturation.
+    double constantSaturationFactor() const;
     double airGapFlux(const StatorSolution& s) const;
     BehindReactance behindReactanceAt(const double* x, double ksat) const;
     double psiAd(const double* x, const StatorSolution& s, double ksat) const;

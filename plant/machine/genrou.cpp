@@ -12,10 +12,13 @@ double Genrou::psiQdpp(const double* x) const {
     return -(p_.xqpp - p_.xl) / (p_.xqp - p_.xl) * x[kEdp] + (p_.xqp - p_.xqpp) / (p_.xqp - p_.xl) * x[kPsi2q];
 }
 
-double Genrou::saturationRatio(const double* x) const {
-    if (!p_.saturation.enabled) return 0.0;
-    const double psi = std::hypot(psiDdpp(x), psiQdpp(x));
-    return psi > 0.0 ? p_.saturation.increment(psi) / psi : 0.0;
+Genrou::SubtransientFlux Genrou::subtransientFlux(const double* x) const {
+    SubtransientFlux f{psiDdpp(x), psiQdpp(x), 0.0};
+    if (p_.saturation.enabled) {
+        const double psi = std::hypot(f.d, f.q);
+        f.se = psi > 0.0 ? p_.saturation.increment(psi) / psi : 0.0;
+    }
+    return f;
 }
 
 MachineModel::BehindReactance Genrou::behindReactance(const double* x) const {
@@ -23,20 +26,23 @@ MachineModel::BehindReactance Genrou::behindReactance(const double* x) const {
 }
 
 double Genrou::fieldCurrent(const double* x, const StatorSolution& s) const {
+    return fieldCurrent(x, s, subtransientFlux(x));
+}
+
+double Genrou::fieldCurrent(const double* x, const StatorSolution& s, const SubtransientFlux& f) const {
     const double kd = (p_.xdp - p_.xdpp) / ((p_.xdp - p_.xl) * (p_.xdp - p_.xl));
-    return x[kEqp] + (p_.xd - p_.xdp) * (s.id - kd * (x[kPsi1d] + (p_.xdp - p_.xl) * s.id - x[kEqp])) +
-           saturationRatio(x) * psiDdpp(x);
+    return x[kEqp] + (p_.xd - p_.xdp) * (s.id - kd * (x[kPsi1d] + (p_.xdp - p_.xl) * s.id - x[kEqp])) + f.se * f.d;
 }
 
 void Genrou::derivatives(const double* x, const StatorSolution& s, double efdPu, double tmPu,
                          double* dxdt) const {
     swing(s, x, tmPu, dxdt);
-    const double se = saturationRatio(x);
+    const SubtransientFlux f = subtransientFlux(x);
     const double kq = (p_.xqp - p_.xqpp) / ((p_.xqp - p_.xl) * (p_.xqp - p_.xl));
-    dxdt[kEqp] = (efdPu - fieldCurrent(x, s)) / p_.tdop;
+    dxdt[kEqp] = (efdPu - fieldCurrent(x, s, f)) / p_.tdop;
     dxdt[kPsi1d] = (-x[kPsi1d] + x[kEqp] - (p_.xdp - p_.xl) * s.id) / p_.tdopp;
     dxdt[kEdp] = (-x[kEdp] + (p_.xq - p_.xqp) * (s.iq - kq * (x[kPsi2q] + (p_.xqp - p_.xl) * s.iq + x[kEdp])) +
-                  (p_.xq - p_.xl) / (p_.xd - p_.xl) * se * psiQdpp(x)) /
+                  (p_.xq - p_.xl) / (p_.xd - p_.xl) * f.se * f.q) /
                  p_.tqop;
     dxdt[kPsi2q] = (-x[kPsi2q] - x[kEdp] - (p_.xqp - p_.xl) * s.iq) / p_.tqopp;
 }

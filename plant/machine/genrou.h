@@ -78,7 +78,12 @@ protected:
 private:
     double psiDdpp(const double* x) const;
     double psiQdpp(const double* x) const;
-    double saturationRatio(const double* x) const;  // Se = psiI / |psi''|
+    struct SubtransientFlux {
+        double d, q;  // psi''d, psi''q
+        double se;    // Se = psiI(|psi''|) / |psi''|
+    };
+    SubtransientFlux subtransientFlux(const double* x) const;
+    double fieldCurrent(const double* x, const StatorSolution& s, const SubtransientFlux& f) const;
 
     GenrouParams p_;
 };

@@ -12,8 +12,8 @@ namespace stabnet::plant {
 class EmbeddedCpss : public ControlComponent {
 public:
     explicit EmbeddedCpss(const stabilizers::LeadLagPssParams& p)
-        : p_(p),
-          washout_((p.validate(), p.tWashoutS), "Tw"),
+        : p_(stabilizers::validated(p)),
+          washout_(p.tWashoutS, "Tw"),
           stage1_(p.t1S, p.t2S, "T1/T2"),
           stage2_(p.t3S, p.t4S, "T3/T4"),
           limit_(p.vsMinPu, p.vsMaxPu, "VS limits") {
