@@ -17,6 +17,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
 
 # Warnings are errors in our own code.
 add_library(stabnet_warnings INTERFACE)
@@ -29,6 +31,8 @@ endif()
 add_subdirectory(control)
 add_subdirectory(plant)
 add_subdirectory(analysis)
+add_subdirectory(idl)
+add_subdirectory(services)
 add_subdirectory(app)
 
 enable_testing()

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <unistd.h>
 
+#include "app/cosim_commands.h"
 #include "app/trace_csv.h"
 #include "plant/config/scenario.h"
 #include "plant/modal.h"
@@ -122,10 +124,61 @@ int main(int argc, char** argv) {
     mod->add_option("scenario", modFile, "Scenario YAML file")->required()->check(CLI::ExistingFile);
     mod->add_flag("--json", asJson, "Print JSON instead of a table");
 
+    // Co-simulation over DDS.
+    services::dds::ConnectionSettings dds;
+    auto addDds = [&](CLI::App* c) {
+        c->add_option("--domain", dds.domainId, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+        c->add_option("--partition", dds.partition, "DDS partition: runs in other partitions are invisible")
+            ->capture_default_str();
+        c->add_option("--qos", dds.qosFile, "QoS profiles XML (default: FASTRTPS_DEFAULT_PROFILES_FILE, else stabnet's)");
+    };
+    app::RunOptions runOptions;
+    auto* run = cli.add_subcommand("run", "Run a scenario in lockstep with its stabilizer (cosim section)");
+    run->add_option("scenario", runOptions.scenarioFile, "Scenario YAML file")->required()->check(CLI::ExistingFile);
+    run->add_option("--out", runOptions.outDir, "Directory for the CSV trace and the summary")->capture_default_str();
+    std::string mode = "embedded";
+    run->add_option("--mode", mode,
+                    "embedded: plant and stabilizer services in this process over DDS; external: services are "
+                    "other processes (stabnet plant / stabnet stabilizer); direct: no DDS, the reference")
+        ->check(CLI::IsMember({"embedded", "external", "direct"}))
+        ->capture_default_str();
+    run->add_option("--run-id", runOptions.runId, "Run id (default: the scenario name)");
+    addDds(run);
+
+    auto* plantCmd = cli.add_subcommand("plant", "Serve as the plant: the lockstep time master");
+    std::string serviceId;
+    bool once = false;
+    plantCmd->add_option("--id", serviceId, "Service id (default plant-<host>-<pid>)");
+    plantCmd->add_flag("--once", once, "Exit after one run");
+    addDds(plantCmd);
+
+    auto* stabCmd = cli.add_subcommand("stabilizer", "Serve as a stabilizer");
+    std::string kind = "none";
+    stabCmd->add_option("--kind", kind, "Stabilizer kind")->check(CLI::IsMember({"none", "cpss"}))->capture_default_str();
+    stabCmd->add_option("--id", serviceId, "Service id (default stabilizer-<kind>-<host>-<pid>)");
+    stabCmd->add_flag("--once", once, "Exit after one run");
+    addDds(stabCmd);
+
     CLI11_PARSE(cli, argc, argv);
+    app::installSignalHandlers();
+    auto defaultId = [](const std::string& prefix) {
+        char host[64] = {0};
+        gethostname(host, sizeof(host) - 1);
+        return (prefix + "-" + host + "-" + std::to_string(getpid())).substr(0, 64);
+    };
     try {
         if (*sim) return simulate(simFile, outDir);
         if (*mod) return modal(modFile, asJson);
+        if (*run) {
+            runOptions.mode = mode == "direct" ? app::RunMode::Direct
+                              : mode == "external" ? app::RunMode::External : app::RunMode::Embedded;
+            runOptions.dds = dds;
+            runOptions.partitionGiven = run->count("--partition") > 0;
+            return app::runCommand(runOptions);
+        }
+        if (*plantCmd) return app::plantCommand(dds, serviceId.empty() ? defaultId("plant") : serviceId, once);
+        if (*stabCmd)
+            return app::stabilizerCommand(dds, serviceId.empty() ? defaultId("stabilizer-" + kind) : serviceId, kind, once);
     } catch (const std::exception& e) {
         std::cerr << "error: " << e.what() << "\n";
         return 1;

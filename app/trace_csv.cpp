@@ -9,7 +9,8 @@ namespace stabnet::app {
 TraceCsv::TraceCsv(const std::string& path) : path_(path), out_(path) {
     if (!out_) throw std::runtime_error(path + ": cannot open for writing");
     out_ << "time_s,omega_pu,dw_pu,delta_deg,Pe_pu,Qe_pu,Vt_pu,Efd_pu,XadIfd_pu,Pm_pu,Te_pu,upss_pu\n";
-    out_ << std::setprecision(10);
+    // Full precision: traces of different modes are compared byte for byte.
+    out_ << std::setprecision(17);
 }
 
 void TraceCsv::write(const plant::PlantOutputs& o) {

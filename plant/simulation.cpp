@@ -124,7 +124,9 @@ const RunSummary& Simulation::run(const std::function<void(const PlantOutputs&)>
     return summary_;
 }
 
-Outcome Simulation::advance(double dtS, double upssPu) {
+Outcome Simulation::advance(double dtS, double upssPu) { return advanceTo(time() + dtS, upssPu); }
+
+Outcome Simulation::advanceTo(double tTargetS, double upssPu) {
     if (summary_.outcome != Outcome::Running) return summary_.outcome;
     if (upssPu != plant_->externalUpss()) {
         plant_->setExternalUpss(upssPu);  // throws on NaN/Inf before anything is integrated
@@ -133,7 +135,7 @@ Outcome Simulation::advance(double dtS, double upssPu) {
     }
     // Exchange steps are added up in floating point: a target within 1e-9 s
     // of the end is the end.
-    double target = time() + dtS;
+    double target = tTargetS;
     if (std::abs(target - settings_.tEndS) < 1e-9) target = settings_.tEndS;
     integrateTo(target, false);
     track(outputs());

@@ -58,6 +58,8 @@ public:
     // One exchange step: advance from time() to time() + dtS with the
     // external stabilizer signal held at upssPu. Returns the outcome so far.
     Outcome advance(double dtS, double upssPu);
+    // The same, to an absolute time (lockstep step k ends at (k+1) h exactly).
+    Outcome advanceTo(double tTargetS, double upssPu);
 
 private:
     // Integrate to tTarget without stepping past tTarget or the next event.

@@ -267,25 +267,63 @@ void readGovernor(MapReader& r, Scenario& sc) {
     }
 }
 
+stabilizers::LeadLagPssParams readLeadLagPss(MapReader& r) {
+    stabilizers::LeadLagPssParams p;
+    p.gain = r.number("K");
+    p.tWashoutS = r.number("Tw");
+    p.t1S = r.number("T1");
+    p.t2S = r.number("T2");
+    p.t3S = r.number("T3", 0.0);
+    p.t4S = r.number("T4", 0.0);
+    p.vsMaxPu = r.number("VSmax");
+    p.vsMinPu = r.number("VSmin");
+    return p;
+}
+
 void readPss(MapReader& r, Scenario& sc) {
     const std::string model = lower(r.text("model"));
     if (model == "none") {
         r.finish();
         sc.pss = NoPss{};
     } else if (model == "cpss") {
-        stabilizers::LeadLagPssParams p;
-        p.gain = r.number("K");
-        p.tWashoutS = r.number("Tw");
-        p.t1S = r.number("T1");
-        p.t2S = r.number("T2");
-        p.t3S = r.number("T3", 0.0);
-        p.t4S = r.number("T4", 0.0);
-        p.vsMaxPu = r.number("VSmax");
-        p.vsMinPu = r.number("VSmin");
-        acceptSection(r, p, sc.pss);
+        acceptSection(r, readLeadLagPss(r), sc.pss);
     } else {
         r.failAt("model", "unknown PSS model '" + model + "' (none, CPSS)");
     }
+}
+
+void readCosim(MapReader& r, Scenario& sc) {
+    CosimSettings& c = sc.cosim;
+    c.exchangeStepS = r.number("exchange_step", 0.01);
+    if (!(c.exchangeStepS >= 1e-4 && c.exchangeStepS <= 0.1))
+        r.failAt("exchange_step", "must lie in [1e-4, 0.1] s, got " + fmtValue(c.exchangeStepS));
+    const double delay = r.number("computation_delay_steps", 0.0);
+    if (delay != std::floor(delay) || delay < 0 || delay > 100)
+        r.failAt("computation_delay_steps", "must be a whole number from 0 to 100, got " + fmtValue(delay));
+    c.computationDelaySteps = static_cast<unsigned>(delay);
+    c.outputLimitPu = r.number("output_limit", 1.0);
+    if (!(c.outputLimitPu > 0.0)) r.failAt("output_limit", "must be > 0 pu, got " + fmtValue(c.outputLimitPu));
+    const std::string policy = lower(r.text("bad_value_policy", "hold_zero"));
+    if (policy == "hold_zero") c.badValuePolicy = CosimSettings::BadValuePolicy::HoldZero;
+    else if (policy == "hold_last") c.badValuePolicy = CosimSettings::BadValuePolicy::HoldLast;
+    else r.failAt("bad_value_policy", "must be hold_zero or hold_last, got '" + policy + "'");
+    c.stabilizerTimeoutS = r.number("timeout", 10.0);
+    if (!(c.stabilizerTimeoutS > 0.0)) r.failAt("timeout", "must be > 0 s");
+    if (auto node = r.optionalChild("stabilizer")) {
+        MapReader st(*node, r.field("stabilizer"), r.file());
+        c.stabilizer.kind = lower(st.text("kind"));
+        if (c.stabilizer.kind == "cpss") {
+            c.stabilizer.leadLag = readLeadLagPss(st);
+            validateAt(st, [&] { c.stabilizer.leadLag->validate(); });
+        } else if (c.stabilizer.kind != "none") {
+            std::string kinds;
+            for (const auto& k : stabilizers::availableKinds()) kinds += (kinds.empty() ? "" : ", ") + k;
+            st.failAt("kind", "unknown stabilizer kind '" + c.stabilizer.kind + "' (available: " + kinds + ")");
+        }
+        st.finish();
+    }
+    r.finish();
+    if (!(c.exchangeStepS <= sc.simulation.tEndS)) r.failAt("exchange_step", "must not exceed simulation.t_end");
 }
 
 void readNetwork(MapReader& r, Scenario& sc) {
@@ -499,6 +537,14 @@ Scenario parseScenario(const std::string& yamlText, const std::string& file) {
         MapReader s(top.child("simulation"), "simulation", file);
         readSimulation(s, sc);
     }
+    if (auto node = top.optionalChild("cosim")) {
+        MapReader c(*node, "cosim", file);
+        readCosim(c, sc);
+        if (sc.hasEmbeddedPss() && sc.cosim.stabilizer.kind != "none")
+            c.failAt("stabilizer", "the plant already has an embedded PSS (pss.model: CPSS): set it to none "
+                                   "when an external stabilizer drives UPSS");
+    }
+    sc.text = yamlText;
     top.finish();
     return sc;
 }

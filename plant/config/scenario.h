@@ -21,6 +21,7 @@
 #include "plant/simulation.h"
 #include "plant/smib.h"
 #include "stabilizers/lead_lag_pss_params.h"
+#include "stabilizers/stabilizer.h"
 
 namespace stabnet::plant {
 
@@ -33,6 +34,16 @@ public:
 struct NoExciter {};
 struct ConstantGovernor {};
 struct NoPss {};
+
+// How the plant exchanges with external (sampled) stabilizers.
+struct CosimSettings {
+    double exchangeStepS = 0.01;        // h, s
+    unsigned computationDelaySteps = 0;  // u(k - d) is applied over step k (a digital PSS's latency)
+    double outputLimitPu = 1.0;          // |u| above this is out of range
+    enum class BadValuePolicy { HoldZero, HoldLast } badValuePolicy = BadValuePolicy::HoldZero;
+    double stabilizerTimeoutS = 10.0;    // no answer for this long aborts the run
+    stabilizers::StabilizerConfig stabilizer;
+};
 
 struct Scenario {
     std::string sourceFile;
@@ -49,6 +60,8 @@ struct Scenario {
     NetworkParams network;
     std::vector<Event> events;
     SimulationSettings simulation;
+    CosimSettings cosim;
+    std::string text;  // the file as read, so it can travel to other services
 
     std::string machineModelName() const;
     bool hasEmbeddedPss() const { return std::holds_alternative<stabilizers::LeadLagPssParams>(pss); }

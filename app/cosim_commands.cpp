@@ -1,0 +1,152 @@
+#include "app/cosim_commands.h"
+
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <random>
+#include <thread>
+
+#include "app/trace_csv.h"
+#include "services/plant_service.h"
+#include "services/run_controller.h"
+#include "services/stabilizer_service.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace stabnet::app {
+
+namespace {
+
+extern "C" void onSignal(int) { services::stopRequested() = true; }
+
+json countersJson(const services::SampleCounters& c) {
+    return {{"dropped_other_run", c.droppedOtherRun}, {"dropped_stale", c.droppedStale},
+            {"dropped_future", c.droppedFuture},      {"dropped_duplicate", c.droppedDuplicate},
+            {"dropped_unknown_sender", c.droppedUnknownSender}, {"bad_values", c.badValues}};
+}
+
+const char* modeName(RunMode m) {
+    switch (m) {
+        case RunMode::Embedded: return "embedded";
+        case RunMode::Direct: return "direct";
+        case RunMode::External: return "external";
+    }
+    return "?";
+}
+
+}  // namespace
+
+void installSignalHandlers() {
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+}
+
+int runCommand(const RunOptions& o) {
+    const plant::Scenario sc = plant::loadScenario(o.scenarioFile);
+    fs::create_directories(o.outDir);
+    const std::string csvPath = (fs::path(o.outDir) / (sc.name + ".csv")).string();
+    TraceCsv csv(csvPath);
+    auto sink = [&](const services::StepState& s) { csv.write(s.outputs); };
+    const std::string runId = o.runId.empty() ? sc.name : o.runId;
+
+    json summary = {{"scenario", sc.name}, {"mode", modeName(o.mode)}, {"run_id", runId},
+                    {"stabilizer_kind", sc.cosim.stabilizer.kind}, {"exchange_step_s", sc.cosim.exchangeStepS},
+                    {"computation_delay_steps", sc.cosim.computationDelaySteps}, {"trace_csv", csvPath}};
+    std::string outcome, reason;
+    if (o.mode == RunMode::Direct) {
+        const auto r = services::runDirect(sc, sink);
+        outcome = plant::toString(r.summary.outcome);
+        reason = r.summary.reason;
+        summary["peak_abs_dw_pu"] = r.summary.peakAbsDwPu;
+        summary["samples"] = countersJson(r.counters);
+    } else {
+        services::dds::ConnectionSettings dds = o.dds;
+        std::unique_ptr<services::PlantService> plantService;
+        std::unique_ptr<services::StabilizerService> stabilizerService;
+        std::thread plantThread, stabilizerThread;
+        std::exception_ptr serviceError;
+        if (o.mode == RunMode::Embedded) {
+            // A private partition unless one was given: concurrent embedded
+            // runs on one machine never see each other.
+            if (!o.partitionGiven) {
+                std::random_device rd;
+                dds.partition = "stabnet-embedded-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
+            }
+            plantService = std::make_unique<services::PlantService>(dds, "embedded-plant");
+            stabilizerService = std::make_unique<services::StabilizerService>(dds, "embedded-stabilizer-" + sc.cosim.stabilizer.kind,
+                                                                              sc.cosim.stabilizer.kind);
+            auto guard = [&serviceError](auto&& f) {
+                return [&serviceError, f] {
+                    try {
+                        f();
+                    } catch (...) {
+                        serviceError = std::current_exception();
+                        services::stopRequested() = true;
+                    }
+                };
+            };
+            plantThread = std::thread(guard([&] { plantService->serve(true); }));
+            stabilizerThread = std::thread(guard([&] { stabilizerService->serve(true); }));
+        }
+        auto joinAll = [&] {
+            if (plantThread.joinable()) plantThread.join();
+            if (stabilizerThread.joinable()) stabilizerThread.join();
+        };
+        services::RunReport report;
+        try {
+            services::RunController controller(dds);
+            report = controller.execute(sc, runId, sink);
+        } catch (...) {
+            services::stopRequested() = true;
+            joinAll();
+            throw;
+        }
+        joinAll();
+        if (serviceError) std::rethrow_exception(serviceError);
+        outcome = report.outcome;
+        reason = report.reason;
+        summary["plant_id"] = report.plantId;
+        summary["stabilizer_id"] = report.stabilizerId;
+        summary["peak_abs_dw_pu"] = report.peakAbsDwPu;
+        summary["steps"] = report.steps;
+        summary["samples"] = countersJson(report.counters);
+        summary["flagged"] = report.flagged;
+        summary["domain"] = dds.domainId;
+        summary["partition"] = dds.partition;
+    }
+    summary["outcome"] = outcome;
+    summary["reason"] = reason;
+    const std::string summaryPath = (fs::path(o.outDir) / (sc.name + "_summary.json")).string();
+    std::ofstream(summaryPath) << std::setw(2) << summary << "\n";
+    std::cout << "run        " << runId << " (" << modeName(o.mode) << ", stabilizer " << sc.cosim.stabilizer.kind
+              << ", h = " << sc.cosim.exchangeStepS << " s)\n"
+              << "outcome    " << outcome << (reason.empty() ? "" : ": " + reason) << "\n"
+              << "trace CSV  " << csvPath << "\n"
+              << "summary    " << summaryPath << "\n";
+    return outcome == "aborted" ? 2 : 0;
+}
+
+int plantCommand(const services::dds::ConnectionSettings& dds, const std::string& id, bool once) {
+    services::PlantService service(dds, id);
+    std::cout << "plant service " << id << " on domain " << dds.domainId << ", partition " << dds.partition
+              << " (QoS " << services::dds::qosFileInUse(dds) << ")" << std::endl;
+    service.serve(once);
+    return 0;
+}
+
+int stabilizerCommand(const services::dds::ConnectionSettings& dds, const std::string& id, const std::string& kind,
+                      bool once) {
+    services::StabilizerService service(dds, id, kind);
+    std::cout << "stabilizer service " << id << " (" << kind << ") on domain " << dds.domainId << ", partition "
+              << dds.partition << std::endl;
+    service.serve(once);
+    return 0;
+}
+
+}  // namespace stabnet::app

@@ -1,0 +1,28 @@
+// Co-simulation subcommands: stabnet run, stabnet plant, stabnet stabilizer.
+#pragma once
+
+#include <string>
+
+#include "services/dds/participant.h"
+
+namespace stabnet::app {
+
+enum class RunMode { Embedded, Direct, External };
+
+struct RunOptions {
+    std::string scenarioFile;
+    std::string outDir = "out";
+    RunMode mode = RunMode::Embedded;
+    std::string runId;  // empty: derived from the scenario name
+    services::dds::ConnectionSettings dds;
+    bool partitionGiven = false;
+};
+
+int runCommand(const RunOptions& options);
+int plantCommand(const services::dds::ConnectionSettings& dds, const std::string& id, bool once);
+int stabilizerCommand(const services::dds::ConnectionSettings& dds, const std::string& id, const std::string& kind,
+                      bool once);
+// SIGINT and SIGTERM end services cleanly.
+void installSignalHandlers();
+
+}  // namespace stabnet::app

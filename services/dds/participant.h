@@ -1,0 +1,119 @@
+// The one owner of DDS entities in a stabnet service: a participant on a
+// domain, one publisher and one subscriber in the service's partition, its
+// topics, and typed writers and readers created from the XML QoS profiles.
+// Everything is deleted in the destructor (delete_contained_entities); no
+// raw DDS pointer leaves this header's types.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace stabnet::services::dds {
+
+class DdsError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+struct ConnectionSettings {
+    int domainId = 0;
+    std::string partition = "stabnet";  // experiments in other partitions never see each other
+    std::string qosFile;                // empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else stabnet's own
+};
+
+// Which QoS file a service loads, and why (for logs and --help).
+std::string qosFileInUse(const ConnectionSettings& s);
+
+class Participant {
+public:
+    Participant(const ConnectionSettings& settings, const std::string& name);
+    ~Participant();
+    Participant(const Participant&) = delete;
+    Participant& operator=(const Participant&) = delete;
+
+    template <class PubSubType>
+    eprosima::fastdds::dds::Topic* topic(const std::string& name) {
+        auto it = topics_.find(name);
+        if (it != topics_.end()) return it->second;
+        eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+        if (participant_->register_type(type) != ReturnOk())
+            throw DdsError("register_type failed for " + std::string(type.get_type_name()));
+        auto* t = participant_->create_topic(name, type.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+        if (!t) throw DdsError("create_topic failed for " + name);
+        topics_[name] = t;
+        return t;
+    }
+    eprosima::fastdds::dds::DataWriter* createWriter(eprosima::fastdds::dds::Topic* t, const std::string& profile);
+    eprosima::fastdds::dds::DataReader* createReader(eprosima::fastdds::dds::Topic* t, const std::string& profile);
+    const ConnectionSettings& settings() const { return settings_; }
+
+private:
+    static eprosima::fastrtps::types::ReturnCode_t ReturnOk();
+    ConnectionSettings settings_;
+    eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+    eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+    eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+    std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+inline eprosima::fastrtps::Duration_t toDuration(std::chrono::nanoseconds d) {
+    const auto s = std::chrono::duration_cast<std::chrono::seconds>(d);
+    return eprosima::fastrtps::Duration_t(static_cast<int32_t>(s.count()),
+                                          static_cast<uint32_t>((d - s).count()));
+}
+
+template <class T, class PubSubType>
+class Writer {
+public:
+    Writer(Participant& p, const std::string& topicName, const std::string& profile)
+        : writer_(p.createWriter(p.topic<PubSubType>(topicName), profile)) {}
+    void write(T& sample) {
+        if (!writer_->write(&sample)) throw DdsError("DataWriter::write failed on " + writer_->get_topic()->get_name());
+    }
+    int matchedReaders() const {
+        eprosima::fastdds::dds::PublicationMatchedStatus s;
+        writer_->get_publication_matched_status(s);
+        return s.current_count;
+    }
+
+private:
+    eprosima::fastdds::dds::DataWriter* writer_;
+};
+
+template <class T, class PubSubType>
+class Reader {
+public:
+    Reader(Participant& p, const std::string& topicName, const std::string& profile)
+        : reader_(p.createReader(p.topic<PubSubType>(topicName), profile)) {}
+    // Waits up to `timeout` for an unread sample; true if one is there.
+    bool wait(std::chrono::nanoseconds timeout) { return reader_->wait_for_unread_message(toDuration(timeout)); }
+    // Takes the next valid sample (skipping disposal notices); false if none.
+    bool take(T& sample) {
+        eprosima::fastdds::dds::SampleInfo info;
+        while (reader_->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+            if (info.valid_data) return true;
+        return false;
+    }
+    int matchedWriters() const {
+        eprosima::fastdds::dds::SubscriptionMatchedStatus s;
+        reader_->get_subscription_matched_status(s);
+        return s.current_count;
+    }
+
+private:
+    eprosima::fastdds::dds::DataReader* reader_;
+};
+
+}  // namespace stabnet::services::dds

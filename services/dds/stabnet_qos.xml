@@ -1,0 +1,81 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  stabnet's QoS, loaded by default by every service (services/dds/participant.cpp).
+  Override: point FASTRTPS_DEFAULT_PROFILES_FILE at your own file with the same
+  profile names, or pass qos_file / - -qos to the command.
+  See docs/PROTOCOL.md for why each topic has the QoS it has.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <participant profile_name="stabnet_participant">
+      <rtps>
+        <name>stabnet</name>
+      </rtps>
+    </participant>
+
+    <!-- Per-step topics (plant_state, stabilizer_output): every sample must
+         arrive, in order; the lockstep itself bounds what is outstanding.
+         KEEP_ALL so that a slow recorder never loses a step (the writer
+         blocks instead). Deadline and liveliness expose a silent peer. -->
+    <data_writer profile_name="step_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>80000</max_samples>
+          <max_instances>4</max_instances>
+          <max_samples_per_instance>20000</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>10</sec></period></deadline>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>10</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="step_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>80000</max_samples>
+          <max_instances>4</max_instances>
+          <max_samples_per_instance>20000</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>10</sec></period></deadline>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>10</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Run control, announcements, results, models: late joiners must see
+         the latest sample of every instance (key). -->
+    <data_writer profile_name="state_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="state_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+  </profiles>
+</dds>

@@ -1,0 +1,105 @@
+#include "services/lockstep.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stabnet::services {
+
+OutputGate::OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const plant::CosimSettings& settings)
+    : runId_(std::move(runId)), ids_(std::move(stabilizerIds)), settings_(settings), lastGood_(ids_.size(), 0.0) {}
+
+void OutputGate::beginStep(std::uint64_t k) {
+    step_ = k;
+    answered_.clear();
+    sum_ = 0.0;
+}
+
+OutputGate::Verdict OutputGate::offer(const std::string& runId, const std::string& stabilizerId, std::uint64_t step,
+                                      double upssPu) {
+    if (runId != runId_) {
+        ++counters_.droppedOtherRun;
+        return Verdict::OtherRun;
+    }
+    const auto it = std::find(ids_.begin(), ids_.end(), stabilizerId);
+    if (it == ids_.end()) {
+        ++counters_.droppedUnknownSender;
+        return Verdict::UnknownSender;
+    }
+    if (step < step_) {
+        ++counters_.droppedStale;
+        return Verdict::Stale;
+    }
+    if (step > step_) {
+        ++counters_.droppedFuture;
+        return Verdict::Future;
+    }
+    if (answered_.count(stabilizerId)) {
+        ++counters_.droppedDuplicate;
+        return Verdict::Duplicate;
+    }
+    answered_.insert(stabilizerId);
+    const auto index = static_cast<std::size_t>(it - ids_.begin());
+    if (!std::isfinite(upssPu) || std::abs(upssPu) > settings_.outputLimitPu) {
+        // Never integrated: the run's policy decides what the plant holds instead.
+        ++counters_.badValues;
+        sum_ += settings_.badValuePolicy == plant::CosimSettings::BadValuePolicy::HoldLast ? lastGood_[index] : 0.0;
+        return Verdict::AcceptedReplaced;
+    }
+    lastGood_[index] = upssPu;
+    sum_ += upssPu;
+    return Verdict::Accepted;
+}
+
+LockstepPlant::LockstepPlant(const plant::Scenario& scenario) : scenario_(scenario) {
+    if (scenario_.hasEmbeddedPss() && scenario_.cosim.stabilizer.kind != "none")
+        throw plant::ScenarioError(scenario_.sourceFile + ": pss: an embedded PSS and an external stabilizer together");
+    sim_ = plant::buildSimulation(scenario_);
+    numSteps_ = static_cast<std::uint64_t>(std::llround(scenario_.simulation.tEndS / scenario_.cosim.exchangeStepS));
+    pending_.assign(scenario_.cosim.computationDelaySteps, 0.0);
+}
+
+bool LockstepPlant::finished() const {
+    return k_ >= numSteps_ || sim_->outcome() != plant::Outcome::Running || !abortReason_.empty();
+}
+
+StepState LockstepPlant::state() const {
+    StepState s;
+    s.step = k_;
+    s.outputs = sim_->outputs();
+    s.finalStep = finished();
+    return s;
+}
+
+void LockstepPlant::advance(double upssK) {
+    double applied = upssK;
+    if (!pending_.empty()) {
+        pending_.push_back(upssK);
+        applied = pending_.front();
+        pending_.pop_front();
+    }
+    const double h = scenario_.cosim.exchangeStepS;
+    // Step to (k+1) h, computed from k rather than accumulated, so that every
+    // mode lands on the same times.
+    sim_->advanceTo(static_cast<double>(k_ + 1) * h, applied);
+    ++k_;
+}
+
+void LockstepPlant::abort(const std::string& reason) { abortReason_ = reason; }
+
+DirectRunResult runDirect(const plant::Scenario& scenario, const std::function<void(const StepState&)>& sink) {
+    LockstepPlant plant(scenario);
+    auto stabilizer = stabilizers::makeStabilizer(scenario.cosim.stabilizer, scenario.cosim.exchangeStepS);
+    OutputGate gate("direct", {"direct"}, scenario.cosim);
+    while (true) {
+        const StepState s = plant.state();
+        if (sink) sink(s);
+        if (s.finalStep) break;
+        gate.beginStep(s.step);
+        const stabilizers::StabilizerInput in{s.step, s.outputs.tS, s.outputs.dwPu, s.outputs.pePu, s.outputs.vtPu};
+        gate.offer("direct", "direct", s.step, stabilizer->step(in));
+        plant.advance(gate.combined());
+    }
+    return {plant.summary(), gate.counters()};
+}
+
+}  // namespace stabnet::services

@@ -1,0 +1,96 @@
+// The lockstep co-simulation protocol without the transport: what the plant
+// does at each exchange step, and how it judges the stabilizer samples it
+// receives. The DDS plant service and the in-process (direct) mode both run
+// this code, which is why their trajectories are identical to the last bit.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "plant/config/scenario.h"
+
+namespace stabnet::services {
+
+// One row of the co-simulation record: the plant's state at step k.
+struct StepState {
+    std::uint64_t step = 0;
+    plant::PlantOutputs outputs;
+    bool finalStep = false;
+};
+
+struct SampleCounters {
+    std::uint32_t droppedOtherRun = 0;
+    std::uint32_t droppedStale = 0;        // an older step
+    std::uint32_t droppedFuture = 0;       // a step not yet published
+    std::uint32_t droppedDuplicate = 0;    // a second answer for this step from the same stabilizer
+    std::uint32_t droppedUnknownSender = 0;
+    std::uint32_t badValues = 0;           // NaN/Inf or |u| > output_limit: replaced by the policy
+    std::uint64_t total() const {
+        return droppedOtherRun + droppedStale + droppedFuture + droppedDuplicate + droppedUnknownSender + badValues;
+    }
+};
+
+// Collects the answers for one step from the stabilizers of a run.
+class OutputGate {
+public:
+    enum class Verdict { Accepted, AcceptedReplaced, OtherRun, Stale, Future, Duplicate, UnknownSender };
+
+    OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const plant::CosimSettings& settings);
+    void beginStep(std::uint64_t k);
+    Verdict offer(const std::string& runId, const std::string& stabilizerId, std::uint64_t step, double upssPu);
+    bool complete() const { return answered_.size() == ids_.size(); }
+    // Sum of this step's accepted outputs (after the bad-value policy).
+    double combined() const { return sum_; }
+    const SampleCounters& counters() const { return counters_; }
+    const std::vector<std::string>& stabilizerIds() const { return ids_; }
+
+private:
+    std::string runId_;
+    std::vector<std::string> ids_;
+    plant::CosimSettings settings_;
+    std::uint64_t step_ = 0;
+    std::set<std::string> answered_;
+    std::vector<double> lastGood_;
+    double sum_ = 0.0;
+    SampleCounters counters_;
+};
+
+// The plant side of the protocol: publishes state k, takes u(k), applies
+// u(k - d) over [k h, (k+1) h), advances.
+class LockstepPlant {
+public:
+    explicit LockstepPlant(const plant::Scenario& scenario);
+
+    std::uint64_t numSteps() const { return numSteps_; }
+    bool finished() const;
+    StepState state() const;
+    // u(k) for the current step; applies the (possibly delayed) value and advances.
+    void advance(double upssK);
+    const plant::RunSummary& summary() const { return sim_->summary(); }
+    const plant::Scenario& scenario() const { return scenario_; }
+    // Ends the run early (a silent stabilizer, a stop command).
+    void abort(const std::string& reason);
+    const std::string& abortReason() const { return abortReason_; }
+
+private:
+    plant::Scenario scenario_;
+    std::unique_ptr<plant::Simulation> sim_;
+    std::uint64_t k_ = 0;
+    std::uint64_t numSteps_ = 0;
+    std::deque<double> pending_;  // u(k-d) .. u(k-1) for the computation delay
+    std::string abortReason_;
+};
+
+// The reference: the same lockstep with the stabilizer called in-process.
+struct DirectRunResult {
+    plant::RunSummary summary;
+    SampleCounters counters;
+};
+DirectRunResult runDirect(const plant::Scenario& scenario, const std::function<void(const StepState&)>& sink);
+
+}  // namespace stabnet::services

@@ -1,0 +1,148 @@
+#include "services/run_controller.h"
+
+#include <thread>
+
+namespace stabnet::services {
+
+using Clock = std::chrono::steady_clock;
+
+RunController::RunController(const dds::ConnectionSettings& settings, std::string controllerId)
+    : participant_(settings, controllerId),
+      statuses_(participant_, topic::kServiceStatus, "state_reader"),
+      control_(participant_, topic::kRunControl, "state_writer"),
+      states_(participant_, topic::kPlantState, "step_reader"),
+      results_(participant_, topic::kRunResult, "state_reader") {}
+
+void RunController::refreshStatuses() {
+    cosim::ServiceStatus s;
+    while (statuses_.take(s)) known_[s.service_id().to_string()] = s;
+}
+
+std::optional<std::string> RunController::findIdle(const std::string& role, const std::string& kind) const {
+    for (const auto& [id, s] : known_)
+        if (s.role().to_string() == role && s.state() == cosim::SERVICE_IDLE &&
+            (kind.empty() || s.kind().to_string() == kind))
+            return id;
+    return std::nullopt;
+}
+
+std::string RunController::describeServices() const {
+    if (known_.empty()) return "no stabnet service answered on this domain and partition";
+    static const char* states[] = {"idle", "ready", "busy", "offline"};
+    std::string text;
+    for (const auto& [id, s] : known_)
+        text += (text.empty() ? "" : ", ") + id + " (" + s.role().to_string() + ", kind " + s.kind().to_string() + ", " +
+                states[std::min<unsigned>(s.state(), 3)] + ")";
+    return text;
+}
+
+void RunController::send(const plant::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
+                         const std::string& plantId, const std::string& stabilizerId) {
+    cosim::RunControl c;
+    c.run_id(runId.c_str());
+    c.command(command);
+    c.plant_id(plantId.c_str());
+    c.stabilizer_ids().push_back(stabilizerId.c_str());
+    c.exchange_step_s(scenario.cosim.exchangeStepS);
+    c.computation_delay_steps(scenario.cosim.computationDelaySteps);
+    if (scenario.text.size() > 262144) throw std::invalid_argument("scenario text exceeds 256 KiB");
+    c.scenario_yaml().assign(scenario.text.begin(), scenario.text.end());
+    control_.write(c);
+}
+
+RunReport RunController::execute(const plant::Scenario& scenario, const std::string& runId,
+                                 const std::function<void(const StepState&)>& sink,
+                                 std::chrono::seconds discoveryTimeout) {
+    checkId(runId, "run id");
+    RunReport report;
+    report.runId = runId;
+    const std::string kind = scenario.cosim.stabilizer.kind;
+
+    // Discovery: an idle plant and an idle stabilizer of the right kind.
+    std::optional<std::string> plantId, stabilizerId;
+    const auto discoveryDeadline = Clock::now() + discoveryTimeout;
+    while (Clock::now() < discoveryDeadline && !stopRequested()) {
+        refreshStatuses();
+        plantId = findIdle("plant", "");
+        stabilizerId = findIdle("stabilizer", kind);
+        if (plantId && stabilizerId && states_.matchedWriters() >= 1) break;
+        statuses_.wait(std::chrono::milliseconds(50));
+    }
+    if (!plantId || !stabilizerId)
+        throw std::runtime_error("no idle " + std::string(!plantId ? "plant" : "stabilizer of kind '" + kind + "'") +
+                                 " found within " + std::to_string(discoveryTimeout.count()) +
+                                 " s; services seen: " + describeServices());
+    report.plantId = *plantId;
+    report.stabilizerId = *stabilizerId;
+
+    // Leftover states of earlier runs are not recorded.
+    cosim::PlantState st;
+    while (states_.take(st)) {
+    }
+
+    send(scenario, runId, cosim::RUN_PREPARE, *plantId, *stabilizerId);
+    const auto readyDeadline = Clock::now() + std::chrono::seconds(30);
+    auto isReady = [&](const std::string& id) {
+        const auto it = known_.find(id);
+        return it != known_.end() && it->second.run_id().to_string() == runId &&
+               it->second.state() == cosim::SERVICE_READY;
+    };
+    auto failedPrepare = [&](const std::string& id) -> std::string {
+        const auto it = known_.find(id);
+        if (it != known_.end() && it->second.run_id().to_string() == runId &&
+            it->second.state() == cosim::SERVICE_IDLE && !it->second.message().to_string().empty())
+            return id + ": " + it->second.message().to_string();
+        return "";
+    };
+    while (!(isReady(*plantId) && isReady(*stabilizerId))) {
+        refreshStatuses();
+        for (const auto& id : {*plantId, *stabilizerId})
+            if (const std::string why = failedPrepare(id); !why.empty()) {
+                send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
+                throw std::runtime_error("run " + runId + " could not be prepared: " + why);
+            }
+        if (Clock::now() > readyDeadline || stopRequested()) {
+            send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
+            throw std::runtime_error("run " + runId + ": services not ready within 30 s: " + describeServices());
+        }
+        statuses_.wait(std::chrono::milliseconds(50));
+    }
+    send(scenario, runId, cosim::RUN_START, *plantId, *stabilizerId);
+
+    // Record until the final state and the result are both in.
+    bool finalSeen = false, resultSeen = false;
+    cosim::RunResult result;
+    auto lastProgress = Clock::now();
+    while (!(finalSeen && resultSeen)) {
+        while (states_.take(st)) {
+            if (st.run_id().to_string() != runId) continue;
+            const StepState s = fromIdl(st);
+            if (sink) sink(s);
+            finalSeen = finalSeen || s.finalStep;
+            lastProgress = Clock::now();
+        }
+        while (!resultSeen && results_.take(result))
+            if (result.run_id().to_string() == runId) resultSeen = true;
+        if (stopRequested()) {
+            send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
+            throw std::runtime_error("run " + runId + " stopped by signal");
+        }
+        if (Clock::now() - lastProgress > std::chrono::seconds(60))
+            throw std::runtime_error("run " + runId + ": no progress from the plant for 60 s");
+        if (!(finalSeen && resultSeen)) states_.wait(std::chrono::milliseconds(20));
+    }
+    report.outcome = result.outcome().to_string();
+    report.reason = result.reason().to_string();
+    report.steps = result.steps();
+    report.peakAbsDwPu = result.peak_abs_dw_pu();
+    report.counters.droppedOtherRun = result.dropped_other_run();
+    report.counters.droppedStale = result.dropped_stale();
+    report.counters.droppedFuture = result.dropped_future();
+    report.counters.droppedDuplicate = result.dropped_duplicate();
+    report.counters.droppedUnknownSender = result.dropped_unknown_sender();
+    report.counters.badValues = result.bad_values();
+    report.flagged = result.flagged();
+    return report;
+}
+
+}  // namespace stabnet::services

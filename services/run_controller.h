@@ -1,0 +1,53 @@
+// Drives one run over DDS: finds an idle plant and an idle stabilizer of the
+// scenario's kind on the domain and partition, sends PREPARE, waits for both
+// to be READY, sends START, records every plant state of the run and waits
+// for the run's result. The orchestrator builds on this.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <optional>
+
+#include "services/dds/participant.h"
+#include "services/topics.h"
+
+namespace stabnet::services {
+
+struct RunReport {
+    std::string runId;
+    std::string plantId;
+    std::string stabilizerId;
+    std::string outcome;  // stable, pole_slip, aborted
+    std::string reason;
+    std::uint64_t steps = 0;
+    double peakAbsDwPu = 0.0;
+    SampleCounters counters;
+    bool flagged = false;
+};
+
+class RunController {
+public:
+    explicit RunController(const dds::ConnectionSettings& settings, std::string controllerId = "stabnet-controller");
+
+    // Throws std::runtime_error when no suitable service appears within
+    // discoveryTimeout, naming what is available.
+    RunReport execute(const plant::Scenario& scenario, const std::string& runId,
+                      const std::function<void(const StepState&)>& sink,
+                      std::chrono::seconds discoveryTimeout = std::chrono::seconds(15));
+
+private:
+    void refreshStatuses();
+    std::optional<std::string> findIdle(const std::string& role, const std::string& kind) const;
+    std::string describeServices() const;
+    void send(const plant::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
+              const std::string& plantId, const std::string& stabilizerId);
+
+    dds::Participant participant_;
+    dds::Reader<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> statuses_;
+    dds::Writer<cosim::RunControl, cosim::RunControlPubSubType> control_;
+    dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
+    dds::Reader<cosim::RunResult, cosim::RunResultPubSubType> results_;
+    std::map<std::string, cosim::ServiceStatus> known_;
+};
+
+}  // namespace stabnet::services

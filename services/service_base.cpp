@@ -1,0 +1,58 @@
+#include "services/service_base.h"
+
+#include <algorithm>
+
+namespace stabnet::services {
+
+std::atomic<bool>& stopRequested() {
+    static std::atomic<bool> flag{false};
+    return flag;
+}
+
+ServiceBase::ServiceBase(const dds::ConnectionSettings& settings, std::string serviceId, std::string role,
+                         std::string kind)
+    : participant_(settings, serviceId),
+      id_(std::move(serviceId)),
+      role_(std::move(role)),
+      kind_(std::move(kind)),
+      status_(participant_, topic::kServiceStatus, "state_writer"),
+      control_(participant_, topic::kRunControl, "state_reader") {
+    checkId(id_, "service id");
+}
+
+ServiceBase::~ServiceBase() {
+    try {
+        announce(cosim::SERVICE_OFFLINE);
+    } catch (...) {
+        // Shutting down: nothing more can be said.
+    }
+}
+
+void ServiceBase::announce(cosim::ServiceState state, const std::string& runId, const std::string& message) {
+    cosim::ServiceStatus s;
+    s.service_id(id_.c_str());
+    s.role(role_.c_str());
+    s.kind(kind_.c_str());
+    s.version(kStabnetVersion.c_str());
+    s.capabilities().push_back("lockstep");
+    s.capabilities().push_back("computation_delay");
+    s.state(state);
+    s.run_id(runId.c_str());
+    s.message(message.substr(0, 255).c_str());
+    status_.write(s);
+}
+
+bool ServiceBase::nextCommand(cosim::RunControl& command, std::chrono::milliseconds timeout) {
+    if (control_.take(command)) return true;
+    if (!control_.wait(timeout)) return false;
+    return control_.take(command);
+}
+
+bool ServiceBase::addressedToMe(const cosim::RunControl& c) const {
+    if (finishedRuns_.count(c.run_id().to_string())) return false;
+    if (c.plant_id().to_string() == id_) return true;
+    const auto& ids = c.stabilizer_ids();
+    return std::any_of(ids.begin(), ids.end(), [&](const auto& s) { return s.to_string() == id_; });
+}
+
+}  // namespace stabnet::services

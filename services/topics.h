@@ -1,0 +1,72 @@
+// Topic names of the contract (docs/PROTOCOL.md) and conversions between the
+// IDL types and stabnet's own.
+#pragma once
+
+#include <atomic>
+#include <stdexcept>
+#include <string>
+
+#include "idl/stabnetPubSubTypes.h"
+#include "services/lockstep.h"
+
+namespace stabnet::services {
+
+namespace topic {
+inline const std::string kPlantState = "stabnet/plant_state";
+inline const std::string kStabilizerOutput = "stabnet/stabilizer_output";
+inline const std::string kRunControl = "stabnet/run_control";
+inline const std::string kServiceStatus = "stabnet/service_status";
+inline const std::string kModelParameters = "stabnet/model_parameters";
+inline const std::string kRunResult = "stabnet/run_result";
+}  // namespace topic
+
+inline const std::string kStabnetVersion = "0.1.0";
+
+// Ids travel as bounded strings: refuse what would be truncated.
+inline void checkId(const std::string& id, const char* what) {
+    if (id.empty() || id.size() > 64) throw std::invalid_argument(std::string(what) + " must be 1 to 64 characters: '" + id + "'");
+}
+
+inline cosim::PlantState toIdl(const std::string& runId, const StepState& s) {
+    cosim::PlantState m;
+    m.run_id(runId.c_str());
+    m.step(s.step);
+    m.time_s(s.outputs.tS);
+    m.omega_pu(s.outputs.omegaPu);
+    m.dw_pu(s.outputs.dwPu);
+    m.delta_rad(s.outputs.deltaRad);
+    m.pe_pu(s.outputs.pePu);
+    m.qe_pu(s.outputs.qePu);
+    m.vt_pu(s.outputs.vtPu);
+    m.efd_pu(s.outputs.efdPu);
+    m.ifd_pu(s.outputs.ifdPu);
+    m.pm_pu(s.outputs.pmPu);
+    m.te_pu(s.outputs.tePu);
+    m.upss_pu(s.outputs.upssPu);
+    m.final_step(s.finalStep);
+    return m;
+}
+
+inline StepState fromIdl(const cosim::PlantState& m) {
+    StepState s;
+    s.step = m.step();
+    s.outputs.tS = m.time_s();
+    s.outputs.omegaPu = m.omega_pu();
+    s.outputs.dwPu = m.dw_pu();
+    s.outputs.deltaRad = m.delta_rad();
+    s.outputs.pePu = m.pe_pu();
+    s.outputs.qePu = m.qe_pu();
+    s.outputs.vtPu = m.vt_pu();
+    s.outputs.efdPu = m.efd_pu();
+    s.outputs.ifdPu = m.ifd_pu();
+    s.outputs.pmPu = m.pm_pu();
+    s.outputs.tePu = m.te_pu();
+    s.outputs.upssPu = m.upss_pu();
+    s.finalStep = m.final_step();
+    return s;
+}
+
+// Set by SIGINT/SIGTERM in the command line; every service loop polls it.
+std::atomic<bool>& stopRequested();
+
+}  // namespace stabnet::services

@@ -1,0 +1,71 @@
+// The interface every sampled stabilizer implements, whether it runs in the
+// plant's process (direct mode) or behind the stabilizer service on DDS.
+// At exchange step k it sees the plant's state at k and returns u(k), which
+// the plant holds over [k h, (k+1) h).
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stabilizers/lead_lag_pss.h"
+
+namespace stabnet::stabilizers {
+
+struct StabilizerInput {
+    std::uint64_t step = 0;
+    double tS = 0.0;
+    double dwPu = 0.0;
+    double pePu = 0.0;
+    double vtPu = 1.0;
+};
+
+class Stabilizer {
+public:
+    virtual ~Stabilizer() = default;
+    virtual std::string kind() const = 0;
+    virtual void reset() = 0;
+    virtual double step(const StabilizerInput& in) = 0;
+};
+
+// What a scenario's cosim.stabilizer section asks for.
+struct StabilizerConfig {
+    std::string kind = "none";                // "none" or "cpss"
+    std::optional<LeadLagPssParams> leadLag;  // for "cpss"
+};
+
+class NoStabilizer : public Stabilizer {
+public:
+    std::string kind() const override { return "none"; }
+    void reset() override {}
+    double step(const StabilizerInput&) override { return 0.0; }
+};
+
+class LeadLagStabilizer : public Stabilizer {
+public:
+    LeadLagStabilizer(const LeadLagPssParams& p, double stepS) : pss_(p, stepS) {}
+    std::string kind() const override { return "cpss"; }
+    void reset() override { pss_.reset(); }
+    double step(const StabilizerInput& in) override { return pss_.step(in.dwPu); }
+
+private:
+    LeadLagPss pss_;
+};
+
+// The kinds this build can make.
+inline std::vector<std::string> availableKinds() { return {"none", "cpss"}; }
+
+// Throws std::invalid_argument for an unknown kind or missing parameters.
+inline std::unique_ptr<Stabilizer> makeStabilizer(const StabilizerConfig& config, double stepS) {
+    if (config.kind == "none") return std::make_unique<NoStabilizer>();
+    if (config.kind == "cpss") {
+        if (!config.leadLag) throw std::invalid_argument("stabilizer kind cpss needs its lead-lag parameters");
+        return std::make_unique<LeadLagStabilizer>(*config.leadLag, stepS);
+    }
+    throw std::invalid_argument("unknown stabilizer kind '" + config.kind + "' (available: none, cpss)");
+}
+
+}  // namespace stabnet::stabilizers
