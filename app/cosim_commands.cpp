@@ -72,6 +72,7 @@ int runCommand(const RunOptions& o) {
         std::thread plantThread, stabilizerThread;
         std::exception_ptr serviceError;
         if (o.mode == RunMode::Embedded) {
+            dds.localOnly = true;  // everything is in this process: nothing needs to leave the host
             // A private partition unless one was given: concurrent embedded
             // runs on one machine never see each other.
             if (!o.partitionGiven) {

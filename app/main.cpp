@@ -131,6 +131,8 @@ int main(int argc, char** argv) {
         c->add_option("--partition", dds.partition, "DDS partition: runs in other partitions are invisible")
             ->capture_default_str();
         c->add_option("--qos", dds.qosFile, "QoS profiles XML (default: FASTRTPS_DEFAULT_PROFILES_FILE, else stabnet's)");
+        c->add_flag("--local", dds.localOnly,
+                    "This host only: shared memory and 127.0.0.1, no multicast (always on in --mode embedded)");
     };
     app::RunOptions runOptions;
     auto* run = cli.add_subcommand("run", "Run a scenario in lockstep with its stabilizer (cosim section)");

@@ -37,8 +37,9 @@ Participant::Participant(const ConnectionSettings& settings, const std::string& 
     loadProfiles(qosFileInUse(settings));
     auto* factory = DomainParticipantFactory::get_instance();
     DomainParticipantQos pq;
-    if (factory->get_participant_qos_from_profile("stabnet_participant", pq) != ReturnCode_t::RETCODE_OK)
-        throw DdsError("QoS profile 'stabnet_participant' not found in " + qosFileInUse(settings));
+    const std::string profile = settings.localOnly ? "stabnet_participant_local" : "stabnet_participant";
+    if (factory->get_participant_qos_from_profile(profile, pq) != ReturnCode_t::RETCODE_OK)
+        throw DdsError("QoS profile '" + profile + "' not found in " + qosFileInUse(settings));
     pq.name(name);
     participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domainId), pq);
     if (!participant_) throw DdsError("create_participant failed on domain " + std::to_string(settings.domainId));

@@ -31,6 +31,7 @@ struct ConnectionSettings {
     int domainId = 0;
     std::string partition = "stabnet";  // experiments in other partitions never see each other
     std::string qosFile;                // empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else stabnet's own
+    bool localOnly = false;             // this host only: shared memory and 127.0.0.1 (profile stabnet_participant_local)
 };
 
 // Which QoS file a service loads, and why (for logs and --help).

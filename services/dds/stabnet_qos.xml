@@ -7,9 +7,48 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>stabnet_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>stabnet_loopback_udp</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- Multi-host: Fast DDS's built-in transports (UDPv4 on every interface,
+         multicast discovery, shared memory between local processes). -->
     <participant profile_name="stabnet_participant">
       <rtps>
         <name>stabnet</name>
+      </rtps>
+    </participant>
+
+    <!-- This host only (`--local`, the embedded mode and every test): shared
+         memory, and UDP on 127.0.0.1 with unicast discovery; nothing leaves
+         the machine. -->
+    <participant profile_name="stabnet_participant_local">
+      <rtps>
+        <name>stabnet</name>
+        <userTransports>
+          <transport_id>stabnet_shm</transport_id>
+          <transport_id>stabnet_loopback_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
       </rtps>
     </participant>
 
