@@ -4,11 +4,12 @@ add_executable(stabnet_unit_tests
   analysis/ringdown_test.cpp
   plant/plant_test.cpp
   plant/scenario_test.cpp
+  services/lockstep_test.cpp
   stabilizers/lead_lag_pss_test.cpp
 )
 target_include_directories(stabnet_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_unit_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_analysis GTest::gtest_main stabnet_warnings)
+target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_lockstep stabnet_analysis GTest::gtest_main stabnet_warnings)
 gtest_discover_tests(stabnet_unit_tests DISCOVERY_TIMEOUT 60)
 
 # The command line, end to end on the shipped scenarios.
@@ -18,3 +19,10 @@ add_test(NAME cli_modal_json COMMAND stabnet modal ${PROJECT_SOURCE_DIR}/scenari
 set_tests_properties(cli_modal_json PROPERTIES PASS_REGULAR_EXPRESSION "\"damping_ratio\"")
 add_test(NAME cli_bad_scenario_fails COMMAND stabnet simulate ${CMAKE_CURRENT_SOURCE_DIR}/plant/data/unknown_key.yaml)
 set_tests_properties(cli_bad_scenario_fails PROPERTIES WILL_FAIL TRUE)
+
+# Lockstep over Fast DDS on this host only (shared memory + 127.0.0.1).
+add_executable(stabnet_dds_tests services/dds_test.cpp)
+target_include_directories(stabnet_dds_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(stabnet_dds_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(stabnet_dds_tests PRIVATE stabnet_services yaml-cpp GTest::gtest_main stabnet_warnings)
+gtest_discover_tests(stabnet_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
