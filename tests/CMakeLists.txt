@@ -26,3 +26,9 @@ target_include_directories(stabnet_dds_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_dds_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(stabnet_dds_tests PRIVATE stabnet_services yaml-cpp GTest::gtest_main stabnet_warnings)
 gtest_discover_tests(stabnet_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+
+add_test(NAME multiprocess_lockstep
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multiprocess_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(multiprocess_lockstep PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+add_test(NAME cli_run_embedded COMMAND stabnet run ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run)
+set_tests_properties(cli_run_embedded PROPERTIES PASS_REGULAR_EXPRESSION "outcome    stable" TIMEOUT 120)
