@@ -9,6 +9,7 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "app/bench_cosim.h"
 #include "app/cosim_commands.h"
 #include "app/trace_csv.h"
 #include "plant/config/scenario.h"
@@ -161,6 +162,16 @@ int main(int argc, char** argv) {
     stabCmd->add_flag("--once", once, "Exit after one run");
     addDds(stabCmd);
 
+    auto* bench = cli.add_subcommand("bench", "Benchmarks measured on this host");
+    auto* benchCosim = bench->add_subcommand("cosim", "Lockstep throughput next to a raw UDP loopback floor");
+    bench->require_subcommand(1);
+    std::string benchScenario = "scenarios/cosim_cpss_a.yaml";
+    int roundTrips = 20000;
+    benchCosim->add_option("--scenario", benchScenario, "Co-simulation scenario for the full lockstep")->capture_default_str();
+    benchCosim->add_option("--round-trips", roundTrips, "Round trips per transport measurement")
+        ->check(CLI::Range(100, 1000000))
+        ->capture_default_str();
+
     CLI11_PARSE(cli, argc, argv);
     app::installSignalHandlers();
     auto defaultId = [](const std::string& prefix) {
@@ -178,6 +189,7 @@ int main(int argc, char** argv) {
             runOptions.partitionGiven = run->count("--partition") > 0;
             return app::runCommand(runOptions);
         }
+        if (*benchCosim) return app::benchCosim(argv[0], benchScenario, roundTrips);
         if (*plantCmd) return app::plantCommand(dds, serviceId.empty() ? defaultId("plant") : serviceId, once);
         if (*stabCmd)
             return app::stabilizerCommand(dds, serviceId.empty() ? defaultId("stabilizer-" + kind) : serviceId, kind, once);

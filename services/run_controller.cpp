@@ -113,10 +113,13 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     bool finalSeen = false, resultSeen = false;
     cosim::RunResult result;
     auto lastProgress = Clock::now();
+    Clock::time_point firstState{}, finalState{};
     while (!(finalSeen && resultSeen)) {
         while (states_.take(st)) {
             if (st.run_id().to_string() != runId) continue;
             const StepState s = fromIdl(st);
+            if (s.step == 0) firstState = Clock::now();
+            if (s.finalStep) finalState = Clock::now();
             if (sink) sink(s);
             finalSeen = finalSeen || s.finalStep;
             lastProgress = Clock::now();
@@ -142,6 +145,7 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     report.counters.droppedUnknownSender = result.dropped_unknown_sender();
     report.counters.badValues = result.bad_values();
     report.flagged = result.flagged();
+    report.lockstepWallS = std::chrono::duration<double>(finalState - firstState).count();
     return report;
 }
 

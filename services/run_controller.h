@@ -23,6 +23,7 @@ struct RunReport {
     double peakAbsDwPu = 0.0;
     SampleCounters counters;
     bool flagged = false;
+    double lockstepWallS = 0.0;  // from the first recorded state to the final one
 };
 
 class RunController {
