@@ -67,8 +67,8 @@ DataWriter* Participant::createWriter(Topic* t, const std::string& profile) {
     return w;
 }
 
-DataReader* Participant::createReader(Topic* t, const std::string& profile) {
-    DataReader* r = subscriber_->create_datareader_with_profile(t, profile);
+DataReader* Participant::createReader(Topic* t, const std::string& profile, DataReaderListener* listener) {
+    DataReader* r = subscriber_->create_datareader_with_profile(t, profile, listener, StatusMask::data_available());
     if (!r) throw DdsError("create_datareader_with_profile('" + profile + "') failed on " + t->get_name());
     return r;
 }

@@ -9,12 +9,17 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -57,7 +62,8 @@ public:
         return t;
     }
     eprosima::fastdds::dds::DataWriter* createWriter(eprosima::fastdds::dds::Topic* t, const std::string& profile);
-    eprosima::fastdds::dds::DataReader* createReader(eprosima::fastdds::dds::Topic* t, const std::string& profile);
+    eprosima::fastdds::dds::DataReader* createReader(eprosima::fastdds::dds::Topic* t, const std::string& profile,
+                                                     eprosima::fastdds::dds::DataReaderListener* listener = nullptr);
     const ConnectionSettings& settings() const { return settings_; }
 
 private:
@@ -93,13 +99,45 @@ private:
     eprosima::fastdds::dds::DataWriter* writer_;
 };
 
+// Wakes a waiting thread when data arrives. The listener runs on Fast DDS's
+// thread and only signals: the samples are taken, and the simulation state
+// touched, on the caller's thread.
+class DataSignal : public eprosima::fastdds::dds::DataReaderListener {
+public:
+    void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+        {
+            std::lock_guard<std::mutex> lock(m_);
+            arrivals_.fetch_add(1, std::memory_order_release);
+        }
+        cv_.notify_one();
+    }
+    // True if data arrived since the last call (or arrives within timeout).
+    bool wait(std::chrono::nanoseconds timeout) {
+        std::unique_lock<std::mutex> lock(m_);
+        const bool got = cv_.wait_for(lock, timeout, [&] { return arrivals_.load(std::memory_order_acquire) != seen_; });
+        seen_ = arrivals_.load(std::memory_order_acquire);
+        return got;
+    }
+
+private:
+    std::mutex m_;
+    std::condition_variable cv_;
+    std::atomic<std::uint64_t> arrivals_{0};
+    std::uint64_t seen_ = 0;
+};
+
 template <class T, class PubSubType>
 class Reader {
 public:
     Reader(Participant& p, const std::string& topicName, const std::string& profile)
-        : reader_(p.createReader(p.topic<PubSubType>(topicName), profile)) {}
-    // Waits up to `timeout` for an unread sample; true if one is there.
-    bool wait(std::chrono::nanoseconds timeout) { return reader_->wait_for_unread_message(toDuration(timeout)); }
+        : signal_(std::make_unique<DataSignal>()),
+          reader_(p.createReader(p.topic<PubSubType>(topicName), profile, signal_.get())) {}
+    ~Reader() { reader_->set_listener(nullptr); }
+    Reader(const Reader&) = delete;
+    Reader& operator=(const Reader&) = delete;
+    // Waits up to `timeout` for data; true if some arrived. Callers take()
+    // until it returns false before waiting again.
+    bool wait(std::chrono::nanoseconds timeout) { return signal_->wait(timeout); }
     // Takes the next valid sample (skipping disposal notices); false if none.
     bool take(T& sample) {
         eprosima::fastdds::dds::SampleInfo info;
@@ -114,6 +152,7 @@ public:
     }
 
 private:
+    std::unique_ptr<DataSignal> signal_;
     eprosima::fastdds::dds::DataReader* reader_;
 };
 
