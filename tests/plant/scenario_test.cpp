@@ -118,3 +118,29 @@ TEST(ScenarioFile, InfiniteBusVoltageGivenInsteadOfReactivePower) {
     auto q = buildPlant(parseScenario(t.str(), "ok.yaml"));
     EXPECT_NEAR(q->infiniteBusVoltage(), 0.98, 1e-6);
 }
+
+TEST(ScenarioFile, CosimStabilizerOfAnUnknownKindNamesTheAvailableOnes) {
+    ScenarioText t;
+    t.pss = "{model: none}";
+    std::string y = t.str();
+    y += "cosim: {exchange_step: 0.01, stabilizer: {kind: fuzzy}}\n";
+    const std::string msg = errorOf(y);
+    EXPECT_NE(msg.find("cosim.stabilizer.kind"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("available: none, cpss"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("bad.yaml:" + std::to_string(lineOf(y, "cosim:")) + ":"), std::string::npos) << msg;
+}
+
+TEST(ScenarioFile, EmbeddedPssAndExternalStabilizerTogetherIsAnError) {
+    std::string y = ScenarioText{}.str();  // its pss is the embedded CPSS
+    y += "cosim: {stabilizer: {kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}}\n";
+    const std::string msg = errorOf(y);
+    EXPECT_NE(msg.find("cosim.stabilizer"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("embedded PSS"), std::string::npos) << msg;
+}
+
+TEST(ScenarioFile, CosimExchangeStepOutOfRangeIsAnError) {
+    ScenarioText t;
+    t.pss = "{model: none}";
+    const std::string y = t.str() + "cosim: {exchange_step: 0.5}\n";
+    expectError(y, "cosim.exchange_step", "must lie in [1e-4, 0.1]", lineOf(y, "cosim:"));
+}
