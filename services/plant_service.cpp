@@ -99,7 +99,9 @@ void PlantService::runLockstep(const cosim::RunControl& command) {
         while (!gate.complete()) {
             const auto left = deadline - Clock::now();
             if (left <= Clock::duration::zero() || stopRequested()) break;
-            if (!outputs_.wait(std::min<Clock::duration>(left, std::chrono::milliseconds(100)))) continue;
+            // Take whatever is there even if no wake-up came: a missed
+            // notification must cost at most one wait, never the run.
+            outputs_.wait(std::min<Clock::duration>(left, std::chrono::milliseconds(100)));
             while (outputs_.take(out))
                 gate.offer(out.run_id().to_string(), out.stabilizer_id().to_string(), out.step(), out.upss_pu());
         }
@@ -123,6 +125,8 @@ void PlantService::runLockstep(const cosim::RunControl& command) {
 
 void PlantService::publishResult(const std::string& runId, const std::string& outcome, const std::string& reason,
                                  const LockstepPlant* plant, const SampleCounters& c) {
+    // The last states must reach the recorders before the result says "done".
+    state_.waitForAcknowledgments(std::chrono::seconds(5));
     cosim::RunResult r;
     r.run_id(runId.c_str());
     r.outcome(outcome.c_str());
@@ -132,14 +136,9 @@ void PlantService::publishResult(const std::string& runId, const std::string& ou
         r.t_stop_s(plant->state().outputs.tS);
         r.peak_abs_dw_pu(plant->summary().peakAbsDwPu);
     }
-    r.dropped_other_run(c.droppedOtherRun);
-    r.dropped_stale(c.droppedStale);
-    r.dropped_future(c.droppedFuture);
-    r.dropped_duplicate(c.droppedDuplicate);
-    r.dropped_unknown_sender(c.droppedUnknownSender);
-    r.bad_values(c.badValues);
-    r.flagged(c.badValues > 0);
+    setCounters(r, c);
     results_.write(r);
+    results_.waitForAcknowledgments(std::chrono::seconds(5));
 }
 
 }  // namespace stabnet::services

@@ -113,6 +113,7 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     bool finalSeen = false, resultSeen = false;
     cosim::RunResult result;
     auto lastProgress = Clock::now();
+    Clock::time_point resultTime{};
     Clock::time_point firstState{}, finalState{};
     while (!(finalSeen && resultSeen)) {
         while (states_.take(st)) {
@@ -125,7 +126,14 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
             lastProgress = Clock::now();
         }
         while (!resultSeen && results_.take(result))
-            if (result.run_id().to_string() == runId) resultSeen = true;
+            if (result.run_id().to_string() == runId) {
+                resultSeen = true;
+                resultTime = Clock::now();
+            }
+        // A run that ended before its first step (peers never matched) has a
+        // result but no final state: the two topics are not ordered, so give
+        // the final state a moment to arrive, then stop waiting for it.
+        if (resultSeen && !finalSeen && Clock::now() - resultTime > std::chrono::seconds(2)) break;
         if (stopRequested()) {
             send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
             throw std::runtime_error("run " + runId + " stopped by signal");
@@ -138,12 +146,7 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     report.reason = result.reason().to_string();
     report.steps = result.steps();
     report.peakAbsDwPu = result.peak_abs_dw_pu();
-    report.counters.droppedOtherRun = result.dropped_other_run();
-    report.counters.droppedStale = result.dropped_stale();
-    report.counters.droppedFuture = result.dropped_future();
-    report.counters.droppedDuplicate = result.dropped_duplicate();
-    report.counters.droppedUnknownSender = result.dropped_unknown_sender();
-    report.counters.badValues = result.bad_values();
+    report.counters = countersOf(result);
     report.flagged = result.flagged();
     report.lockstepWallS = std::chrono::duration<double>(finalState - firstState).count();
     return report;

@@ -41,6 +41,10 @@ void StabilizerService::serve(bool once) {
         const auto deadline = Clock::now() + std::chrono::seconds(10);
         while ((states_.matchedWriters() < 1 || outputs_.matchedReaders() < 1) && Clock::now() < deadline)
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        if (states_.matchedWriters() < 1 || outputs_.matchedReaders() < 1) {
+            announce(cosim::SERVICE_IDLE, runId, "no plant matched on the step topics within 10 s");
+            continue;
+        }
         announce(cosim::SERVICE_READY, runId);
         serveRun(runId, *model);
         announce(cosim::SERVICE_IDLE);

@@ -66,6 +66,27 @@ inline StepState fromIdl(const cosim::PlantState& m) {
     return s;
 }
 
+inline void setCounters(cosim::RunResult& r, const SampleCounters& c) {
+    r.dropped_other_run(c.droppedOtherRun);
+    r.dropped_stale(c.droppedStale);
+    r.dropped_future(c.droppedFuture);
+    r.dropped_duplicate(c.droppedDuplicate);
+    r.dropped_unknown_sender(c.droppedUnknownSender);
+    r.bad_values(c.badValues);
+    r.flagged(c.badValues > 0);
+}
+
+inline SampleCounters countersOf(const cosim::RunResult& r) {
+    SampleCounters c;
+    c.droppedOtherRun = r.dropped_other_run();
+    c.droppedStale = r.dropped_stale();
+    c.droppedFuture = r.dropped_future();
+    c.droppedDuplicate = r.dropped_duplicate();
+    c.droppedUnknownSender = r.dropped_unknown_sender();
+    c.badValues = r.bad_values();
+    return c;
+}
+
 // Set by SIGINT/SIGTERM in the command line; every service loop polls it.
 std::atomic<bool>& stopRequested();
 

@@ -89,6 +89,12 @@ public:
     void write(T& sample) {
         if (!writer_->write(&sample)) throw DdsError("DataWriter::write failed on " + writer_->get_topic()->get_name());
     }
+    // Blocks until every matched reader acknowledged what was written (or
+    // the timeout passes): call before a service exits, or the last samples
+    // die with the writer.
+    bool waitForAcknowledgments(std::chrono::nanoseconds timeout) {
+        return writer_->wait_for_acknowledgments(toDuration(timeout)) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    }
     int matchedReaders() const {
         eprosima::fastdds::dds::PublicationMatchedStatus s;
         writer_->get_publication_matched_status(s);

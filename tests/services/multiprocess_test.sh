@@ -12,6 +12,11 @@ PARTITION="mp-test-$$"
 DOMAIN=23
 pids=()
 cleanup() {
+  rc=$?
+  if [ $rc -ne 0 ]; then
+    for f in "$WORK"/*.log; do echo "== $f"; cat "$f"; done
+    [ -f "$WORK/external/cosim_cpss_a_summary.json" ] && cat "$WORK/external/cosim_cpss_a_summary.json"
+  fi
   for p in "${pids[@]:-}"; do kill "$p" 2>/dev/null || true; done
   wait 2>/dev/null || true
   rm -rf "$WORK"
