@@ -16,9 +16,9 @@
         <transport_id>stabnet_loopback_udp</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
-        <!-- Unicast discovery reaches participant ids 0..63 on this host
+        <!-- Unicast discovery reaches participant ids 0..127 on this host
              (Fast DDS numbers participants per process without reuse). -->
-        <maxInitialPeersRange>64</maxInitialPeersRange>
+        <maxInitialPeersRange>128</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 
