@@ -80,8 +80,15 @@ int runCommand(const RunOptions& o) {
                 dds.partition = "stabnet-embedded-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
             }
             plantService = std::make_unique<services::PlantService>(dds, "embedded-plant");
-            stabilizerService = std::make_unique<services::StabilizerService>(dds, "embedded-stabilizer-" + sc.cosim.stabilizer.kind,
-                                                                              sc.cosim.stabilizer.kind);
+            std::shared_ptr<const stabilizers::ann::AnnModel> annModel;
+            if (sc.cosim.stabilizer.kind == "ann") {
+                if (sc.cosim.stabilizer.annModelDir.empty())
+                    throw std::invalid_argument(o.scenarioFile + ": cosim.stabilizer.model: an ann stabilizer needs its model directory");
+                annModel = std::make_shared<const stabilizers::ann::AnnModel>(
+                    stabilizers::ann::loadModelDirectory(sc.cosim.stabilizer.annModelDir));
+            }
+            stabilizerService = std::make_unique<services::StabilizerService>(
+                dds, "embedded-stabilizer-" + sc.cosim.stabilizer.kind, sc.cosim.stabilizer.kind, annModel);
             auto guard = [&serviceError](auto&& f) {
                 return [&serviceError, f] {
                     try {
@@ -142,8 +149,11 @@ int plantCommand(const services::dds::ConnectionSettings& dds, const std::string
 }
 
 int stabilizerCommand(const services::dds::ConnectionSettings& dds, const std::string& id, const std::string& kind,
-                      bool once) {
-    services::StabilizerService service(dds, id, kind);
+                      const std::string& modelDir, bool once) {
+    std::shared_ptr<const stabilizers::ann::AnnModel> annModel;
+    if (!modelDir.empty())
+        annModel = std::make_shared<const stabilizers::ann::AnnModel>(stabilizers::ann::loadModelDirectory(modelDir));
+    services::StabilizerService service(dds, id, kind, annModel);
     std::cout << "stabilizer service " << id << " (" << kind << ") on domain " << dds.domainId << ", partition "
               << dds.partition << std::endl;
     service.serve(once);

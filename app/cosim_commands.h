@@ -20,8 +20,9 @@ struct RunOptions {
 
 int runCommand(const RunOptions& options);
 int plantCommand(const services::dds::ConnectionSettings& dds, const std::string& id, bool once);
+// modelDir: the trained neural PSS (kind ann), empty otherwise.
 int stabilizerCommand(const services::dds::ConnectionSettings& dds, const std::string& id, const std::string& kind,
-                      bool once);
+                      const std::string& modelDir, bool once);
 // SIGINT and SIGTERM end services cleanly.
 void installSignalHandlers();
 

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "app/ann_commands.h"
 #include "app/bench_cosim.h"
 #include "app/cosim_commands.h"
 #include "app/trace_csv.h"
@@ -157,7 +158,10 @@ int main(int argc, char** argv) {
 
     auto* stabCmd = cli.add_subcommand("stabilizer", "Serve as a stabilizer");
     std::string kind = "none";
-    stabCmd->add_option("--kind", kind, "Stabilizer kind")->check(CLI::IsMember({"none", "cpss"}))->capture_default_str();
+    std::string modelDir;
+    stabCmd->add_option("--kind", kind, "Stabilizer kind")->check(CLI::IsMember({"none", "cpss", "ann"}))->capture_default_str();
+    stabCmd->add_option("--model", modelDir, "Trained neural PSS directory (identifier.json, controller.json) for --kind ann")
+        ->check(CLI::ExistingDirectory);
     stabCmd->add_option("--id", serviceId, "Service id (default stabilizer-<kind>-<host>-<pid>)");
     stabCmd->add_flag("--once", once, "Exit after one run");
     addDds(stabCmd);
@@ -172,6 +176,8 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(100, 1000000))
         ->capture_default_str();
 
+    auto runAnnCommand = app::addAnnCommands(cli);
+
     CLI11_PARSE(cli, argc, argv);
     app::installSignalHandlers();
     auto defaultId = [](const std::string& prefix) {
@@ -180,6 +186,7 @@ int main(int argc, char** argv) {
         return (prefix + "-" + host + "-" + std::to_string(getpid())).substr(0, 64);
     };
     try {
+        if (const int rc = runAnnCommand(); rc >= 0) return rc;
         if (*sim) return simulate(simFile, outDir);
         if (*mod) return modal(modFile, asJson);
         if (*run) {
@@ -191,8 +198,11 @@ int main(int argc, char** argv) {
         }
         if (*benchCosim) return app::benchCosim(argv[0], benchScenario, roundTrips);
         if (*plantCmd) return app::plantCommand(dds, serviceId.empty() ? defaultId("plant") : serviceId, once);
-        if (*stabCmd)
-            return app::stabilizerCommand(dds, serviceId.empty() ? defaultId("stabilizer-" + kind) : serviceId, kind, once);
+        if (*stabCmd) {
+            if (kind == "ann" && modelDir.empty()) throw std::invalid_argument("--kind ann needs --model DIR");
+            return app::stabilizerCommand(dds, serviceId.empty() ? defaultId("stabilizer-" + kind) : serviceId, kind, modelDir,
+                                          once);
+        }
     } catch (const std::exception& e) {
         std::cerr << "error: " << e.what() << "\n";
         return 1;

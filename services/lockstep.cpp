@@ -1,5 +1,7 @@
 #include "services/lockstep.h"
 
+#include "stabilizers/registry.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -87,8 +89,14 @@ void LockstepPlant::advance(double upssK) {
 void LockstepPlant::abort(const std::string& reason) { abortReason_ = reason; }
 
 DirectRunResult runDirect(const plant::Scenario& scenario, const std::function<void(const StepState&)>& sink) {
-    LockstepPlant plant(scenario);
     auto stabilizer = stabilizers::makeStabilizer(scenario.cosim.stabilizer, scenario.cosim.exchangeStepS);
+    return runDirect(scenario, *stabilizer, sink);
+}
+
+DirectRunResult runDirect(const plant::Scenario& scenario, stabilizers::Stabilizer& stabilizerRef,
+                          const std::function<void(const StepState&)>& sink) {
+    stabilizers::Stabilizer* stabilizer = &stabilizerRef;
+    LockstepPlant plant(scenario);
     OutputGate gate("direct", {"direct"}, scenario.cosim);
     while (true) {
         const StepState s = plant.state();

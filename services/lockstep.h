@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "plant/config/scenario.h"
+#include "stabilizers/stabilizer.h"
 
 namespace stabnet::services {
 
@@ -92,5 +93,9 @@ struct DirectRunResult {
     SampleCounters counters;
 };
 DirectRunResult runDirect(const plant::Scenario& scenario, const std::function<void(const StepState&)>& sink);
+// The same with a stabilizer the caller owns (identification signals,
+// controller training episodes).
+DirectRunResult runDirect(const plant::Scenario& scenario, stabilizers::Stabilizer& stabilizer,
+                          const std::function<void(const StepState&)>& sink);
 
 }  // namespace stabnet::services

@@ -4,18 +4,23 @@
 #include <chrono>
 #include <thread>
 
+#include "stabilizers/registry.h"
+
 namespace stabnet::services {
 
 using Clock = std::chrono::steady_clock;
 
 StabilizerService::StabilizerService(const dds::ConnectionSettings& settings, const std::string& serviceId,
-                                     const std::string& kind)
+                                     const std::string& kind,
+                                     std::shared_ptr<const stabilizers::ann::AnnModel> annModel)
     : ServiceBase(settings, serviceId, "stabilizer", kind),
+      annModel_(std::move(annModel)),
       states_(participant_, topic::kPlantState, "step_reader"),
       outputs_(participant_, topic::kStabilizerOutput, "step_writer") {
     const auto kinds = stabilizers::availableKinds();
     if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
         throw std::invalid_argument("unknown stabilizer kind '" + kind + "'");
+    if (kind == "ann" && !annModel_) throw std::invalid_argument("a stabilizer service of kind ann needs a trained model (--model DIR)");
 }
 
 void StabilizerService::serve(bool once) {
@@ -32,7 +37,7 @@ void StabilizerService::serve(bool once) {
             if (sc.cosim.stabilizer.kind != kind_)
                 throw std::invalid_argument("the run asks for stabilizer kind '" + sc.cosim.stabilizer.kind +
                                             "', this service is '" + kind_ + "'");
-            model = stabilizers::makeStabilizer(sc.cosim.stabilizer, command.exchange_step_s());
+            model = stabilizers::makeStabilizer(sc.cosim.stabilizer, command.exchange_step_s(), annModel_.get());
         } catch (const std::exception& e) {
             announce(cosim::SERVICE_IDLE, runId, e.what());
             continue;

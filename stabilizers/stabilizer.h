@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "stabilizers/ann/assurance_settings.h"
 #include "stabilizers/lead_lag_pss.h"
 
 namespace stabnet::stabilizers {
@@ -33,8 +34,10 @@ public:
 
 // What a scenario's cosim.stabilizer section asks for.
 struct StabilizerConfig {
-    std::string kind = "none";                // "none" or "cpss"
-    std::optional<LeadLagPssParams> leadLag;  // for "cpss"
+    std::string kind = "none";                // "none", "cpss" or "ann"
+    std::optional<LeadLagPssParams> leadLag;  // "cpss": its parameters; "ann": the fallback's
+    std::string annModelDir;                  // "ann": identifier.json + controller.json (resolved path)
+    ann::AssuranceSettings assurance;         // "ann"
 };
 
 class NoStabilizer : public Stabilizer {
@@ -55,17 +58,7 @@ private:
     LeadLagPss pss_;
 };
 
-// The kinds this build can make.
-inline std::vector<std::string> availableKinds() { return {"none", "cpss"}; }
-
-// Throws std::invalid_argument for an unknown kind or missing parameters.
-inline std::unique_ptr<Stabilizer> makeStabilizer(const StabilizerConfig& config, double stepS) {
-    if (config.kind == "none") return std::make_unique<NoStabilizer>();
-    if (config.kind == "cpss") {
-        if (!config.leadLag) throw std::invalid_argument("stabilizer kind cpss needs its lead-lag parameters");
-        return std::make_unique<LeadLagStabilizer>(*config.leadLag, stepS);
-    }
-    throw std::invalid_argument("unknown stabilizer kind '" + config.kind + "' (available: none, cpss)");
-}
+// The kinds this build can make (stabilizers/registry.h makes them).
+inline std::vector<std::string> availableKinds() { return {"none", "cpss", "ann"}; }
 
 }  // namespace stabnet::stabilizers

@@ -6,10 +6,12 @@ add_executable(stabnet_unit_tests
   plant/scenario_test.cpp
   services/lockstep_test.cpp
   stabilizers/lead_lag_pss_test.cpp
+  stabilizers/ann_network_test.cpp
+  stabilizers/ann_pss_test.cpp
 )
 target_include_directories(stabnet_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_unit_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_lockstep stabnet_analysis GTest::gtest_main stabnet_warnings)
+target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_lockstep stabnet_stabilizers stabnet_phases stabnet_analysis GTest::gtest_main stabnet_warnings)
 gtest_discover_tests(stabnet_unit_tests DISCOVERY_TIMEOUT 60)
 
 # The command line, end to end on the shipped scenarios.

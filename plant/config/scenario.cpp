@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -292,6 +293,42 @@ void readPss(MapReader& r, Scenario& sc) {
     }
 }
 
+// kind: ann. model: a directory relative to the scenario file; fallback:
+// the CPSS that takes over (lead-lag keys); assurance: the supervisor.
+void readAnnStabilizer(MapReader& st, stabilizers::StabilizerConfig& config) {
+    if (st.has("model")) {
+        const std::filesystem::path model(st.text("model"));
+        config.annModelDir = model.is_absolute() ? model.string()
+                                                 : (std::filesystem::path(st.file()).parent_path() / model).string();
+    }
+    if (auto node = st.optionalChild("fallback")) {
+        MapReader f(*node, st.field("fallback"), st.file());
+        config.leadLag = readLeadLagPss(f);
+        f.finish();
+        validateAt(f, [&] { config.leadLag->validate(); });
+    }
+    if (auto node = st.optionalChild("assurance")) {
+        MapReader a(*node, st.field("assurance"), st.file());
+        auto& s = config.assurance;
+        s.rateLimitPuPerS = a.number("rate_limit", s.rateLimitPuPerS);
+        s.supervisorEnabled = a.flag("supervisor", s.supervisorEnabled);
+        s.residualSigmas = a.number("residual_sigmas", s.residualSigmas);
+        s.residualHoldS = a.number("residual_hold", s.residualHoldS);
+        s.envelopeMargin = a.number("envelope_margin", s.envelopeMargin);
+        s.envelopeHoldS = a.number("envelope_hold", s.envelopeHoldS);
+        s.saturationHoldS = a.number("saturation_hold", s.saturationHoldS);
+        s.transferTimeS = a.number("transfer_time", s.transferTimeS);
+        a.finish();
+        try {
+            s.validate();
+        } catch (const std::invalid_argument& e) {
+            const std::string what = e.what();
+            const std::string key = what.substr(0, what.find(':'));
+            a.failAt(key, what.substr(what.find(':') + 2));
+        }
+    }
+}
+
 void readCosim(MapReader& r, Scenario& sc) {
     CosimSettings& c = sc.cosim;
     c.exchangeStepS = r.number("exchange_step", 0.01);
@@ -315,6 +352,8 @@ void readCosim(MapReader& r, Scenario& sc) {
         if (c.stabilizer.kind == "cpss") {
             c.stabilizer.leadLag = readLeadLagPss(st);
             validateAt(st, [&] { c.stabilizer.leadLag->validate(); });
+        } else if (c.stabilizer.kind == "ann") {
+            readAnnStabilizer(st, c.stabilizer);
         } else if (c.stabilizer.kind != "none") {
             std::string kinds;
             for (const auto& k : stabilizers::availableKinds()) kinds += (kinds.empty() ? "" : ", ") + k;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "stabilizers/stabilizer.h"
+#include "stabilizers/registry.h"
 
 using namespace stabnet::stabilizers;
 
@@ -15,14 +15,24 @@ TEST(SampledCpss, RestsAtZeroSaturatesAndRejectsNonFiniteInput) {
     EXPECT_NEAR(pss.step(1.0), 0.1, 1e-12);  // a large step saturates at VSmax
 }
 
+namespace {
+StabilizerConfig config(const std::string& kind, std::optional<LeadLagPssParams> p = std::nullopt) {
+    StabilizerConfig c;
+    c.kind = kind;
+    c.leadLag = p;
+    return c;
+}
+}  // namespace
+
 TEST(StabilizerFactory, MakesTheKnownKindsAndNamesTheOthers) {
-    EXPECT_EQ(makeStabilizer({"none", std::nullopt}, 0.01)->kind(), "none");
-    EXPECT_EQ(makeStabilizer({"cpss", LeadLagPssParams{}}, 0.01)->kind(), "cpss");
-    EXPECT_THROW(makeStabilizer({"cpss", std::nullopt}, 0.01), std::invalid_argument);
+    EXPECT_EQ(makeStabilizer(config("none"), 0.01)->kind(), "none");
+    EXPECT_EQ(makeStabilizer(config("cpss", LeadLagPssParams{}), 0.01)->kind(), "cpss");
+    EXPECT_THROW(makeStabilizer(config("cpss"), 0.01), std::invalid_argument);
+    EXPECT_THROW(makeStabilizer(config("ann"), 0.01), std::invalid_argument);  // no model
     try {
-        makeStabilizer({"fuzzy", std::nullopt}, 0.01);
+        makeStabilizer(config("fuzzy"), 0.01);
         FAIL();
     } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("available: none, cpss"), std::string::npos);
+        EXPECT_NE(std::string(e.what()).find("available: none, cpss, ann"), std::string::npos);
     }
 }

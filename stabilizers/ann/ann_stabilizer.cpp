@@ -1,0 +1,113 @@
+#include "stabilizers/ann/ann_stabilizer.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stabnet::stabilizers::ann {
+
+AnnStabilizer::AnnStabilizer(AnnModel model, std::unique_ptr<Stabilizer> fallback, const AssuranceSettings& assurance,
+                             double stepS, std::optional<ControllerTrainingSettings> onlineTraining)
+    : model_(std::move(model)),
+      fallback_(std::move(fallback)),
+      assurance_(assurance),
+      stepS_(stepS),
+      supervisor_(assurance, model_.identifier.residualSigmaPu, model_.identifier.omegaScale()) {
+    assurance_.validate();
+    if (!fallback_ && assurance_.supervisorEnabled)
+        throw std::invalid_argument("the neural PSS's supervisor needs a fallback stabilizer");
+    if (std::abs(model_.controller.sampleTimeS() - stepS) > 1e-9 * stepS)
+        throw std::invalid_argument("the neural PSS was trained at a sample time of " +
+                                    std::to_string(model_.controller.sampleTimeS()) + " s, the run's exchange step is " +
+                                    std::to_string(stepS) + " s");
+    if (onlineTraining) trainer_.emplace(model_.identifier, model_.controller, *onlineTraining);
+    const auto& c = model_.controller.structure();
+    history_ = SignalHistory(static_cast<std::size_t>(
+        std::max({model_.identifier.structure().delays + 1, c.speedDelays + 1, c.outputDelays, 1})));
+    reset();
+}
+
+void AnnStabilizer::reset() {
+    history_.reset(1.0, 0.0);
+    started_ = false;
+    predictedOmega_ = lastResidual_ = std::numeric_limits<double>::quiet_NaN();
+    lastOutput_ = transferOffset_ = handOverTimeS_ = 0.0;
+    handOvers_.clear();
+    trainingLog_.clear();
+    supervisor_.reset();
+    if (fallback_) fallback_->reset();
+}
+
+double AnnStabilizer::step(const StabilizerInput& inRaw) {
+    // A non-finite speed never enters the networks or the fallback: they see
+    // the last finite one, and the hand-over below fires at once.
+    const bool inputFinite = std::isfinite(inRaw.dwPu);
+    StabilizerInput in = inRaw;
+    if (!inputFinite) in.dwPu = started_ ? history_.omega().front() - 1.0 : 0.0;
+    const double omega = 1.0 + in.dwPu;
+    if (!started_) {
+        history_.reset(omega, 0.0);  // at rest before the first sample
+        started_ = true;
+    } else {
+        history_.pushOmega(omega);
+    }
+    lastResidual_ = omega - predictedOmega_;
+    const double uFallback = fallback_ ? fallback_->step(in) : 0.0;
+    const double uMin = model_.controller.upssMinPu(), uMax = model_.controller.upssMaxPu();
+
+    double u = 0.0;
+    if (!handedOver()) {
+        const auto& c = model_.controller.structure();
+        std::vector<double> dw(static_cast<std::size_t>(c.speedDelays + 1)), pastU(static_cast<std::size_t>(std::max(c.outputDelays, 1)));
+        for (std::size_t j = 0; j < dw.size(); ++j) dw[j] = history_.omega()[j] - 1.0;
+        for (std::size_t j = 0; j < pastU.size(); ++j) pastU[j] = history_.upss()[j];
+        double uNeural;
+        if (trainer_) {
+            const TrainingStep s = trainer_->step(history_);
+            trainingLog_.push_back(s);
+            uNeural = s.upssPu;
+        } else {
+            uNeural = model_.controller.output(dw.data(), pastU.data());
+        }
+        std::optional<std::string> reason;
+        if (!std::isfinite(uNeural) || !inputFinite) {
+            reason = "non-finite neural controller output or input";
+            uNeural = lastOutput_;
+        } else {
+            const double band = 0.01 * (uMax - uMin);
+            const bool saturated = uNeural >= uMax - band || uNeural <= uMin + band;
+            reason = supervisor_.check(in.tS, lastResidual_, omega, saturated);
+        }
+        if (reason && fallback_) {
+            handOvers_.push_back({in.tS, *reason});
+            handOverTimeS_ = in.tS;
+            transferOffset_ = lastOutput_ - uFallback;  // continue from what the plant last received
+        } else {
+            u = uNeural;
+        }
+    }
+    if (handedOver()) {
+        const double age = in.tS - handOverTimeS_;
+        const double decay = assurance_.transferTimeS > 0.0 ? std::exp(-age / assurance_.transferTimeS) : 0.0;
+        u = uFallback + transferOffset_ * decay;
+    }
+    if (!std::isfinite(u)) u = 0.0;
+    if (assurance_.rateLimitPuPerS > 0.0) {
+        const double du = assurance_.rateLimitPuPerS * stepS_;
+        u = std::clamp(u, lastOutput_ - du, lastOutput_ + du);
+    }
+    u = std::clamp(u, uMin, uMax);
+    lastOutput_ = u;
+
+    // The NI's prediction of w(k+1) for the next residual.
+    const auto n = static_cast<std::size_t>(model_.identifier.structure().delays);
+    std::vector<double> w(n + 1), uu(n + 1);
+    for (std::size_t j = 0; j <= n; ++j) {
+        w[j] = history_.omega()[j];
+        uu[j] = j == 0 ? u : history_.upss()[j - 1];
+    }
+    predictedOmega_ = model_.identifier.predict(w.data(), uu.data());
+    history_.pushUpss(u);
+    return u;
+}
+
+}  // namespace stabnet::stabilizers::ann

@@ -1,0 +1,238 @@
+#include "stabilizers/ann/model_file.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace stabnet::stabilizers::ann {
+
+using nlohmann::json;
+
+namespace {
+
+json networkJson(const DenseNetwork& net) {
+    std::vector<double> w(net.weights().data(), net.weights().data() + net.weights().size());
+    return {{"layers", net.layerSizes()},
+            {"hidden_activation", "tanh"},
+            {"output_activation", toString(net.outputActivation())},
+            {"weights", w}};
+}
+
+// Reads fields with errors that name the document and the field.
+class Fields {
+public:
+    Fields(const json& j, std::string source, std::string path) : j_(j), source_(std::move(source)), path_(std::move(path)) {
+        if (!j_.is_object()) fail("must be an object");
+    }
+    [[noreturn]] void fail(const std::string& why, const std::string& field = "") const {
+        throw ModelFileError(source_ + ": " + (field.empty() ? path_ : path_ + (path_.empty() ? "" : ".") + field) + ": " + why);
+    }
+    const json& at(const std::string& field) const {
+        auto it = j_.find(field);
+        if (it == j_.end()) fail("missing", field);
+        return *it;
+    }
+    bool has(const std::string& field) const { return j_.contains(field); }
+    double number(const std::string& field) const {
+        const json& v = at(field);
+        if (!v.is_number()) fail("must be a number", field);
+        const double d = v.get<double>();
+        if (!std::isfinite(d)) fail("must be finite", field);
+        return d;
+    }
+    int integer(const std::string& field, int lo, int hi) const {
+        const json& v = at(field);
+        if (!v.is_number_integer()) fail("must be an integer", field);
+        const auto i = v.get<long long>();
+        if (i < lo || i > hi) fail("must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(i), field);
+        return static_cast<int>(i);
+    }
+    std::string string(const std::string& field) const {
+        const json& v = at(field);
+        if (!v.is_string()) fail("must be a string", field);
+        return v.get<std::string>();
+    }
+    Fields object(const std::string& field) const { return Fields(at(field), source_, path_.empty() ? field : path_ + "." + field); }
+    MinMax minMax(const std::string& field) const {
+        const Fields f = object(field);
+        MinMax m{f.number("min"), f.number("max")};
+        if (!(m.max > m.min)) f.fail("min must be < max");
+        return m;
+    }
+    const json& raw() const { return j_; }
+
+private:
+    const json& j_;
+    std::string source_, path_;
+};
+
+void checkHeader(const Fields& f, const std::string& role) {
+    if (f.string("format") != kModelFormat) f.fail("must be \"" + std::string(kModelFormat) + "\"", "format");
+    const int version = f.integer("version", 0, 1000000);
+    if (version != kModelVersion)
+        f.fail("version " + std::to_string(version) + " is not supported (this build reads version " +
+                   std::to_string(kModelVersion) + ")",
+               "version");
+    const std::string r = f.string("role");
+    if (r != role) f.fail("is \"" + r + "\", expected \"" + role + "\"", "role");
+}
+
+void readNetwork(const Fields& f, DenseNetwork& net) {
+    const Fields n = f.object("network");
+    const json& layers = n.at("layers");
+    if (!layers.is_array()) n.fail("must be an array of layer sizes", "layers");
+    std::vector<int> sizes;
+    for (const auto& l : layers) {
+        if (!l.is_number_integer()) n.fail("must hold integers", "layers");
+        sizes.push_back(l.get<int>());
+    }
+    if (sizes != net.layerSizes()) {
+        std::ostringstream want, got;
+        for (int s : net.layerSizes()) want << s << " ";
+        for (int s : sizes) got << s << " ";
+        n.fail("are [ " + got.str() + "], the structure fields give [ " + want.str() + "]", "layers");
+    }
+    if (n.string("hidden_activation") != "tanh") n.fail("must be \"tanh\"", "hidden_activation");
+    OutputActivation out;
+    try {
+        out = outputActivationFromString(n.string("output_activation"));
+    } catch (const std::invalid_argument& e) {
+        n.fail(e.what(), "output_activation");
+    }
+    if (out != net.outputActivation()) n.fail("must be \"" + toString(net.outputActivation()) + "\" for this role", "output_activation");
+    const json& w = n.at("weights");
+    if (!w.is_array()) n.fail("must be an array of numbers", "weights");
+    if (static_cast<int>(w.size()) != net.numWeights())
+        n.fail("has " + std::to_string(w.size()) + " values, the layers need " + std::to_string(net.numWeights()), "weights");
+    Eigen::VectorXd v(net.numWeights());
+    for (std::size_t i = 0; i < w.size(); ++i) {
+        if (!w[i].is_number()) n.fail("value " + std::to_string(i) + " is not a number", "weights");
+        v[static_cast<Eigen::Index>(i)] = w[i].get<double>();
+        if (!std::isfinite(v[static_cast<Eigen::Index>(i)])) n.fail("value " + std::to_string(i) + " is not finite", "weights");
+    }
+    net.setWeights(v);
+}
+
+}  // namespace
+
+json toJson(const NarxIdentifier& id, const json& training) {
+    return {{"format", kModelFormat},
+            {"version", kModelVersion},
+            {"role", "identifier"},
+            {"network", networkJson(id.network())},
+            {"identifier",
+             {{"model", "NARX"},
+              {"delays", id.structure().delays},
+              {"hidden_neurons", id.structure().hiddenNeurons},
+              {"sample_time_s", id.sampleTimeS()},
+              {"normalisation",
+               {{"omega_pu", {{"min", id.omegaScale().min}, {"max", id.omegaScale().max}}},
+                {"upss_pu", {{"min", id.upssScale().min}, {"max", id.upssScale().max}}}}},
+              {"residual_sigma_pu", id.residualSigmaPu}}},
+            {"training", training}};
+}
+
+json toJson(const NeuralController& c, const json& training) {
+    return {{"format", kModelFormat},
+            {"version", kModelVersion},
+            {"role", "controller"},
+            {"network", networkJson(c.network())},
+            {"controller",
+             {{"model", "TDNN"},
+              {"speed_delays", c.structure().speedDelays},
+              {"output_delays", c.structure().outputDelays},
+              {"hidden_neurons", c.structure().hiddenNeurons},
+              {"sample_time_s", c.sampleTimeS()},
+              {"dw_scale_pu", c.dwScalePu()},
+              {"upss_min_pu", c.upssMinPu()},
+              {"upss_max_pu", c.upssMaxPu()}}},
+            {"training", training}};
+}
+
+NarxIdentifier identifierFromJson(const json& j, const std::string& source) {
+    const Fields f(j, source, "");
+    checkHeader(f, "identifier");
+    const Fields s = f.object("identifier");
+    NarxStructure st;
+    st.delays = s.integer("delays", 0, 50);
+    st.hiddenNeurons = s.integer("hidden_neurons", 1, 1000);
+    const double h = s.number("sample_time_s");
+    if (!(h > 0.0)) s.fail("must be > 0", "sample_time_s");
+    const Fields norm = s.object("normalisation");
+    NarxIdentifier id(st, h, norm.minMax("omega_pu"), norm.minMax("upss_pu"));
+    id.residualSigmaPu = s.number("residual_sigma_pu");
+    if (id.residualSigmaPu < 0.0) s.fail("must be >= 0", "residual_sigma_pu");
+    readNetwork(f, id.network());
+    return id;
+}
+
+NeuralController controllerFromJson(const json& j, const std::string& source) {
+    const Fields f(j, source, "");
+    checkHeader(f, "controller");
+    const Fields s = f.object("controller");
+    ControllerStructure st;
+    st.speedDelays = s.integer("speed_delays", 0, 50);
+    st.outputDelays = s.integer("output_delays", 0, 50);
+    st.hiddenNeurons = s.integer("hidden_neurons", 1, 1000);
+    const double h = s.number("sample_time_s");
+    if (!(h > 0.0)) s.fail("must be > 0", "sample_time_s");
+    const double scale = s.number("dw_scale_pu");
+    if (!(scale > 0.0)) s.fail("must be > 0", "dw_scale_pu");
+    const double lo = s.number("upss_min_pu"), hi = s.number("upss_max_pu");
+    if (!(hi > lo)) s.fail("must be > upss_min_pu", "upss_max_pu");
+    NeuralController c(st, h, scale, lo, hi);
+    readNetwork(f, c.network());
+    return c;
+}
+
+void saveModel(const std::string& path, const json& model) {
+    const std::filesystem::path p(path);
+    if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream out(tmp);
+        if (!out) throw ModelFileError(path + ": cannot write");
+        out << std::setw(1) << model << "\n";
+        if (!out) throw ModelFileError(path + ": write failed");
+    }
+    std::filesystem::rename(tmp, path);  // a reader never sees half a model
+}
+
+json readModel(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw ModelFileError(path + ": cannot open");
+    try {
+        return json::parse(in);
+    } catch (const json::parse_error& e) {
+        throw ModelFileError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+    }
+}
+
+NarxIdentifier loadIdentifier(const std::string& path) {
+    try {
+        return identifierFromJson(readModel(path), path);
+    } catch (const std::invalid_argument& e) {
+        throw ModelFileError(path + ": " + e.what());
+    }
+}
+
+NeuralController loadController(const std::string& path) {
+    try {
+        return controllerFromJson(readModel(path), path);
+    } catch (const std::invalid_argument& e) {
+        throw ModelFileError(path + ": " + e.what());
+    }
+}
+
+AnnModel loadModelDirectory(const std::string& dir) {
+    const std::filesystem::path d(dir);
+    if (!std::filesystem::is_directory(d)) throw ModelFileError(dir + ": not a directory (expected identifier.json and controller.json in it)");
+    AnnModel m{loadIdentifier((d / "identifier.json").string()), loadController((d / "controller.json").string())};
+    if (std::abs(m.identifier.sampleTimeS() - m.controller.sampleTimeS()) > 1e-12)
+        throw ModelFileError(dir + ": the identifier's sample time differs from the controller's");
+    return m;
+}
+
+}  // namespace stabnet::stabilizers::ann

@@ -1,0 +1,122 @@
+// Neural controller (NC): a time-delay network that is the PSS,
+//
+//   u(k) = uMid + uHalf * tanh( g( dw(k), ..., dw(k-m), u(k-1), ..., u(k-p) ) )
+//
+// dw = w - 1 (pu), inputs scaled by dwScalePu and by the output range, 10
+// tanh hidden neurons by default; the tanh output keeps u inside the PSS
+// limits [uMin, uMax] by construction.
+//
+// Training (ControllerTrainer), online at every exchange step in closed loop
+// with the plant, through a frozen neural identifier (NI):
+//   1-step (the published scheme): J(k) = 1/2 (wd - w^(k+1))^2, wd = 1 pu,
+//     dJ/du(k) from back-propagation through the NI, then through the NC.
+//   N-step: the NI and the NC unrolled N steps from the measured history,
+//     J(k) = 1/N sum_i [ 1/2 (wd - w^(k+i))^2 + lambda/2 u(k+i-1)^2 ],
+//     back-propagated through time (the NC's own feedback included).
+// Speed errors are measured in the NI's normalised units (w / half its
+// training range) and u in units of its limit, so one learning rate suits
+// plants of any size. Plain gradient descent, with an optional clip on the
+// gradient norm.
+#pragma once
+
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "stabilizers/ann/dense_network.h"
+#include "stabilizers/ann/narx_identifier.h"
+
+namespace stabnet::stabilizers::ann {
+
+struct ControllerStructure {
+    int speedDelays = 2;   // m: dw(k..k-m)
+    int outputDelays = 2;  // p: u(k-1..k-p)
+    int hiddenNeurons = 10;
+    int numInputs() const { return speedDelays + 1 + outputDelays; }
+};
+
+class NeuralController {
+public:
+    NeuralController() = default;
+    NeuralController(ControllerStructure structure, double sampleTimeS, double dwScalePu, double upssMinPu,
+                     double upssMaxPu);
+
+    const ControllerStructure& structure() const { return structure_; }
+    double sampleTimeS() const { return sampleTimeS_; }
+    double dwScalePu() const { return dwScalePu_; }
+    double upssMinPu() const { return uMin_; }
+    double upssMaxPu() const { return uMax_; }
+    DenseNetwork& network() { return net_; }
+    const DenseNetwork& network() const { return net_; }
+
+    Eigen::VectorXd regressor(const double* dwNewestFirst, const double* pastUpssNewestFirst) const;
+    double output(const double* dwNewestFirst, const double* pastUpssNewestFirst) const;
+    // Output and its trace for back-propagation.
+    double output(const double* dwNewestFirst, const double* pastUpssNewestFirst, DenseNetwork::Trace& trace) const;
+    // Given dL/du, adds dL/dweights and writes dL/d(dw(k-i)) and dL/d(u(k-1-i)).
+    void backward(const DenseNetwork::Trace& trace, double dLossDu, Eigen::VectorXd& gradWeights,
+                  Eigen::VectorXd& dLossDdw, Eigen::VectorXd& dLossDpastU) const;
+
+private:
+    ControllerStructure structure_;
+    double sampleTimeS_ = 0.01;
+    double dwScalePu_ = 0.01;
+    double uMin_ = -0.1, uMax_ = 0.1;
+    DenseNetwork net_;
+};
+
+struct ControllerTrainingSettings {
+    int horizon = 1;             // N: 1 is the published scheme
+    double learningRate = 0.05;  // eta
+    double effortWeight = 0.0;   // lambda on (u / u limit)^2
+    double omegaRefPu = 1.0;     // wd
+    double gradientClip = 0.0;   // clip |dJ/dtheta| to this (0: no clip)
+};
+
+// What one online update saw (the study's Fig. 13 quantities).
+struct TrainingStep {
+    double upssPu = 0.0;             // u(k), applied
+    double predictedOmegaPu = 0.0;   // w^(k+1) from the NI
+    double errorPu = 0.0;            // wd - w^(k+1)
+    double backpropagatedError = 0.0;  // dJ/du(k)
+    double cost = 0.0;               // J(k)
+    double gradientNorm = 0.0;
+};
+
+// The measured history the NC and the NI need, newest first.
+class SignalHistory {
+public:
+    explicit SignalHistory(std::size_t length = 8) : length_(length) {}
+    void reset(double omegaPu, double upssPu);
+    void pushOmega(double omegaPu);  // w(k): a new step begins
+    void pushUpss(double upssPu);    // u(k) as applied
+    const std::deque<double>& omega() const { return omega_; }  // w(k), w(k-1), ...
+    const std::deque<double>& upss() const { return upss_; }    // u(k-1), u(k-2), ... (before pushUpss)
+
+private:
+    std::size_t length_;
+    std::deque<double> omega_, upss_;
+};
+
+class ControllerTrainer {
+public:
+    ControllerTrainer(const NarxIdentifier& identifier, NeuralController& controller, ControllerTrainingSettings settings);
+
+    // u(k) from the current weights for the history (w up to k, u up to k-1),
+    // then one gradient step on J(k). Returns what was seen.
+    TrainingStep step(const SignalHistory& history);
+
+    // J(k) and, when gradient is not null, dJ/dtheta at the current weights
+    // (the finite-difference tests call this).
+    double cost(const SignalHistory& history, Eigen::VectorXd* gradient, TrainingStep* detail = nullptr) const;
+
+    std::size_t historyLength() const;
+    const ControllerTrainingSettings& settings() const { return settings_; }
+
+private:
+    const NarxIdentifier& ni_;
+    NeuralController& nc_;
+    ControllerTrainingSettings settings_;
+};
+
+}  // namespace stabnet::stabilizers::ann
