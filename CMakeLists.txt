@@ -10,9 +10,9 @@ endif()
 
 option(STABNET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STABNET_BUILD_BENCH "Build the Google Benchmark programs" ON)
-# Eigen's kernels (network training) run about 2.4x faster with this CPU's
-# vector units (AVX2/FMA/AVX-512) than with the x86-64 baseline (SSE2).
-# Turn off for a binary that must run on other machines.
+# Eigen's kernels (network training) run about 2.3x faster with this CPU's
+# vector units (AVX2/FMA) than with the x86-64 baseline (SSE2). Turn off for
+# a binary that must run on other machines.
 option(STABNET_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 
 find_package(SUNDIALS 6.4 REQUIRED)
@@ -28,9 +28,10 @@ find_package(fastrtps 2.9 REQUIRED)
 add_library(stabnet_warnings INTERFACE)
 target_compile_options(stabnet_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
 if(STABNET_NATIVE)
-  # GCC 12's AVX-512 intrinsic headers raise false -Wmaybe-uninitialized
-  # warnings inside Eigen: not ours, and they would break -Werror.
-  add_compile_options(-march=native -Wno-maybe-uninitialized)
+  # Without AVX-512: GCC 12's AVX-512 intrinsic headers raise false
+  # -W(maybe-)uninitialized warnings inside Eigen, which break -Werror, and
+  # measured no faster for our matrix sizes.
+  add_compile_options(-march=native -mno-avx512f)
 endif()
 if(STABNET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

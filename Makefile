@@ -19,7 +19,7 @@ build: deps
 	cmake --build $(BUILD) -j$(JOBS)
 
 build-asan: deps
-	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSTABNET_SANITIZE=ON
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTABNET_SANITIZE=ON
 	cmake --build $(ASAN_BUILD) -j$(JOBS) --target stabnet_unit_tests
 
 demo: build
@@ -34,6 +34,7 @@ test: build build-asan
 
 bench: build
 	./$(BUILD)/stabnet_plant_bench
+	./$(BUILD)/stabnet_ann_bench
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) out

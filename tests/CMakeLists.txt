@@ -34,3 +34,8 @@ add_test(NAME multiprocess_lockstep
 set_tests_properties(multiprocess_lockstep PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 add_test(NAME cli_run_embedded COMMAND stabnet run ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run)
 set_tests_properties(cli_run_embedded PROPERTIES PASS_REGULAR_EXPRESSION "outcome    stable" TIMEOUT 120)
+
+# The neural PSS end to end from the command line, one process per service.
+add_test(NAME ann_pipeline
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stabilizers/ann_pipeline_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ann_pipeline PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

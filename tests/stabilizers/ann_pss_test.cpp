@@ -173,7 +173,8 @@ struct KnownPlant {
     }
 };
 
-NarxIdentifier identifyKnownPlant() {
+const NarxIdentifier& identifyKnownPlant() {
+    static const NarxIdentifier id = [] {
     MultisineSpec s;
     s.levelMinPu = -0.1;
     s.levelMaxPu = 0.1;
@@ -191,11 +192,13 @@ NarxIdentifier identifyKnownPlant() {
     ts.lm.maxEpochs = 200;
     IdentifierTrainingReport rep;
     return trainIdentifier(d, ts, rep);
+    }();
+    return id;
 }
 
 // Mean training cost of each episode: the plant starts from a speed kick.
 std::vector<double> trainOnKnownPlant(int horizon, int episodes) {
-    const NarxIdentifier id = identifyKnownPlant();
+    const NarxIdentifier& id = identifyKnownPlant();
     NeuralController nc({2, 2, 10}, 0.01, 0.01, -0.1, 0.1);
     nc.network().initialise(5);
     ControllerTrainingSettings s;
