@@ -65,6 +65,8 @@ int runCommand(const RunOptions& o) {
         reason = r.summary.reason;
         summary["peak_abs_dw_pu"] = r.summary.peakAbsDwPu;
         summary["samples"] = countersJson(r.counters);
+        summary["stabilizer_events"] = r.stabilizerEvents;
+        for (const auto& e : r.stabilizerEvents) std::cout << "stabilizer " << e << "\n";
     } else {
         services::dds::ConnectionSettings dds = o.dds;
         std::unique_ptr<services::PlantService> plantService;

@@ -107,7 +107,7 @@ DirectRunResult runDirect(const plant::Scenario& scenario, stabilizers::Stabiliz
         gate.offer("direct", "direct", s.step, stabilizer->step(in));
         plant.advance(gate.combined());
     }
-    return {plant.summary(), gate.counters()};
+    return {plant.summary(), gate.counters(), stabilizer->eventLog()};
 }
 
 }  // namespace stabnet::services

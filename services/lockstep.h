@@ -91,6 +91,7 @@ private:
 struct DirectRunResult {
     plant::RunSummary summary;
     SampleCounters counters;
+    std::vector<std::string> stabilizerEvents;
 };
 DirectRunResult runDirect(const plant::Scenario& scenario, const std::function<void(const StepState&)>& sink);
 // The same with a stabilizer the caller owns (identification signals,

@@ -30,6 +30,9 @@ public:
     virtual std::string kind() const = 0;
     virtual void reset() = 0;
     virtual double step(const StabilizerInput& in) = 0;
+    // What happened inside during the run worth a line in its report
+    // ("t=1.23 s: hand-over to the fallback: ..."); empty for most kinds.
+    virtual std::vector<std::string> eventLog() const { return {}; }
 };
 
 // What a scenario's cosim.stabilizer section asks for.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace stabnet::stabilizers::ann {
 
@@ -24,6 +25,16 @@ AnnStabilizer::AnnStabilizer(AnnModel model, std::unique_ptr<Stabilizer> fallbac
     history_ = SignalHistory(static_cast<std::size_t>(
         std::max({model_.identifier.structure().delays + 1, c.speedDelays + 1, c.outputDelays, 1})));
     reset();
+}
+
+std::vector<std::string> AnnStabilizer::eventLog() const {
+    std::vector<std::string> log;
+    for (const auto& h : handOvers_) {
+        char t[32];
+        std::snprintf(t, sizeof t, "t=%.3f s", h.tS);
+        log.push_back(std::string(t) + ": hand-over to the fallback: " + h.reason);
+    }
+    return log;
 }
 
 void AnnStabilizer::reset() {

@@ -37,6 +37,7 @@ public:
     double step(const StabilizerInput& in) override;
 
     const std::vector<HandOver>& handOvers() const { return handOvers_; }
+    std::vector<std::string> eventLog() const override;
     bool handedOver() const { return !handOvers_.empty(); }
     // The online training record (empty unless training).
     const std::vector<TrainingStep>& trainingLog() const { return trainingLog_; }
