@@ -1,10 +1,9 @@
 # stabnet: the two commands that do everything on a fresh Debian 12 machine.
-#   make demo   install dependencies, build, simulate the shipped fault scenario
+#   make demo   install dependencies, build, run the published experiment end to end (stabnet run)
 #   make test   install dependencies, build (normal and ASan+UBSan), run every test
 JOBS ?= $(shell nproc)
 BUILD ?= build
 ASAN_BUILD ?= build-asan
-DEMO_SCENARIO ?= scenarios/kharrazi2015_a.yaml
 DEMO_OUT ?= out/demo
 
 .PHONY: all deps build build-asan demo test bench clean
@@ -23,8 +22,8 @@ build-asan: deps
 	cmake --build $(ASAN_BUILD) -j$(JOBS) --target stabnet_unit_tests
 
 demo: build
-	./$(BUILD)/stabnet simulate $(DEMO_SCENARIO) --out $(DEMO_OUT)
-	@echo "demo: the trace CSV and the summary are in $(DEMO_OUT)/"
+	./$(BUILD)/stabnet run --out $(DEMO_OUT)
+	@echo "demo: the report is $(DEMO_OUT)/report.html ($(DEMO_OUT)/report.md)"
 
 test: build build-asan
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)

@@ -11,7 +11,7 @@
 #include <random>
 #include <thread>
 
-#include "app/trace_csv.h"
+#include "plant/trace_csv.h"
 #include "services/plant_service.h"
 #include "services/run_controller.h"
 #include "services/stabilizer_service.h"
@@ -51,7 +51,7 @@ int runCommand(const RunOptions& o) {
     const plant::Scenario sc = plant::loadScenario(o.scenarioFile);
     fs::create_directories(o.outDir);
     const std::string csvPath = (fs::path(o.outDir) / (sc.name + ".csv")).string();
-    TraceCsv csv(csvPath);
+    plant::TraceCsv csv(csvPath);
     auto sink = [&](const services::StepState& s) { csv.write(s.outputs); };
     const std::string runId = o.runId.empty() ? sc.name : o.runId;
 

@@ -11,8 +11,10 @@
 
 #include "app/ann_commands.h"
 #include "app/bench_cosim.h"
+#include "app/orchestrate_command.h"
+#include "orchestrator/experiment.h"
 #include "app/cosim_commands.h"
-#include "app/trace_csv.h"
+#include "plant/trace_csv.h"
 #include "plant/config/scenario.h"
 #include "plant/modal.h"
 
@@ -33,7 +35,7 @@ int simulate(const std::string& file, const std::string& outDir) {
     auto sim = plant::buildSimulation(sc);
     fs::create_directories(outDir);
     const std::string csvPath = (fs::path(outDir) / (sc.name + ".csv")).string();
-    app::TraceCsv csv(csvPath);
+    plant::TraceCsv csv(csvPath);
     const plant::RunSummary& r = sim->run([&](const plant::PlantOutputs& o) { csv.write(o); });
 
     json summary = {{"scenario", sc.name},
@@ -137,8 +139,19 @@ int main(int argc, char** argv) {
                     "This host only: shared memory and 127.0.0.1, no multicast (always on in --mode embedded)");
     };
     app::RunOptions runOptions;
-    auto* run = cli.add_subcommand("run", "Run a scenario in lockstep with its stabilizer (cosim section)");
-    run->add_option("scenario", runOptions.scenarioFile, "Scenario YAML file")->required()->check(CLI::ExistingFile);
+    auto* run = cli.add_subcommand("run", "Run an experiment (default: the published study, scenarios/kharrazi2015.yaml), "
+                                          "or one scenario in lockstep with its stabilizer (cosim section)");
+    run->add_option("file", runOptions.scenarioFile, "Experiment or scenario YAML file")->check(CLI::ExistingFile);
+    int jobs = 2;
+    bool noFigures = false;
+    run->add_option("--jobs", jobs, "Experiment: closed-loop runs at once")->check(CLI::Range(1, 64))->capture_default_str();
+    run->add_flag("--no-figures", noFigures, "Experiment: no gnuplot figures");
+    auto* orch = cli.add_subcommand("orchestrate", "Run an experiment: identification, training, validation, report");
+    std::string experimentFile, orchOut;
+    orch->add_option("experiment", experimentFile, "Experiment YAML file")->required()->check(CLI::ExistingFile);
+    orch->add_option("--out", orchOut, "Run directory (default out/<experiment>)");
+    orch->add_option("--jobs", jobs, "Closed-loop runs at once")->check(CLI::Range(1, 64))->capture_default_str();
+    orch->add_flag("--no-figures", noFigures, "No gnuplot figures");
     run->add_option("--out", runOptions.outDir, "Directory for the CSV trace and the summary")->capture_default_str();
     std::string mode = "embedded";
     run->add_option("--mode", mode,
@@ -189,6 +202,11 @@ int main(int argc, char** argv) {
         if (const int rc = runAnnCommand(); rc >= 0) return rc;
         if (*sim) return simulate(simFile, outDir);
         if (*mod) return modal(modFile, asJson);
+        if (*orch) return app::orchestrateCommand(experimentFile, orchOut, jobs, !noFigures);
+        if (*run && (runOptions.scenarioFile.empty() || orchestrator::isExperimentFile(runOptions.scenarioFile))) {
+            const std::string file = runOptions.scenarioFile.empty() ? app::defaultExperimentFile() : runOptions.scenarioFile;
+            return app::orchestrateCommand(file, run->count("--out") ? runOptions.outDir : "", jobs, !noFigures);
+        }
         if (*run) {
             runOptions.mode = mode == "direct" ? app::RunMode::Direct
                               : mode == "external" ? app::RunMode::External : app::RunMode::Embedded;

@@ -14,6 +14,7 @@ add_library(stabnet_plant
   simulation.cpp
   modal.cpp
   config/scenario.cpp
+  trace_csv.cpp
 )
 target_include_directories(stabnet_plant PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stabnet_plant

@@ -1,10 +1,10 @@
-#include "app/trace_csv.h"
+#include "plant/trace_csv.h"
 
 #include <cmath>
 #include <iomanip>
 #include <stdexcept>
 
-namespace stabnet::app {
+namespace stabnet::plant {
 
 TraceCsv::TraceCsv(const std::string& path) : path_(path), out_(path) {
     if (!out_) throw std::runtime_error(path + ": cannot open for writing");
@@ -20,4 +20,4 @@ void TraceCsv::write(const plant::PlantOutputs& o) {
     if (!out_) throw std::runtime_error(path_ + ": write failed");
 }
 
-}  // namespace stabnet::app
+}  // namespace stabnet::plant

@@ -7,7 +7,7 @@
 
 #include "plant/smib.h"
 
-namespace stabnet::app {
+namespace stabnet::plant {
 
 class TraceCsv {
 public:
@@ -20,4 +20,4 @@ private:
     std::ofstream out_;
 };
 
-}  // namespace stabnet::app
+}  // namespace stabnet::plant

@@ -1,0 +1,13 @@
+// stabnet orchestrate <experiment.yaml>, and stabnet run on an experiment.
+#pragma once
+
+#include <string>
+
+namespace stabnet::app {
+
+// The shipped experiment (`stabnet run` with no argument): scenarios/kharrazi2015.yaml
+// in the working directory, else in the source tree this binary was built from.
+std::string defaultExperimentFile();
+int orchestrateCommand(const std::string& experimentFile, const std::string& outDir, int jobs, bool figures);
+
+}  // namespace stabnet::app

@@ -1,0 +1,302 @@
+#include "orchestrator/experiment.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "plant/config/map_reader.h"
+
+namespace stabnet::orchestrator {
+
+namespace fs = std::filesystem;
+using plant::MapReader;
+using plant::ScenarioError;
+
+namespace {
+
+std::string resolve(const std::string& base, const std::string& p) {
+    const fs::path path(p);
+    return path.is_absolute() ? p : (fs::path(base).parent_path() / path).lexically_normal().string();
+}
+
+std::vector<std::string> fileList(MapReader& r, const std::string& key, const std::string& file) {
+    const YAML::Node n = r.child(key);
+    if (!n.IsSequence() || n.size() == 0) r.failAt(key, "must be a non-empty list of scenario files");
+    std::vector<std::string> out;
+    for (const auto& item : n) {
+        if (!item.IsScalar()) r.fail(item.Mark(), r.field(key), "must list file names");
+        const std::string p = resolve(file, item.as<std::string>());
+        if (!fs::exists(p)) r.fail(item.Mark(), r.field(key), "no such file: " + p);
+        out.push_back(p);
+    }
+    return out;
+}
+
+stabilizers::LeadLagPssParams readLeadLag(MapReader& r) {
+    stabilizers::LeadLagPssParams p;
+    p.gain = r.number("K");
+    p.tWashoutS = r.number("Tw");
+    p.t1S = r.number("T1");
+    p.t2S = r.number("T2");
+    p.t3S = r.number("T3", 0.0);
+    p.t4S = r.number("T4", 0.0);
+    p.vsMaxPu = r.number("VSmax");
+    p.vsMinPu = r.number("VSmin");
+    try {
+        p.validate();
+    } catch (const std::exception& e) {
+        r.fail(r.mark(), r.path(), e.what());
+    }
+    return p;
+}
+
+// Walks a dotted path ("network.circuits.1.X") to the node it names.
+YAML::Node walk(YAML::Node root, const std::string& path, const std::string& where) {
+    YAML::Node n = root;
+    std::stringstream ss(path);
+    std::string part;
+    std::vector<std::string> parts;
+    while (std::getline(ss, part, '.')) parts.push_back(part);
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+        const std::string& p = parts[i];
+        if (n.IsSequence()) {
+            std::size_t idx = 0;
+            try {
+                idx = std::stoul(p);
+            } catch (const std::exception&) {
+                throw ScenarioError(where + ": '" + path + "': '" + p + "' must be a list index");
+            }
+            if (idx >= n.size()) throw ScenarioError(where + ": '" + path + "': index " + p + " is past the list's end");
+            n.reset(n[idx]);
+        } else if (n.IsMap() && n[p]) {
+            n.reset(n[p]);
+        } else {
+            throw ScenarioError(where + ": '" + path + "': the scenario has no '" + p + "'");
+        }
+    }
+    return n;
+}
+
+}  // namespace
+
+bool isExperimentFile(const std::string& path) {
+    try {
+        const YAML::Node n = YAML::LoadFile(path);
+        return n.IsMap() && n["experiment"];
+    } catch (const YAML::Exception&) {
+        return false;
+    }
+}
+
+Experiment loadExperiment(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw ScenarioError(path + ": cannot open the file");
+    std::stringstream buf;
+    buf << in.rdbuf();
+    Experiment x;
+    x.sourceFile = path;
+    x.text = buf.str();
+    YAML::Node root;
+    try {
+        root = YAML::Load(x.text);
+    } catch (const YAML::ParserException& e) {
+        throw ScenarioError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    }
+    MapReader top(root, "", path);
+    x.name = top.text("experiment");
+    x.description = top.text("description", "");
+    {
+        MapReader id(top.child("identification"), "identification", path);
+        x.identificationScenario = resolve(path, id.text("scenario"));
+        if (!fs::exists(x.identificationScenario)) id.failAt("scenario", "no such file: " + x.identificationScenario);
+        if (auto sig = id.optionalChild("signal")) {
+            MapReader s(*sig, id.field("signal"), path);
+            const std::string kind = s.text("kind", "multisine");
+            if (kind == "prbs") x.signal.kind = IdentificationSignal::Kind::Prbs;
+            else if (kind != "multisine") s.failAt("kind", "must be multisine or prbs");
+            x.signal.bandLowHz = s.number("band_low_Hz", x.signal.bandLowHz);
+            x.signal.bandHighHz = s.number("band_high_Hz", x.signal.bandHighHz);
+            x.signal.multisine.levelMinPu = x.signal.prbs.levelMinPu = s.number("min", -0.05);
+            x.signal.multisine.levelMaxPu = x.signal.prbs.levelMaxPu = s.number("max", 0.05);
+            x.signal.multisine.sinusoids = static_cast<int>(s.number("sinusoids", 30));
+            x.signal.multisine.trials = static_cast<int>(s.number("trials", 10));
+            s.finish();
+        }
+        id.finish();
+    }
+    if (auto node = top.optionalChild("identifier")) {
+        MapReader r(*node, "identifier", path);
+        x.identifier.structure.delays = static_cast<int>(r.number("delays", 2));
+        x.identifier.structure.hiddenNeurons = static_cast<int>(r.number("hidden", 10));
+        x.identifier.restarts = static_cast<int>(r.number("restarts", 1));
+        x.identifier.lm.maxEpochs = static_cast<int>(r.number("max_epochs", 1000));
+        if (x.identifier.restarts < 1) r.failAt("restarts", "must be >= 1");
+        r.finish();
+    }
+    {
+        MapReader c(top.child("controller"), "controller", path);
+        x.trainingScenarios = fileList(c, "training", path);
+        x.episodes = static_cast<int>(c.number("episodes", 3));
+        if (x.episodes < 1 || x.episodes > 1000) c.failAt("episodes", "must be in 1..1000");
+        x.upssLimitPu = c.number("umax", 0.1);
+        if (!(x.upssLimitPu > 0.0)) c.failAt("umax", "must be > 0 pu");
+        const YAML::Node vs = c.child("variants");
+        if (!vs.IsSequence() || vs.size() == 0) c.failAt("variants", "must list at least one controller variant");
+        for (std::size_t i = 0; i < vs.size(); ++i) {
+            MapReader v(vs[i], c.field("variants") + "[" + std::to_string(i + 1) + "]", path);
+            ControllerVariant cv;
+            cv.name = v.text("name");
+            cv.training.horizon = static_cast<int>(v.number("horizon", 1));
+            cv.training.learningRate = v.number("learning_rate", cv.training.learningRate);
+            cv.training.effortWeight = v.number("effort", 0.0);
+            cv.training.gradientClip = v.number("clip", 0.0);
+            if (cv.training.horizon < 1 || cv.training.horizon > 1000) v.failAt("horizon", "must be in 1..1000");
+            v.finish();
+            x.variants.push_back(cv);
+        }
+        c.finish();
+    }
+    {
+        MapReader v(top.child("validation"), "validation", path);
+        x.validationScenarios = fileList(v, "scenarios", path);
+        const YAML::Node ss = v.child("stabilizers");
+        if (!ss.IsSequence() || ss.size() == 0) v.failAt("stabilizers", "must list the stabilizers to compare");
+        for (std::size_t i = 0; i < ss.size(); ++i) {
+            MapReader s(ss[i], v.field("stabilizers") + "[" + std::to_string(i + 1) + "]", path);
+            StabilizerEntry e;
+            e.kind = s.text("kind");
+            e.name = s.text("name", e.kind);
+            if (e.kind == "cpss") {
+                e.leadLag = readLeadLag(s);
+            } else if (e.kind == "ann") {
+                e.variant = s.text("variant");
+                bool known = false;
+                for (const auto& cv : x.variants) known = known || cv.name == e.variant;
+                if (!known) s.failAt("variant", "no controller variant named '" + e.variant + "' in controller.variants");
+                if (auto fb = s.optionalChild("fallback")) {
+                    MapReader f(*fb, s.field("fallback"), path);
+                    e.leadLag = readLeadLag(f);
+                    f.finish();
+                }
+                if (s.has("supervisor")) e.assurance.supervisorEnabled = s.flag("supervisor", true);
+            } else if (e.kind != "none") {
+                std::string kinds;
+                for (const auto& k : stabilizers::availableKinds()) kinds += (kinds.empty() ? "" : ", ") + k;
+                s.failAt("kind", "no stabilizer kind '" + e.kind + "' is available (available: " + kinds + ")");
+            }
+            for (const auto& other : x.stabilizers)
+                if (other.name == e.name) s.failAt("name", "'" + e.name + "' is listed twice");
+            s.finish();
+            x.stabilizers.push_back(e);
+        }
+        v.finish();
+    }
+    if (top.has("seeds")) {
+        const YAML::Node s = top.child("seeds");
+        if (!s.IsSequence() || s.size() == 0) top.failAt("seeds", "must be a non-empty list of integers");
+        x.seeds.clear();
+        for (const auto& v : s) {
+            try {
+                x.seeds.push_back(v.as<std::uint64_t>());
+            } catch (const YAML::Exception&) {
+                top.fail(v.Mark(), "seeds", "must hold non-negative integers");
+            }
+        }
+    }
+    if (auto sw = top.optionalChild("sweep")) {
+        MapReader s(*sw, "sweep", path);
+        x.points.clear();
+        if (auto pts = s.optionalChild("points")) {
+            for (std::size_t i = 0; i < pts->size(); ++i) {
+                MapReader p((*pts)[i], "sweep.points[" + std::to_string(i + 1) + "]", path);
+                OperatingPoint op;
+                op.label = p.text("label");
+                if (auto set = p.optionalChild("set"))
+                    for (auto it = set->begin(); it != set->end(); ++it) op.set[it->first.as<std::string>()] = it->second.as<double>();
+                p.finish();
+                x.points.push_back(op);
+            }
+        }
+        if (auto grid = s.optionalChild("grid")) {
+            // Cartesian product of the listed values.
+            std::vector<OperatingPoint> pts = {OperatingPoint{"", {}}};
+            for (auto it = grid->begin(); it != grid->end(); ++it) {
+                const std::string key = it->first.as<std::string>();
+                if (!it->second.IsSequence() || it->second.size() == 0)
+                    s.fail(it->second.Mark(), "sweep.grid." + key, "must be a non-empty list of values");
+                std::vector<OperatingPoint> next;
+                for (const auto& p : pts)
+                    for (const auto& v : it->second) {
+                        OperatingPoint q = p;
+                        const double value = v.as<double>();
+                        q.set[key] = value;
+                        std::ostringstream l;
+                        l << (q.label.empty() ? "" : q.label + ",") << key << "=" << value;
+                        q.label = l.str();
+                        next.push_back(q);
+                    }
+                pts = next;
+            }
+            x.points.insert(x.points.end(), pts.begin(), pts.end());
+        }
+        s.finish();
+        if (x.points.empty()) s.fail(s.mark(), "sweep", "needs points or a grid");
+    }
+    top.finish();
+    // Every operating point must apply to the files (a misspelt path fails now, not mid-run).
+    for (const auto& p : x.points)
+        for (const auto& f : x.validationScenarios) composeScenario(f, p, "check");
+    return x;
+}
+
+plant::Scenario composeScenario(const std::string& file, const OperatingPoint& point, const std::string& runName,
+                                const StabilizerEntry* st, const std::string& annModelDir) {
+    YAML::Node root = YAML::LoadFile(file);
+    const std::string where = file + " (operating point " + point.label + ")";
+    for (const auto& [path, value] : point.set) {
+        YAML::Node parent = walk(root, path, where);
+        const std::string leaf = path.substr(path.rfind('.') + 1);
+        if (parent.IsSequence()) parent[std::stoul(leaf)] = value;
+        else if (parent.IsMap() && parent[leaf]) parent[leaf] = value;
+        else throw ScenarioError(where + ": '" + path + "': the scenario has no '" + leaf + "' to set");
+    }
+    root["name"] = runName;
+    if (st) {
+        YAML::Node s;
+        s["kind"] = st->kind;
+        auto putLeadLag = [](YAML::Node n, const stabilizers::LeadLagPssParams& p) {
+            n["K"] = p.gain;
+            n["Tw"] = p.tWashoutS;
+            n["T1"] = p.t1S;
+            n["T2"] = p.t2S;
+            n["T3"] = p.t3S;
+            n["T4"] = p.t4S;
+            n["VSmax"] = p.vsMaxPu;
+            n["VSmin"] = p.vsMinPu;
+        };
+        if (st->kind == "cpss") putLeadLag(s, *st->leadLag);
+        if (st->kind == "ann") {
+            s["model"] = fs::absolute(annModelDir).string();
+            if (st->leadLag) {
+                YAML::Node f;
+                putLeadLag(f, *st->leadLag);
+                s["fallback"] = f;
+            }
+            YAML::Node a;
+            a["supervisor"] = st->assurance.supervisorEnabled;
+            s["assurance"] = a;
+        }
+        if (!root["cosim"]) root["cosim"] = YAML::Node(YAML::NodeType::Map);
+        root["cosim"]["stabilizer"] = s;
+        root["pss"] = YAML::Node(YAML::NodeType::Map);
+        root["pss"]["model"] = "none";
+    }
+    YAML::Emitter out;
+    out.SetDoublePrecision(17);
+    out << root;
+    return plant::parseScenario(out.c_str(), file + " as run " + runName);
+}
+
+}  // namespace stabnet::orchestrator

@@ -1,0 +1,68 @@
+// An experiment: the study's whole job in one YAML file (docs/EXPERIMENTS.md).
+// It names scenario files for each phase, the stabilizers to compare, the
+// training seeds and an optional operating-point sweep; the orchestrator
+// composes one scenario per run from them.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "orchestrator/phases.h"
+#include "plant/config/scenario.h"
+#include "stabilizers/ann/identifier_training.h"
+
+namespace stabnet::orchestrator {
+
+// A neural controller trained one way (the published 1-step, an N-step).
+struct ControllerVariant {
+    std::string name;
+    stabilizers::ann::ControllerTrainingSettings training;
+};
+
+// One entry of the comparison.
+struct StabilizerEntry {
+    std::string name;   // column in the report
+    std::string kind;   // none, cpss, ann
+    std::optional<stabilizers::LeadLagPssParams> leadLag;  // cpss; the fallback for ann
+    std::string variant;  // ann: which controller variant
+    stabilizers::ann::AssuranceSettings assurance;
+};
+
+// Values set in every scenario of one operating point, by dotted path
+// ("operating_point.P", "exciter.KA", "network.circuits.1.X").
+struct OperatingPoint {
+    std::string label = "nominal";
+    std::map<std::string, double> set;
+};
+
+struct Experiment {
+    std::string sourceFile;
+    std::string name, description;
+    std::string identificationScenario;  // resolved paths
+    IdentificationSignal signal;
+    stabilizers::ann::IdentifierTrainingSettings identifier;
+    std::vector<std::string> trainingScenarios;
+    int episodes = 3;
+    double upssLimitPu = 0.1;
+    std::vector<ControllerVariant> variants;
+    std::vector<std::string> validationScenarios;
+    std::vector<StabilizerEntry> stabilizers;
+    std::vector<std::uint64_t> seeds = {1, 2, 3};
+    std::vector<OperatingPoint> points = {OperatingPoint{}};
+    std::string text;  // the file as read
+};
+
+// Throws plant::ScenarioError naming file, line and field.
+Experiment loadExperiment(const std::string& path);
+// Whether a YAML file is an experiment (has a top-level `experiment` key).
+bool isExperimentFile(const std::string& path);
+
+// The scenario of one run: `file` with the operating point's values set and,
+// when `stabilizer` is given, its cosim.stabilizer replaced (ann models at
+// annModelDir). `runName` becomes the scenario's name.
+plant::Scenario composeScenario(const std::string& file, const OperatingPoint& point, const std::string& runName,
+                                const StabilizerEntry* stabilizer = nullptr, const std::string& annModelDir = "");
+
+}  // namespace stabnet::orchestrator

@@ -1,0 +1,319 @@
+#include "orchestrator/orchestrator.h"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "orchestrator/report.h"
+#include "plant/trace_csv.h"
+#include "services/lockstep.h"
+#include "stabilizers/ann/dataset_csv.h"
+#include "stabilizers/ann/model_file.h"
+#include "stabilizers/registry.h"
+
+namespace stabnet::orchestrator {
+
+namespace fs = std::filesystem;
+namespace ann = stabilizers::ann;
+using nlohmann::json;
+
+namespace {
+
+std::string readText(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// A phase is done when its marker holds the same settings key.
+struct PhaseMarker {
+    std::string path, key;
+    bool done() const { return fs::exists(path) && readText(path) == key; }
+    void mark() const { std::ofstream(path) << key; }
+};
+
+std::string keyOf(const std::vector<std::string>& parts) {
+    std::string k;
+    for (const auto& p : parts) k += p + "\n--\n";
+    return std::to_string(std::hash<std::string>{}(k));
+}
+
+std::string fmt(double v) {
+    std::ostringstream s;
+    s.precision(17);
+    s << v;
+    return s.str();
+}
+
+std::vector<double> disturbanceTimes(const plant::Scenario& sc) {
+    std::vector<double> t;
+    for (const auto& e : sc.events)
+        if (e.type != plant::Event::Type::ClearFault && (t.empty() || e.tS > t.back() + 1e-9)) t.push_back(e.tS);
+    return t;
+}
+
+double limitOf(const StabilizerEntry& e, double annLimit) {
+    if (e.kind == "cpss") return std::max(std::abs(e.leadLag->vsMaxPu), std::abs(e.leadLag->vsMinPu));
+    if (e.kind == "ann") return annLimit;
+    return 0.0;
+}
+
+}  // namespace
+
+OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o, const ProgressSink& progress) {
+    auto say = [&](const std::string& phase, const std::string& detail, double f = -1.0) {
+        if (progress) progress(phase, detail, f);
+    };
+    OrchestratorResult result;
+    const fs::path dir(o.runDir);
+    fs::create_directories(dir / "traces");
+    std::ofstream(dir / "experiment.yaml") << x.text;
+    ReportData report;
+    report.experiment = &x;
+    report.runDir = o.runDir;
+
+    // Phases 1-3, per seed.
+    for (std::size_t si = 0; si < x.seeds.size(); ++si) {
+        const std::uint64_t seed = x.seeds[si];
+        const fs::path sd = dir / ("seed_" + std::to_string(seed));
+        fs::create_directories(sd);
+        SeedArtifacts art;
+        art.seed = seed;
+        art.dir = sd.string();
+
+        // 1. Identification.
+        const std::string dataPath = (sd / "identification.csv").string();
+        IdentificationSignal signal = x.signal;
+        signal.multisine.seed = seed;
+        const PhaseMarker idMark{(sd / ".identification.done").string(),
+                                 keyOf({readText(x.identificationScenario), fmt(signal.bandLowHz), fmt(signal.bandHighHz),
+                                        fmt(signal.multisine.levelMinPu), fmt(signal.multisine.levelMaxPu),
+                                        std::to_string(signal.multisine.sinusoids), std::to_string(signal.multisine.trials),
+                                        std::to_string(static_cast<int>(signal.kind)), std::to_string(seed)})};
+        if (idMark.done()) {
+            say("identification", "seed " + std::to_string(seed) + ": done in an earlier run, skipped");
+            result.phasesSkipped.push_back("identification seed " + std::to_string(seed));
+        } else {
+            say("identification", "seed " + std::to_string(seed) + ": " + fs::path(x.identificationScenario).filename().string());
+            const plant::Scenario sc = plant::loadScenario(x.identificationScenario);
+            const ann::Dataset d = runIdentification(sc, signal, &art.linesHz);
+            ann::writeDatasetCsv(dataPath, d);
+            idMark.mark();
+        }
+        art.identificationCsv = dataPath;
+
+        // 2. Identifier training and validation.
+        const std::string idPath = (sd / "identifier.json").string();
+        const PhaseMarker niMark{(sd / ".identifier.done").string(),
+                                 keyOf({idMark.key, std::to_string(x.identifier.structure.delays),
+                                        std::to_string(x.identifier.structure.hiddenNeurons), std::to_string(x.identifier.restarts),
+                                        std::to_string(x.identifier.lm.maxEpochs)})};
+        ann::NarxIdentifier identifier;
+        if (niMark.done() && fs::exists(idPath)) {
+            say("identifier", "seed " + std::to_string(seed) + ": trained in an earlier run, loaded");
+            result.phasesSkipped.push_back("identifier seed " + std::to_string(seed));
+            identifier = ann::loadIdentifier(idPath);  // a corrupt file stops here with its path and field
+            art.identifierTraining = ann::readModel(idPath)["training"];
+        } else {
+            const ann::Dataset d = ann::readDatasetCsv(dataPath);
+            ann::IdentifierTrainingSettings ts = x.identifier;
+            ts.seed = seed;
+            ann::IdentifierTrainingReport rep;
+            identifier = ann::trainIdentifier(d, ts, rep, [&](int, const ann::LmEpoch& e) {
+                if (e.epoch % 10 == 0) say("identifier", "seed " + std::to_string(seed) + " epoch " + std::to_string(e.epoch),
+                                           static_cast<double>(e.epoch) / ts.lm.maxEpochs);
+            });
+            // Validation on the first validation scenario, its UPSS from the CPSS when the
+            // experiment has one (the study's interface), else none.
+            StabilizerEntry driver{"none", "none", std::nullopt, "", {}};
+            for (const auto& e : x.stabilizers)
+                if (e.kind == "cpss") driver = e;
+            const plant::Scenario vsc = composeScenario(x.validationScenarios.front(), OperatingPoint{}, "ni_validation", &driver);
+            auto st = stabilizers::makeStabilizer(vsc.cosim.stabilizer, vsc.cosim.exchangeStepS);
+            const ann::Dataset v = recordRun(vsc, *st);
+            std::vector<double> freeRun;
+            const auto oneStep = identifier.oneStepError(v);
+            const auto free = identifier.freeRunError(v, &freeRun);
+            const auto oneStepSeries = identifier.oneStepPrediction(v);
+            {
+                std::ofstream f(sd / "identifier_validation.csv");
+                f.precision(17);
+                f << "time_s,omega_pu,one_step_pu,free_run_pu,upss_pu\n";
+                for (std::size_t k = 0; k < v.size(); ++k)
+                    f << v.timeS[k] << ',' << v.omegaPu[k] << ',' << oneStepSeries[k] << ',' << freeRun[k] << ',' << v.upssPu[k] << '\n';
+            }
+            auto errJ = [](const ann::PredictionError& e) {
+                return json{{"nrmse", e.nrmse}, {"rmse_pu", e.rmsePu}, {"max_abs_pu", e.maxAbsPu},
+                            {"persistence_nrmse", e.persistenceNrmse}, {"diverged", e.diverged}};
+            };
+            art.identifierTraining = {{"algorithm", "levenberg-marquardt"},
+                                      {"seed", seed},
+                                      {"epochs", rep.lm.epochs},
+                                      {"best_epoch", rep.lm.bestEpoch},
+                                      {"stop_reason", rep.lm.stopReason},
+                                      {"wall_s", rep.wallS},
+                                      {"one_step_test", errJ(rep.oneStepTest)},
+                                      {"free_run_test", errJ(rep.freeRunTest)},
+                                      {"validation_scenario", x.validationScenarios.front()},
+                                      {"validation_one_step", errJ(oneStep)},
+                                      {"validation_free_run", errJ(free)}};
+            ann::saveModel(idPath, ann::toJson(identifier, art.identifierTraining));
+            niMark.mark();
+        }
+        art.identifierValidationCsv = (sd / "identifier_validation.csv").string();
+
+        // 3. Controller training, per variant.
+        for (const auto& v : x.variants) {
+            const fs::path vd = sd / v.name;
+            fs::create_directories(vd);
+            const PhaseMarker ncMark{(vd / ".controller.done").string(),
+                                     keyOf({niMark.key, std::to_string(v.training.horizon), fmt(v.training.learningRate),
+                                            fmt(v.training.effortWeight), fmt(v.training.gradientClip), std::to_string(x.episodes),
+                                            fmt(x.upssLimitPu), [&] {
+                                                std::string t;
+                                                for (const auto& f : x.trainingScenarios) t += readText(f);
+                                                return t;
+                                            }()})};
+            VariantArtifacts va;
+            va.name = v.name;
+            va.modelDir = vd.string();
+            va.trainingCsv = (vd / "controller_training.csv").string();
+            if (ncMark.done() && fs::exists(vd / "controller.json")) {
+                say("controller", v.name + " seed " + std::to_string(seed) + ": trained in an earlier run, loaded");
+                result.phasesSkipped.push_back("controller " + v.name + " seed " + std::to_string(seed));
+                ann::loadModelDirectory(vd.string());  // fails clearly when corrupt
+                va.training = ann::readModel((vd / "controller.json").string())["training"];
+            } else {
+                ControllerTrainingPlan plan;
+                StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+                for (const auto& f : x.trainingScenarios)
+                    plan.disturbances.push_back(composeScenario(f, OperatingPoint{}, fs::path(f).stem().string(), &none));
+                plan.episodes = x.episodes;
+                plan.training = v.training;
+                plan.upssMinPu = -x.upssLimitPu;
+                plan.upssMaxPu = x.upssLimitPu;
+                plan.seed = seed;
+                std::vector<EpisodeResult> episodes;
+                std::vector<TrainingLogRow> log;
+                int done = 0;
+                const int total = plan.episodes * static_cast<int>(plan.disturbances.size());
+                const auto nc = trainController(identifier, plan, episodes, &log, [&](const EpisodeResult& r) {
+                    ++done;
+                    char line[200];
+                    std::snprintf(line, sizeof line, "%s seed %llu episode %d %s: mean J %.3g, ITAE %.3g, %s", v.name.c_str(),
+                                  static_cast<unsigned long long>(seed), r.episode, r.scenario.c_str(), r.meanCost, r.itae,
+                                  r.outcome.c_str());
+                    say("controller", line, static_cast<double>(done) / total);
+                });
+                json eps = json::array();
+                for (const auto& r : episodes)
+                    eps.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"mean_cost", r.meanCost}, {"itae", r.itae},
+                                   {"peak_abs_dw_pu", r.peakAbsDwPu}, {"outcome", r.outcome}});
+                va.training = {{"variant", v.name},      {"horizon", v.training.horizon}, {"learning_rate", v.training.learningRate},
+                               {"effort_weight", v.training.effortWeight}, {"seed", seed}, {"episodes", eps}};
+                ann::saveModel((vd / "controller.json").string(), ann::toJson(nc, va.training));
+                ann::saveModel((vd / "identifier.json").string(), ann::readModel(idPath));
+                std::FILE* f = std::fopen(va.trainingCsv.c_str(), "w");
+                if (!f) throw std::runtime_error(va.trainingCsv + ": cannot write");
+                std::fprintf(f, "episode,step_time_s,upss_pu,predicted_omega_pu,error_pu,backpropagated_error,cost\n");
+                for (const auto& r : log)
+                    std::fprintf(f, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.episode, r.tS, r.step.upssPu,
+                                 r.step.predictedOmegaPu, r.step.errorPu, r.step.backpropagatedError, r.step.cost);
+                std::fclose(f);
+                ncMark.mark();
+            }
+            art.variants.push_back(va);
+        }
+        report.seeds.push_back(art);
+    }
+
+    // 4. Closed-loop validation: one job per run.
+    struct Job {
+        RunRecord record;
+        plant::Scenario scenario;
+    };
+    std::vector<Job> jobs;
+    for (const auto& point : x.points)
+        for (const auto& file : x.validationScenarios)
+            for (const auto& st : x.stabilizers) {
+                const std::string base = fs::path(file).stem().string();
+                auto add = [&](std::uint64_t seed, const std::string& modelDir) {
+                    RunRecord r;
+                    r.point = point.label;
+                    r.scenario = base;
+                    r.stabilizer = st.name;
+                    r.kind = st.kind;
+                    r.seed = seed;
+                    r.name = base + "__" + st.name + (seed ? "__seed" + std::to_string(seed) : "") +
+                             (x.points.size() > 1 ? "__p" + std::to_string(&point - x.points.data() + 1) : "");
+                    r.upssLimitPu = limitOf(st, x.upssLimitPu);
+                    jobs.push_back({r, composeScenario(file, point, r.name, &st, modelDir)});
+                };
+                if (st.kind != "ann") {
+                    add(0, "");
+                    continue;
+                }
+                for (const auto& art : report.seeds)
+                    for (const auto& va : art.variants)
+                        if (va.name == st.variant) add(art.seed, va.modelDir);
+            }
+    std::atomic<std::size_t> next{0}, finished{0};
+    std::mutex mu;
+    std::exception_ptr failure;
+    auto worker = [&] {
+        while (true) {
+            const std::size_t i = next++;
+            if (i >= jobs.size()) return;
+            try {
+                Job& job = jobs[i];
+                RunTrace tr;
+                const std::string csvPath = (dir / "traces" / (job.record.name + ".csv")).string();
+                plant::TraceCsv csv(csvPath);
+                const auto r = services::runDirect(job.scenario, [&](const services::StepState& s) {
+                    csv.write(s.outputs);
+                    tr.tS.push_back(s.outputs.tS);
+                    tr.dwPu.push_back(s.outputs.dwPu);
+                    tr.deltaDeg.push_back(s.outputs.deltaRad * 180.0 / M_PI);
+                    tr.upssPu.push_back(s.outputs.upssPu);
+                });
+                MetricsSettings ms;
+                ms.disturbanceTimesS = disturbanceTimes(job.scenario);
+                ms.windowStartS = ms.disturbanceTimesS.empty() ? 0.0 : ms.disturbanceTimesS.front();
+                ms.upssLimitPu = job.record.upssLimitPu;
+                job.record.metrics = computeMetrics(tr, ms);
+                job.record.outcome = plant::toString(r.summary.outcome);
+                job.record.reason = r.summary.reason;
+                job.record.events = r.stabilizerEvents;
+                job.record.counters = r.counters;
+                job.record.tracePath = csvPath;
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(mu);
+                if (!failure) failure = std::current_exception();
+            }
+            const std::size_t f = ++finished;
+            std::lock_guard<std::mutex> lock(mu);
+            say("validation", std::to_string(f) + "/" + std::to_string(jobs.size()) + " runs: " + jobs[i].record.name,
+                static_cast<double>(f) / static_cast<double>(jobs.size()));
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < std::max(1, o.jobs); ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+    if (failure) std::rethrow_exception(failure);
+    for (auto& j : jobs) report.runs.push_back(std::move(j.record));
+    result.runs = static_cast<int>(report.runs.size());
+
+    say("report", "metrics, figures, report");
+    writeReport(report, o.figures, result.metricsJson, result.reportMarkdown, result.reportHtml);
+    return result;
+}
+
+}  // namespace stabnet::orchestrator

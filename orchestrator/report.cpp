@@ -1,0 +1,382 @@
+#include "orchestrator/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace stabnet::orchestrator {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// The report as blocks, rendered twice (Markdown, HTML).
+struct Block {
+    enum class Kind { Heading, Paragraph, Table, Figure } kind;
+    int level = 2;
+    std::string text;                              // heading, paragraph, figure caption
+    std::vector<std::vector<std::string>> rows;    // table: first row is the header
+    std::string figureBase;                        // figures/<base>.png/.svg
+};
+
+std::string num(double v, int digits = 3, const char* nanText = "not settled") {
+    if (!std::isfinite(v)) return nanText;
+    std::ostringstream s;
+    s.precision(digits);
+    s << v;
+    return s.str();
+}
+
+struct Stat {
+    double mean = 0.0, spread = 0.0;  // spread: sample standard deviation (0 for one value)
+    int n = 0, notFinite = 0;
+};
+Stat statOf(const std::vector<double>& v) {
+    Stat s;
+    std::vector<double> f;
+    for (double x : v) (std::isfinite(x) ? f.push_back(x) : void(++s.notFinite));
+    s.n = static_cast<int>(v.size());
+    if (f.empty()) {
+        s.mean = std::numeric_limits<double>::quiet_NaN();
+        return s;
+    }
+    for (double x : f) s.mean += x;
+    s.mean /= static_cast<double>(f.size());
+    if (f.size() > 1) {
+        for (double x : f) s.spread += (x - s.mean) * (x - s.mean);
+        s.spread = std::sqrt(s.spread / static_cast<double>(f.size() - 1));
+    }
+    return s;
+}
+// nanText names what a NaN means for this metric ("not settled", "no fit").
+std::string show(const Stat& s, int digits = 3, const char* nanText = "not settled") {
+    if (s.notFinite == s.n) return nanText;
+    std::string t = num(s.mean, digits);
+    if (s.n > 1) t += " ± " + num(s.spread, 2);
+    if (s.notFinite) t += " (" + std::to_string(s.notFinite) + "/" + std::to_string(s.n) + " " + nanText + ")";
+    return t;
+}
+
+std::string htmlEscape(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+        if (c == '<') o += "&lt;";
+        else if (c == '>') o += "&gt;";
+        else if (c == '&') o += "&amp;";
+        else o += c;
+    }
+    return o;
+}
+
+bool haveGnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+
+// Renders a gnuplot script (its body, without terminal/output) to PNG and SVG.
+bool plot(const fs::path& figDir, const std::string& base, const std::string& body, std::string& error) {
+    for (const auto& [term, ext] : {std::pair<std::string, std::string>{"pngcairo size 1000,560 font 'sans,10'", "png"},
+                                    {"svg size 1000,560 dynamic font 'sans,10'", "svg"}}) {
+        const fs::path script = figDir / (base + "." + ext + ".gp");
+        std::ofstream(script) << "set terminal " << term << "\nset output '" << (figDir / (base + "." + ext)).string()
+                              << "'\nset termoption noenhanced\nset datafile separator ','\nset grid\nset key outside right\n"
+                              << body << "\n";
+        const std::string cmd = "gnuplot '" + script.string() + "' > '" + (figDir / (base + ".log")).string() + "' 2>&1";
+        if (std::system(cmd.c_str()) != 0) {
+            error = "gnuplot failed on " + script.string();
+            return false;
+        }
+        fs::remove(script);
+    }
+    fs::remove(figDir / (base + ".log"));
+    return true;
+}
+
+json metricsJson(const RunMetrics& m) {
+    json settle = json::array();
+    for (const auto& s : m.settling)
+        settle.push_back({{"after_s", s.afterS},
+                          {"settling_2pct_s", std::isfinite(s.settle2S) ? json(s.settle2S) : json(nullptr)},
+                          {"settling_5pct_s", std::isfinite(s.settle5S) ? json(s.settle5S) : json(nullptr)},
+                          {"peak_abs_dw_pu", s.peakAbsDwPu}});
+    auto orNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    return {{"settling", settle},
+            {"settling_2pct_after_last_s", orNull(m.afterLast.settle2S)},
+            {"settling_5pct_after_last_s", orNull(m.afterLast.settle5S)},
+            {"peak_abs_dw_pu", m.peakAbsDwPu},
+            {"t_peak_s", m.tPeakS},
+            {"first_swing_delta_max_deg", m.firstSwingDeltaMaxDeg},
+            {"overshoot_percent", m.overshootPercent},
+            {"ise_pu2s", m.ise},
+            {"iae_pus", m.iae},
+            {"itae_pus2", m.itae},
+            {"control_effort_pu2s", m.controlEffort},
+            {"max_abs_upss_pu", m.maxAbsUpssPu},
+            {"time_at_limit_s", m.timeAtLimitS},
+            {"mode", m.modeFound ? json{{"frequency_Hz", m.modeFrequencyHz}, {"damping_ratio", m.modeDampingRatio},
+                                        {"fit_relative_error", m.modeFitError}}
+                                 : json(nullptr)}};
+}
+
+}  // namespace
+
+void writeReport(const ReportData& d, bool figures, std::string& metricsPath, std::string& markdownPath,
+                 std::string& htmlPath) {
+    const Experiment& x = *d.experiment;
+    const fs::path dir(d.runDir);
+    const fs::path figDir = dir / "figures";
+    fs::create_directories(figDir);
+    std::vector<Block> blocks;
+    auto heading = [&](const std::string& t, int level = 2) { blocks.push_back({Block::Kind::Heading, level, t, {}, ""}); };
+    auto para = [&](const std::string& t) { blocks.push_back({Block::Kind::Paragraph, 0, t, {}, ""}); };
+    auto table = [&](std::vector<std::vector<std::string>> rows) { blocks.push_back({Block::Kind::Table, 0, "", rows, ""}); };
+    std::string figureError;
+    const bool canPlot = figures && haveGnuplot();
+    if (figures && !canPlot) figureError = "gnuplot not found: figures not rendered";
+    auto figure = [&](const std::string& base, const std::string& caption, const std::string& body) {
+        if (!canPlot || !figureError.empty()) return;
+        if (plot(figDir, base, body, figureError)) blocks.push_back({Block::Kind::Figure, 0, caption, {}, base});
+    };
+
+    heading("stabnet report: " + x.name, 1);
+    para(x.description);
+    para("Experiment file `" + x.sourceFile + "`; seeds " + [&] {
+        std::string s;
+        for (auto v : x.seeds) s += (s.empty() ? "" : ", ") + std::to_string(v);
+        return s;
+    }() + "; " + std::to_string(x.points.size()) + " operating point(s); " + std::to_string(d.runs.size()) +
+         " closed-loop runs. Software: " STABNET_VERSION_INFO ".");
+    para("Every run here ran in this process, without DDS (the same lockstep code as the DDS services, "
+         "bit-identical to them). Values for trained stabilizers are mean ± standard deviation over the seeds.");
+
+    // Identifier.
+    heading("Neural identifier");
+    {
+        std::vector<std::vector<std::string>> rows = {{"seed", "epochs", "stop", "one-step NRMSE (test)", "persistence NRMSE",
+                                                       "free-run NRMSE (test)", "one-step NRMSE (validation)",
+                                                       "free-run NRMSE (validation)"}};
+        for (const auto& s : d.seeds) {
+            const json& t = s.identifierTraining;
+            auto g = [&](const char* a, const char* b) {
+                return t.contains(a) && t[a].contains(b) && t[a][b].is_number() ? num(t[a][b].get<double>(), 3) : "—";
+            };
+            rows.push_back({std::to_string(s.seed), t.value("epochs", json(0)).dump(), t.value("stop_reason", std::string("—")),
+                            g("one_step_test", "nrmse"), g("one_step_test", "persistence_nrmse"), g("free_run_test", "nrmse"),
+                            g("validation_one_step", "nrmse"), g("validation_free_run", "nrmse")});
+        }
+        table(rows);
+        para("NRMSE = ||w - w^|| / ||w - mean(w)||. Persistence is w^(k+1) = w(k), the bar a one-step predictor must clear. "
+             "The validation run is the first validation scenario with UPSS from the CPSS.");
+    }
+    if (!d.seeds.empty()) {
+        const auto& s = d.seeds.front();
+        figure("identification_signal", "Identification record, seed " + std::to_string(s.seed) + " (first 30 s): UPSS and speed (study Fig. 10)",
+               "set multiplot layout 2,1\nset xlabel 'time (s)'\nset ylabel 'UPSS (pu)'\nplot [0:30] '" + s.identificationCsv +
+                   "' every ::1 using 1:2 with lines lw 1 title 'UPSS'\nset ylabel 'speed (pu)'\nplot [0:30] '" +
+                   s.identificationCsv + "' every ::1 using 1:3 with lines lw 1 title 'omega'\nunset multiplot");
+        figure("identifier_validation", "Neural identifier against the plant on the validation disturbance, seed " +
+                                            std::to_string(s.seed) + " (study Fig. 11)",
+               "set xlabel 'time (s)'\nset ylabel 'speed (pu)'\nplot '" + s.identifierValidationCsv +
+                   "' every ::1 using 1:2 with lines lw 2 title 'plant', '' every ::1 using 1:3 with lines lw 1 dt 2 title "
+                   "'NI one step ahead', '' every ::1 using 1:($4 > 0.9 && $4 < 1.1 ? $4 : 1/0) with lines lw 1 title 'NI free run'");
+        for (const auto& v : s.variants)
+            figure("controller_training_" + v.name, "Controller training, " + v.name + ", seed " + std::to_string(s.seed) +
+                                                        ": error wd - w^(k+1) and back-propagated error dJ/du (study Fig. 13)",
+                   "set multiplot layout 2,1\nset xlabel 'training step'\nset ylabel 'error (pu)'\nplot '" + v.trainingCsv +
+                       "' every ::1 using 0:5 with lines title 'wd - w^(k+1)'\nset ylabel 'dJ/du'\nplot '" + v.trainingCsv +
+                       "' every ::1 using 0:6 with lines title 'back-propagated error'\nunset multiplot");
+    }
+
+    // Controller training.
+    heading("Neural controller training");
+    {
+        std::vector<std::vector<std::string>> rows = {{"variant", "seed", "episode", "scenario", "mean J", "ITAE", "outcome"}};
+        for (const auto& s : d.seeds)
+            for (const auto& v : s.variants)
+                if (v.training.contains("episodes"))
+                    for (const auto& e : v.training["episodes"])
+                        rows.push_back({v.name, std::to_string(s.seed), e["episode"].dump(), e["scenario"].get<std::string>(),
+                                        num(e["mean_cost"].get<double>()), num(e["itae"].get<double>()),
+                                        e["outcome"].get<std::string>()});
+        table(rows);
+    }
+
+    // Validation, per point and scenario.
+    json runsJ = json::array();
+    for (const auto& r : d.runs) {
+        json c = {{"dropped_other_run", r.counters.droppedOtherRun}, {"dropped_stale", r.counters.droppedStale},
+                  {"dropped_future", r.counters.droppedFuture},      {"dropped_duplicate", r.counters.droppedDuplicate},
+                  {"dropped_unknown_sender", r.counters.droppedUnknownSender}, {"bad_values", r.counters.badValues}};
+        runsJ.push_back({{"run", r.name}, {"point", r.point}, {"scenario", r.scenario}, {"stabilizer", r.stabilizer},
+                         {"kind", r.kind}, {"seed", r.seed}, {"outcome", r.outcome}, {"reason", r.reason},
+                         {"trace_csv", r.tracePath}, {"metrics", metricsJson(r.metrics)}, {"counters", c},
+                         {"supervisor_hand_overs", r.events.size()}, {"stabilizer_events", r.events}});
+    }
+    json verdicts = json::array();
+    for (const auto& point : x.points) {
+        heading("Closed-loop validation" + (x.points.size() > 1 ? ": operating point " + point.label : std::string()));
+        std::vector<std::string> scenarios;
+        for (const auto& r : d.runs)
+            if (r.point == point.label && std::find(scenarios.begin(), scenarios.end(), r.scenario) == scenarios.end())
+                scenarios.push_back(r.scenario);
+        for (const auto& sc : scenarios) {
+            heading(sc, 3);
+            std::vector<std::vector<std::string>> rows = {
+                {"stabilizer", "outcome", "settling 2 % (s)", "settling 5 % (s)", "peak |dw| (pu)", "first swing delta (deg)",
+                 "overshoot (%)", "ITAE (pu s²)", "∫u² dt", "max |u| (pu)", "at limit (s)", "mode f (Hz)", "mode ζ",
+                 "hand-overs"}};
+            std::map<std::string, Stat> settle2;
+            std::map<std::string, int> handOvers;
+            std::string plotBody = "set xlabel 'time (s)'\nset ylabel 'speed deviation (pu)'\nplot ";
+            bool firstCurve = true;
+            for (const auto& st : x.stabilizers) {
+                std::vector<const RunRecord*> rs;
+                for (const auto& r : d.runs)
+                    if (r.point == point.label && r.scenario == sc && r.stabilizer == st.name) rs.push_back(&r);
+                if (rs.empty()) continue;
+                auto col = [&](auto f) {
+                    std::vector<double> v;
+                    for (auto* r : rs) v.push_back(f(r->metrics));
+                    return statOf(v);
+                };
+                std::map<std::string, int> outcomes;
+                int ho = 0;
+                for (auto* r : rs) {
+                    ++outcomes[r->outcome];
+                    ho += static_cast<int>(r->events.size());
+                }
+                std::string out;
+                for (const auto& [k, n] : outcomes) out += (out.empty() ? "" : ", ") + k + (rs.size() > 1 ? " " + std::to_string(n) : "");
+                settle2[st.name] = col([](const RunMetrics& m) { return m.afterLast.settle2S; });
+                handOvers[st.name] = ho;
+                rows.push_back({st.name, out, show(settle2[st.name]), show(col([](const RunMetrics& m) { return m.afterLast.settle5S; })),
+                                show(col([](const RunMetrics& m) { return m.peakAbsDwPu; })),
+                                show(col([](const RunMetrics& m) { return m.firstSwingDeltaMaxDeg; }), 4),
+                                show(col([](const RunMetrics& m) { return m.overshootPercent; })),
+                                show(col([](const RunMetrics& m) { return m.itae; })),
+                                show(col([](const RunMetrics& m) { return m.controlEffort; })),
+                                show(col([](const RunMetrics& m) { return m.maxAbsUpssPu; })),
+                                show(col([](const RunMetrics& m) { return m.timeAtLimitS; })),
+                                show(col([](const RunMetrics& m) { return m.modeFound ? m.modeFrequencyHz : NAN; }), 3, "no fit"),
+                                show(col([](const RunMetrics& m) { return m.modeFound ? m.modeDampingRatio : NAN; }), 3, "no fit"),
+                                std::to_string(ho) + "/" + std::to_string(rs.size())});
+                plotBody += std::string(firstCurve ? "" : ", ") + "'" + rs.front()->tracePath +
+                            "' every ::1 using 1:3 with lines lw 1.5 title '" + st.name +
+                            (rs.front()->seed ? " (seed " + std::to_string(rs.front()->seed) + ")" : "") + "'";
+                firstCurve = false;
+            }
+            table(rows);
+            para("Settling: after the last disturbance, into 2 % / 5 % of the peak |dw| since it. ITAE and ISE/IAE (metrics.json) "
+                 "over the run from the first disturbance. Mode: matrix-pencil fit of dw from 0.5 s after the last disturbance "
+                 "(fit errors in metrics.json). Hand-overs: supervisor hand-overs to the fallback CPSS / runs.");
+            figure("speed_" + sc + (x.points.size() > 1 ? "_p" + std::to_string(&point - x.points.data() + 1) : ""),
+                   "Speed deviation, " + sc + ", all stabilizers (study Fig. 14-16)", plotBody);
+            // The study's claim: does the neural PSS settle faster than the CPSS?
+            const StabilizerEntry* cpss = nullptr;
+            for (const auto& st : x.stabilizers)
+                if (st.kind == "cpss") cpss = &st;
+            for (const auto& st : x.stabilizers) {
+                if (st.kind != "ann" || !cpss || !settle2.count(st.name) || !settle2.count(cpss->name)) continue;
+                const Stat& n = settle2[st.name];
+                const Stat& c = settle2[cpss->name];
+                std::string v;
+                bool faster = false;
+                if (c.notFinite == c.n && n.notFinite == n.n) v = "neither settles into 2 % within the run";
+                else if (n.notFinite > 0) v = "no: the neural PSS does not settle in " + std::to_string(n.notFinite) + " of " + std::to_string(n.n) + " seeds";
+                else if (c.notFinite == c.n) { v = "yes: the CPSS does not settle, the neural PSS does"; faster = true; }
+                else {
+                    faster = n.mean < c.mean;
+                    v = std::string(faster ? "yes" : "no") + ": " + num(n.mean) + " s against " + num(c.mean) + " s";
+                }
+                if (handOvers[st.name] > 0)
+                    v += "; but the supervisor handed over to the CPSS in " + std::to_string(handOvers[st.name]) +
+                         " run(s), so those results are partly the CPSS's";
+                para("**Verdict, " + st.name + " vs " + cpss->name + "**: does the neural PSS settle faster? " + v + ".");
+                verdicts.push_back({{"point", point.label}, {"scenario", sc}, {"neural", st.name}, {"cpss", cpss->name},
+                                    {"settles_faster", faster}, {"hand_overs", handOvers[st.name]}, {"text", v}});
+            }
+        }
+    }
+    if (!figureError.empty()) para("Figures: " + figureError + ".");
+
+    // metrics.json
+    metricsPath = (dir / "metrics.json").string();
+    std::ofstream(metricsPath) << std::setw(1)
+                               << json{{"experiment", x.name}, {"file", x.sourceFile}, {"runs", runsJ}, {"verdicts", verdicts},
+                                       {"software", STABNET_VERSION_INFO}}
+                               << "\n";
+
+    // Markdown.
+    markdownPath = (dir / "report.md").string();
+    {
+        std::ofstream md(markdownPath);
+        for (const auto& b : blocks) {
+            if (b.kind == Block::Kind::Heading) md << std::string(static_cast<std::size_t>(b.level), '#') << " " << b.text << "\n\n";
+            if (b.kind == Block::Kind::Paragraph) md << b.text << "\n\n";
+            if (b.kind == Block::Kind::Figure) md << "![" << b.text << "](figures/" << b.figureBase << ".png)\n\n*" << b.text << "*\n\n";
+            if (b.kind == Block::Kind::Table) {
+                for (std::size_t r = 0; r < b.rows.size(); ++r) {
+                    md << "|";
+                    for (const auto& c : b.rows[r]) {
+                        std::string cell = c;
+                        for (std::size_t q = 0; (q = cell.find('|', q)) != std::string::npos; q += 2) cell.replace(q, 1, "\\|");
+                        md << " " << cell << " |";
+                    }
+                    md << "\n";
+                    if (r == 0) {
+                        md << "|";
+                        for (std::size_t i = 0; i < b.rows[0].size(); ++i) md << "---|";
+                        md << "\n";
+                    }
+                }
+                md << "\n";
+            }
+        }
+    }
+    // HTML, self-contained: the SVG figures inline.
+    htmlPath = (dir / "report.html").string();
+    {
+        std::ofstream h(htmlPath);
+        h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>stabnet report: " << htmlEscape(x.name)
+          << "</title>\n<style>body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}"
+             "table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}"
+             "td:first-child,th:first-child{text-align:left}th{background:#eee}figure{margin:1em 0}figcaption{font-style:italic}"
+             "svg{max-width:100%;height:auto}</style></head><body>\n";
+        for (const auto& b : blocks) {
+            if (b.kind == Block::Kind::Heading) h << "<h" << b.level << ">" << htmlEscape(b.text) << "</h" << b.level << ">\n";
+            if (b.kind == Block::Kind::Paragraph) {
+                std::string t = htmlEscape(b.text);
+                for (std::size_t p; (p = t.find("**")) != std::string::npos;) {
+                    t.replace(p, 2, "<b>");
+                    const std::size_t q = t.find("**", p);
+                    if (q == std::string::npos) break;
+                    t.replace(q, 2, "</b>");
+                }
+                h << "<p>" << t << "</p>\n";
+            }
+            if (b.kind == Block::Kind::Table) {
+                h << "<table>\n";
+                for (std::size_t r = 0; r < b.rows.size(); ++r) {
+                    h << "<tr>";
+                    for (const auto& c : b.rows[r]) h << (r == 0 ? "<th>" : "<td>") << htmlEscape(c) << (r == 0 ? "</th>" : "</td>");
+                    h << "</tr>\n";
+                }
+                h << "</table>\n";
+            }
+            if (b.kind == Block::Kind::Figure) {
+                std::ifstream svg(figDir / (b.figureBase + ".svg"));
+                std::stringstream s;
+                s << svg.rdbuf();
+                std::string content = s.str();
+                const auto start = content.find("<svg");
+                h << "<figure>" << (start == std::string::npos ? "" : content.substr(start)) << "<figcaption>" << htmlEscape(b.text)
+                  << "</figcaption></figure>\n";
+            }
+        }
+        h << "</body></html>\n";
+    }
+}
+
+}  // namespace stabnet::orchestrator

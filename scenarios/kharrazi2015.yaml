@@ -1,0 +1,34 @@
+# The published experiment end to end (stabnet run, with no argument, runs
+# this file): neural identifier and controller trained at the study's
+# operating point, then the neural PSS compared with no PSS and the lead-lag
+# CPSS on the study's three validation disturbances. docs/EXPERIMENTS.md
+# explains every key.
+experiment: kharrazi2015
+description: >-
+  Neural-network PSS (NARX identifier, time-delay controller trained through it) against the lead-lag CPSS
+  on a SMIB (GENROU, static exciter KA = 200, TGOV1): (a) 500 ms fault at 0.2 s and +10 % load at 8 s,
+  (b) 1 s fault, (c) 500 ms fault at full load.
+
+identification:
+  scenario: kharrazi2015_identification.yaml   # multisine added to the CPSS, faults and load steps, 200 s
+  signal: {kind: multisine, band_low_Hz: 0.1, band_high_Hz: 3.0, min: -0.05, max: 0.05, sinusoids: 30, trials: 10}
+
+identifier: {delays: 2, hidden: 10, restarts: 1, max_epochs: 1000}
+
+controller:
+  training: [kharrazi2015_training.yaml]
+  episodes: 3
+  umax: 0.1                 # pu, the NC's output limits +/- umax
+  variants:
+    - {name: neural_1step, horizon: 1, learning_rate: 0.05}                # the published scheme
+    - {name: neural_n30, horizon: 30, learning_rate: 0.05, effort: 0.1}    # N-step predictive
+
+validation:
+  scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]
+  stabilizers:
+    - {name: none, kind: none}
+    - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, T3: 0, T4: 0, VSmax: 0.1, VSmin: -0.1}
+    - {name: neural_1step, kind: ann, variant: neural_1step}
+    - {name: neural_n30, kind: ann, variant: neural_n30}
+
+seeds: [1, 2, 3]

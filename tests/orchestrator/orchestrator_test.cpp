@@ -1,0 +1,138 @@
+// The orchestrator end to end on a shortened experiment, in-process: every
+// phase runs, the report and figures exist, the CPSS beats no PSS on every
+// scenario, the neural models come from this run's training; a re-run skips
+// finished phases; bad experiments and corrupt models fail with a reason.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "orchestrator/orchestrator.h"
+#include "stabilizers/ann/model_file.h"
+
+using namespace stabnet;
+using namespace stabnet::orchestrator;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kScenarios = STABNET_SOURCE_DIR "/scenarios/";
+
+std::string writeExperiment(const fs::path& dir, const std::string& extra = "",
+                            const std::string& stabilizers = "") {
+    fs::create_directories(dir);
+    const fs::path p = dir / "short.yaml";
+    std::ofstream(p) << "experiment: short\n"
+                        "description: shortened study for the tests\n"
+                        "identification: {scenario: " << kScenarios << "kharrazi2015_identification.yaml}\n"
+                        "identifier: {max_epochs: 30}\n"
+                        "controller:\n  training: [" << kScenarios << "kharrazi2015_training.yaml]\n  episodes: 1\n"
+                        "  variants:\n    - {name: n1, horizon: 1}\n    - {name: n10, horizon: 10, effort: 0.1}\n"
+                        "validation:\n  scenarios: [" << kScenarios << "kharrazi2015_a.yaml, " << kScenarios << "kharrazi2015_c.yaml]\n"
+                        "  stabilizers:\n    - {name: none, kind: none}\n"
+                        "    - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}\n"
+                        "    - {name: n1, kind: ann, variant: n1}\n    - {name: n10, kind: ann, variant: n10}\n"
+                     << stabilizers << "seeds: [7]\n" << extra;
+    return p.string();
+}
+
+nlohmann::json readJson(const fs::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_orch_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    const Experiment x = loadExperiment(writeExperiment(dir));
+    OrchestratorOptions o;
+    o.runDir = (dir / "run").string();
+    std::vector<std::string> phases;
+    const auto r = orchestrate(x, o, [&](const std::string& phase, const std::string&, double) {
+        if (phases.empty() || phases.back() != phase) phases.push_back(phase);
+    });
+    EXPECT_EQ(phases, (std::vector<std::string>{"identification", "identifier", "controller", "validation", "report"}));
+    EXPECT_EQ(r.runs, 2 * 4);
+    EXPECT_TRUE(r.phasesSkipped.empty());
+    for (const auto& f : {r.reportMarkdown, r.reportHtml, r.metricsJson}) EXPECT_GT(fs::file_size(f), 1000u) << f;
+    for (const char* fig : {"speed_kharrazi2015_a", "speed_kharrazi2015_c", "identifier_validation", "identification_signal",
+                            "controller_training_n1"})
+        for (const char* ext : {".png", ".svg"}) EXPECT_GT(fs::file_size(dir / "run" / "figures" / (std::string(fig) + ext)), 1000u);
+
+    // The CPSS strictly beats no PSS on every scenario (ITAE).
+    const auto m = readJson(r.metricsJson);
+    std::map<std::string, double> itae;
+    for (const auto& run : m["runs"])
+        if (run["seed"] == 0) itae[run["scenario"].get<std::string>() + "/" + run["stabilizer"].get<std::string>()] =
+            run["metrics"]["itae_pus2"].get<double>();
+    for (const char* sc : {"kharrazi2015_a", "kharrazi2015_c"})
+        EXPECT_LT(itae.at(std::string(sc) + "/cpss"), itae.at(std::string(sc) + "/none")) << sc;
+
+    // The neural runs used the models trained here: the model directory's
+    // controller is this run's training result, and its runs name it.
+    const fs::path model = dir / "run" / "seed_7" / "n1";
+    const auto nc = readJson(model / "controller.json");
+    EXPECT_EQ(nc["training"]["seed"], 7);
+    EXPECT_EQ(nc["training"]["episodes"].size(), 1u);
+    EXPECT_NO_THROW(stabilizers::ann::loadModelDirectory(model.string()));
+    int neuralRuns = 0;
+    for (const auto& run : m["runs"]) neuralRuns += run["kind"] == "ann";
+    EXPECT_EQ(neuralRuns, 4);
+    EXPECT_EQ(m["verdicts"].size(), 4u);  // two neural variants x two scenarios
+
+    // A re-run skips the finished phases and gives the same metrics.
+    const auto again = orchestrate(x, o, {});
+    EXPECT_EQ(again.phasesSkipped.size(), 4u);  // identification, identifier, two controllers
+    const auto m2 = readJson(again.metricsJson);
+    EXPECT_EQ(m2["runs"], m["runs"]);
+
+    // A corrupt saved model: a clear error naming the file and the field.
+    {
+        auto id = readJson(dir / "run" / "seed_7" / "identifier.json");
+        id["network"]["weights"].erase(0);
+        std::ofstream(dir / "run" / "seed_7" / "identifier.json") << id.dump();
+    }
+    try {
+        orchestrate(x, o, {});
+        ADD_FAILURE() << "a corrupt model was accepted";
+    } catch (const stabilizers::ann::ModelFileError& e) {
+        EXPECT_NE(std::string(e.what()).find("identifier.json: network.weights"), std::string::npos) << e.what();
+    }
+    fs::remove_all(dir);
+}
+
+TEST(Experiment, AnUnknownStabilizerKindFailsFastListingWhatIsAvailable) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_exp_" + std::to_string(::getpid()));
+    const std::string f = writeExperiment(dir, "", "    - {name: fuzzy, kind: fuzzy_logic}\n");
+    try {
+        loadExperiment(f);
+        ADD_FAILURE();
+    } catch (const plant::ScenarioError& e) {
+        const std::string w = e.what();
+        EXPECT_NE(w.find("short.yaml:"), std::string::npos) << w;
+        EXPECT_NE(w.find("validation.stabilizers[5].kind"), std::string::npos) << w;
+        EXPECT_NE(w.find("available: none, cpss, ann"), std::string::npos) << w;
+    }
+    fs::remove_all(dir);
+}
+
+TEST(Experiment, ASweepPathThatDoesNotExistFailsBeforeAnyRun) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_exp2_" + std::to_string(::getpid()));
+    const std::string f = writeExperiment(dir, "sweep:\n  grid: {exciter.KB: [100, 200]}\n");
+    try {
+        loadExperiment(f);
+        ADD_FAILURE();
+    } catch (const plant::ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("exciter.KB"), std::string::npos) << e.what();
+    }
+    // A grid over real keys makes the Cartesian product of points.
+    const auto x = loadExperiment(writeExperiment(dir, "sweep:\n  grid: {operating_point.P: [0.7, 0.9], exciter.KA: [100, 200]}\n"));
+    EXPECT_EQ(x.points.size(), 4u);
+    const auto sc = composeScenario(x.validationScenarios[0], x.points[0], "probe");
+    EXPECT_DOUBLE_EQ(sc.operatingPoint.pPu, 0.7);
+    fs::remove_all(dir);
+}
