@@ -35,15 +35,7 @@ std::vector<std::string> fileList(MapReader& r, const std::string& key, const st
 }
 
 stabilizers::LeadLagPssParams readLeadLag(MapReader& r) {
-    stabilizers::LeadLagPssParams p;
-    p.gain = r.number("K");
-    p.tWashoutS = r.number("Tw");
-    p.t1S = r.number("T1");
-    p.t2S = r.number("T2");
-    p.t3S = r.number("T3", 0.0);
-    p.t4S = r.number("T4", 0.0);
-    p.vsMaxPu = r.number("VSmax");
-    p.vsMinPu = r.number("VSmin");
+    const stabilizers::LeadLagPssParams p = plant::readLeadLagPss(r);
     try {
         p.validate();
     } catch (const std::exception& e) {

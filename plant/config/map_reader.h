@@ -113,4 +113,18 @@ private:
 };
 
 
+// The lead-lag PSS keys (K, Tw, T1..T4, VSmax, VSmin) of a CPSS section.
+inline stabilizers::LeadLagPssParams readLeadLagPss(MapReader& r) {
+    stabilizers::LeadLagPssParams p;
+    p.gain = r.number("K");
+    p.tWashoutS = r.number("Tw");
+    p.t1S = r.number("T1");
+    p.t2S = r.number("T2");
+    p.t3S = r.number("T3", 0.0);
+    p.t4S = r.number("T4", 0.0);
+    p.vsMaxPu = r.number("VSmax");
+    p.vsMinPu = r.number("VSmin");
+    return p;
+}
+
 }  // namespace stabnet::plant
