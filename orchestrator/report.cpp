@@ -55,6 +55,7 @@ Stat statOf(const std::vector<double>& v) {
 }
 // nanText names what a NaN means for this metric ("not settled", "no fit").
 std::string show(const Stat& s, int digits = 3, const char* nanText = "not settled") {
+    if (s.n == 0) return "—";  // no stable run to measure
     if (s.notFinite == s.n) return nanText;
     std::string t = num(s.mean, digits);
     if (s.n > 1) t += " ± " + num(s.spread, 2);
@@ -229,6 +230,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                  "hand-overs"}};
             std::map<std::string, Stat> settle2;
             std::map<std::string, int> handOvers;
+            std::map<std::string, std::pair<int, int>> slips;  // not stable / runs
             std::string plotBody = "set xlabel 'time (s)'\nset ylabel 'speed deviation (pu)'\nplot ";
             bool firstCurve = true;
             for (const auto& st : x.stabilizers) {
@@ -236,11 +238,17 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                 for (const auto& r : d.runs)
                     if (r.point == point.label && r.scenario == sc && r.stabilizer == st.name) rs.push_back(&r);
                 if (rs.empty()) continue;
+                // A pole slip ends a run early: its integrals and settling times would
+                // flatter it, so the columns are over the stable runs only.
                 auto col = [&](auto f) {
                     std::vector<double> v;
-                    for (auto* r : rs) v.push_back(f(r->metrics));
+                    for (auto* r : rs)
+                        if (r->outcome == "stable") v.push_back(f(r->metrics));
                     return statOf(v);
                 };
+                int slipped = 0;
+                for (auto* r : rs) slipped += r->outcome != "stable";
+                slips[st.name] = {slipped, static_cast<int>(rs.size())};
                 std::map<std::string, int> outcomes;
                 int ho = 0;
                 for (auto* r : rs) {
@@ -268,7 +276,8 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                 firstCurve = false;
             }
             table(rows);
-            para("Settling: after the last disturbance, into 2 % / 5 % of the peak |dw| since it. ITAE and ISE/IAE (metrics.json) "
+            para("Columns after the outcome are over the stable runs only (a pole slip ends a run early and would flatter "
+                 "its integrals); — means no stable run. Settling: after the last disturbance, into 2 % / 5 % of the peak |dw| since it. ITAE and ISE/IAE (metrics.json) "
                  "over the run from the first disturbance. Mode: matrix-pencil fit of dw from 0.5 s after the last disturbance "
                  "(fit errors in metrics.json). Hand-overs: supervisor hand-overs to the fallback CPSS / runs.");
             figure("speed_" + sc + (x.points.size() > 1 ? "_p" + std::to_string(&point - x.points.data() + 1) : ""),
@@ -283,7 +292,11 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                 const Stat& c = settle2[cpss->name];
                 std::string v;
                 bool faster = false;
-                if (c.notFinite == c.n && n.notFinite == n.n) v = "neither settles into 2 % within the run";
+                if (slips[st.name].first > 0)
+                    v = "no: " + std::to_string(slips[st.name].first) + " of " + std::to_string(slips[st.name].second) +
+                        " runs of the neural PSS lose synchronism";
+                else if (c.n == 0) v = "the CPSS loses synchronism here; the neural PSS does not";
+                else if (c.notFinite == c.n && n.notFinite == n.n) v = "neither settles into 2 % within the run";
                 else if (n.notFinite > 0) v = "no: the neural PSS does not settle in " + std::to_string(n.notFinite) + " of " + std::to_string(n.n) + " seeds";
                 else if (c.notFinite == c.n) { v = "yes: the CPSS does not settle, the neural PSS does"; faster = true; }
                 else {
