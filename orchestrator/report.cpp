@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -311,6 +313,41 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                                     {"settles_faster", faster}, {"hand_overs", handOvers[st.name]}, {"text", v}});
             }
         }
+    }
+    // Across operating points: a summary table and a heat-map of the mean ITAE.
+    if (x.points.size() > 1) {
+        heading("Summary across operating points");
+        std::vector<std::vector<std::string>> rows = {{"operating point"}};
+        for (const auto& st : x.stabilizers) rows[0].push_back(st.name + ": mean ITAE (stable runs)");
+        const fs::path dat = figDir / "sweep_itae.dat";
+        std::ofstream m(dat);
+        for (const auto& point : x.points) {
+            std::vector<std::string> row = {point.label};
+            for (const auto& st : x.stabilizers) {
+                std::vector<double> v;
+                int runs = 0;
+                for (const auto& r : d.runs)
+                    if (r.point == point.label && r.stabilizer == st.name) {
+                        ++runs;
+                        if (r.outcome == "stable") v.push_back(r.metrics.itae);
+                    }
+                const Stat s = statOf(v);
+                row.push_back(v.empty() ? "— (0/" + std::to_string(runs) + " stable)"
+                                        : num(s.mean) + " (" + std::to_string(v.size()) + "/" + std::to_string(runs) + " stable)");
+                m << (v.empty() ? std::string("NaN") : num(std::log10(std::max(s.mean, 1e-12)), 6)) << " ";
+            }
+            m << "\n";
+            rows.push_back(row);
+        }
+        m.close();
+        table(rows);
+        std::string xt, yt;
+        for (std::size_t i = 0; i < x.stabilizers.size(); ++i)
+            xt += (i ? ", " : "") + std::string("'") + x.stabilizers[i].name + "' " + std::to_string(i);
+        for (std::size_t i = 0; i < x.points.size(); ++i) yt += (i ? ", " : "") + std::string("'") + x.points[i].label + "' " + std::to_string(i);
+        figure("sweep_itae", "log10 of the mean ITAE over the validation scenarios, per operating point and stabilizer (blank: no stable run)",
+               "set datafile separator whitespace\nunset grid\nset xtics (" + xt + ") rotate by -30\nset ytics (" + yt +
+                   ")\nset cblabel 'log10 ITAE (pu s^2)'\nplot '" + dat.string() + "' matrix with image notitle");
     }
     if (!figureError.empty()) para("Figures: " + figureError + ".");
 

@@ -136,3 +136,26 @@ TEST(Experiment, ASweepPathThatDoesNotExistFailsBeforeAnyRun) {
     EXPECT_DOUBLE_EQ(sc.operatingPoint.pPu, 0.7);
     fs::remove_all(dir);
 }
+
+TEST(Orchestrator, ASweepGivesATablePerPointASummaryAndAHeatMap) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_sweep_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    const Experiment x = loadExperiment(writeExperiment(dir, "sweep:\n  points:\n    - {label: light, set: {operating_point.P: 0.7}}\n"
+                                                             "    - {label: nominal}\n"));
+    OrchestratorOptions o;
+    o.runDir = (dir / "run").string();
+    const auto r = orchestrate(x, o, {});
+    EXPECT_EQ(r.runs, 2 * 2 * 4);
+    std::ifstream md(r.reportMarkdown);
+    const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("Closed-loop validation: operating point light"), std::string::npos);
+    EXPECT_NE(text.find("Closed-loop validation: operating point nominal"), std::string::npos);
+    EXPECT_NE(text.find("Summary across operating points"), std::string::npos);
+    EXPECT_GT(fs::file_size(dir / "run" / "figures" / "sweep_itae.png"), 1000u);
+    // Every run of the light-load point is in the metrics.
+    const auto m = readJson(r.metricsJson);
+    int light = 0;
+    for (const auto& run : m["runs"]) light += run["point"] == "light";
+    EXPECT_EQ(light, 8);
+    fs::remove_all(dir);
+}
