@@ -152,6 +152,12 @@ int main(int argc, char** argv) {
     orch->add_option("--out", orchOut, "Run directory (default out/<experiment>)");
     orch->add_option("--jobs", jobs, "Closed-loop runs at once")->check(CLI::Range(1, 64))->capture_default_str();
     orch->add_flag("--no-figures", noFigures, "No gnuplot figures");
+    std::string orchMode = "embedded";
+    orch->add_option("--mode", orchMode,
+                     "Validation runs: embedded (services in this process, over DDS), external (services are other "
+                     "processes on the domain/partition), direct (no DDS)")
+        ->check(CLI::IsMember({"embedded", "external", "direct"}))
+        ->capture_default_str();
     run->add_option("--out", runOptions.outDir, "Directory for the CSV trace and the summary")->capture_default_str();
     std::string mode = "embedded";
     run->add_option("--mode", mode,
@@ -161,6 +167,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     run->add_option("--run-id", runOptions.runId, "Run id (default: the scenario name)");
     addDds(run);
+    addDds(orch);
 
     auto* plantCmd = cli.add_subcommand("plant", "Serve as the plant: the lockstep time master");
     std::string serviceId;
@@ -173,7 +180,9 @@ int main(int argc, char** argv) {
     std::string kind = "none";
     std::string modelDir;
     stabCmd->add_option("--kind", kind, "Stabilizer kind")->check(CLI::IsMember({"none", "cpss", "ann"}))->capture_default_str();
-    stabCmd->add_option("--model", modelDir, "Trained neural PSS directory (identifier.json, controller.json) for --kind ann")
+    stabCmd->add_option("--model", modelDir,
+                        "Trained neural PSS directory (identifier.json, controller.json) for --kind ann; without it, the "
+                        "service takes the model each run names from the model_parameters topic")
         ->check(CLI::ExistingDirectory);
     stabCmd->add_option("--id", serviceId, "Service id (default stabilizer-<kind>-<host>-<pid>)");
     stabCmd->add_flag("--once", once, "Exit after one run");
@@ -202,10 +211,10 @@ int main(int argc, char** argv) {
         if (const int rc = runAnnCommand(); rc >= 0) return rc;
         if (*sim) return simulate(simFile, outDir);
         if (*mod) return modal(modFile, asJson);
-        if (*orch) return app::orchestrateCommand(experimentFile, orchOut, jobs, !noFigures);
+        if (*orch) return app::orchestrateCommand(experimentFile, orchOut, jobs, !noFigures, orchMode, dds);
         if (*run && (runOptions.scenarioFile.empty() || orchestrator::isExperimentFile(runOptions.scenarioFile))) {
             const std::string file = runOptions.scenarioFile.empty() ? app::defaultExperimentFile() : runOptions.scenarioFile;
-            return app::orchestrateCommand(file, run->count("--out") ? runOptions.outDir : "", jobs, !noFigures);
+            return app::orchestrateCommand(file, run->count("--out") ? runOptions.outDir : "", jobs, !noFigures, mode, dds);
         }
         if (*run) {
             runOptions.mode = mode == "direct" ? app::RunMode::Direct
@@ -217,7 +226,6 @@ int main(int argc, char** argv) {
         if (*benchCosim) return app::benchCosim(argv[0], benchScenario, roundTrips);
         if (*plantCmd) return app::plantCommand(dds, serviceId.empty() ? defaultId("plant") : serviceId, once);
         if (*stabCmd) {
-            if (kind == "ann" && modelDir.empty()) throw std::invalid_argument("--kind ann needs --model DIR");
             return app::stabilizerCommand(dds, serviceId.empty() ? defaultId("stabilizer-" + kind) : serviceId, kind, modelDir,
                                           once);
         }

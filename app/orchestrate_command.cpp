@@ -17,13 +17,18 @@ std::string defaultExperimentFile() {
     return STABNET_SOURCE_DIR "/scenarios/kharrazi2015.yaml";
 }
 
-int orchestrateCommand(const std::string& file, const std::string& outDir, int jobs, bool figures) {
+int orchestrateCommand(const std::string& file, const std::string& outDir, int jobs, bool figures, const std::string& mode,
+                       const services::dds::ConnectionSettings& dds) {
     const auto t0 = std::chrono::steady_clock::now();
     const orchestrator::Experiment x = orchestrator::loadExperiment(file);
     orchestrator::OrchestratorOptions o;
     o.runDir = outDir.empty() ? "out/" + x.name : outDir;
     o.jobs = jobs;
     o.figures = figures;
+    o.dds = dds;
+    o.mode = mode == "direct"     ? orchestrator::OrchestratorOptions::Mode::Direct
+             : mode == "external" ? orchestrator::OrchestratorOptions::Mode::External
+                                  : orchestrator::OrchestratorOptions::Mode::Embedded;
     const bool terminal = ::isatty(STDOUT_FILENO);
     std::string lastPhase;
     auto progress = [&](const std::string& phase, const std::string& detail, double fraction) {
@@ -46,7 +51,8 @@ int orchestrateCommand(const std::string& file, const std::string& outDir, int j
     };
     std::cout << "experiment " << x.name << " (" << file << "): " << x.seeds.size() << " seeds, " << x.validationScenarios.size()
               << " validation scenarios, " << x.stabilizers.size() << " stabilizers, " << x.points.size()
-              << " operating point(s)\nrun dir    " << o.runDir << std::endl;
+              << " operating point(s)\nrun dir    " << o.runDir << "\nvalidation " << mode
+              << (mode == "direct" ? " (in-process lockstep, no DDS)" : " (over DDS)") << std::endl;
     const auto r = orchestrator::orchestrate(x, o, progress);
     if (terminal) std::printf("\n");
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

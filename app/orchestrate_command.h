@@ -3,11 +3,15 @@
 
 #include <string>
 
+#include "services/dds/participant.h"
+
 namespace stabnet::app {
 
 // The shipped experiment (`stabnet run` with no argument): scenarios/kharrazi2015.yaml
 // in the working directory, else in the source tree this binary was built from.
 std::string defaultExperimentFile();
-int orchestrateCommand(const std::string& experimentFile, const std::string& outDir, int jobs, bool figures);
+// mode: embedded, external or direct (orchestrator::OrchestratorOptions::Mode).
+int orchestrateCommand(const std::string& experimentFile, const std::string& outDir, int jobs, bool figures,
+                       const std::string& mode, const services::dds::ConnectionSettings& dds);
 
 }  // namespace stabnet::app

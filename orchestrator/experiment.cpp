@@ -244,7 +244,7 @@ Experiment loadExperiment(const std::string& path) {
 }
 
 plant::Scenario composeScenario(const std::string& file, const OperatingPoint& point, const std::string& runName,
-                                const StabilizerEntry* st, const std::string& annModelDir) {
+                                const StabilizerEntry* st, const std::string& annModelDir, const std::string& annModelId) {
     YAML::Node root = YAML::LoadFile(file);
     const std::string where = file + " (operating point " + point.label + ")";
     for (const auto& [path, value] : point.set) {
@@ -270,7 +270,8 @@ plant::Scenario composeScenario(const std::string& file, const OperatingPoint& p
         };
         if (st->kind == "cpss") putLeadLag(s, *st->leadLag);
         if (st->kind == "ann") {
-            s["model"] = fs::absolute(annModelDir).string();
+            if (!annModelId.empty()) s["model_id"] = annModelId;
+            else s["model"] = fs::absolute(annModelDir).string();
             if (st->leadLag) {
                 YAML::Node f;
                 putLeadLag(f, *st->leadLag);

@@ -62,7 +62,10 @@ bool isExperimentFile(const std::string& path);
 // The scenario of one run: `file` with the operating point's values set and,
 // when `stabilizer` is given, its cosim.stabilizer replaced (ann models at
 // annModelDir). `runName` becomes the scenario's name.
+// For DDS runs an ann stabilizer gets annModelId (a model published on the
+// model_parameters topic) instead of a directory.
 plant::Scenario composeScenario(const std::string& file, const OperatingPoint& point, const std::string& runName,
-                                const StabilizerEntry* stabilizer = nullptr, const std::string& annModelDir = "");
+                                const StabilizerEntry* stabilizer = nullptr, const std::string& annModelDir = "",
+                                const std::string& annModelId = "");
 
 }  // namespace stabnet::orchestrator

@@ -9,11 +9,17 @@
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <random>
 #include <thread>
+#include <unistd.h>
 
 #include "orchestrator/report.h"
 #include "plant/trace_csv.h"
 #include "services/lockstep.h"
+#include "services/plant_service.h"
+#include "services/run_controller.h"
+#include "services/stabilizer_service.h"
+#include "services/topics.h"
 #include "stabilizers/ann/dataset_csv.h"
 #include "stabilizers/ann/model_file.h"
 #include "stabilizers/registry.h"
@@ -66,7 +72,43 @@ double limitOf(const StabilizerEntry& e, double annLimit) {
     return 0.0;
 }
 
+std::mutex& serviceErrorMutex() {
+    static std::mutex m;
+    return m;
+}
+
 }  // namespace
+
+// The id under which a trained model travels on the model_parameters topic.
+std::string modelIdOf(const Experiment& x, std::uint64_t seed, const std::string& variant) {
+    std::string id = x.name + "/seed" + std::to_string(seed) + "/" + variant;
+    if (id.size() > 64) id = id.substr(0, 40) + "#" + std::to_string(std::hash<std::string>{}(id));
+    return id.substr(0, 64);
+}
+
+// Publishes model directories (identifier + controller JSON together) on the
+// model_parameters topic, transient-local: a stabilizer that joins later
+// still receives them.
+class ModelPublisher {
+public:
+    explicit ModelPublisher(const services::dds::ConnectionSettings& s)
+        : participant_(s, "stabnet-orchestrator-models"), writer_(participant_, services::topic::kModelParameters, "state_writer") {}
+    void publish(const std::string& id, const std::string& modelDir) {
+        const json doc = {{"identifier", ann::readModel((fs::path(modelDir) / "identifier.json").string())},
+                          {"controller", ann::readModel((fs::path(modelDir) / "controller.json").string())}};
+        const std::string text = doc.dump();
+        cosim::ModelParameters m;
+        m.model_id(id.c_str());
+        m.kind("ann");
+        m.format_version(static_cast<std::uint32_t>(ann::kModelVersion));
+        m.metadata_json(std::vector<std::uint8_t>(text.begin(), text.end()));
+        writer_.write(m);
+    }
+
+private:
+    services::dds::Participant participant_;
+    services::dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType> writer_;
+};
 
 OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o, const ProgressSink& progress) {
     auto say = [&](const std::string& phase, const std::string& detail, double f = -1.0) {
@@ -254,8 +296,10 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     r.seed = seed;
                     r.name = base + "__" + st.name + (seed ? "__seed" + std::to_string(seed) : "") +
                              (x.points.size() > 1 ? "__p" + std::to_string(&point - x.points.data() + 1) : "");
+                    if (r.name.size() > 64) r.name = r.name.substr(0, 47) + "_" + std::to_string(std::hash<std::string>{}(r.name) % 10000000000000000ull);
                     r.upssLimitPu = limitOf(st, x.upssLimitPu);
-                    jobs.push_back({r, composeScenario(file, point, r.name, &st, modelDir)});
+                    const std::string modelId = seed && o.mode != OrchestratorOptions::Mode::Direct ? modelIdOf(x, seed, st.variant) : "";
+                    jobs.push_back({r, composeScenario(file, point, r.name, &st, modelDir, modelId)});
                 };
                 if (st.kind != "ann") {
                     add(0, "");
@@ -265,10 +309,73 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     for (const auto& va : art.variants)
                         if (va.name == st.variant) add(art.seed, va.modelDir);
             }
+    const bool overDds = o.mode != OrchestratorOptions::Mode::Direct;
+    const int workers = o.mode == OrchestratorOptions::Mode::External ? 1 : std::max(1, o.jobs);
+    // DDS: one partition per worker (its own plant and stabilizers, so two
+    // workers never pick the same idle service), the trained models published
+    // in each, and in embedded mode the services started here.
+    std::vector<services::dds::ConnectionSettings> partitions;
+    std::vector<std::unique_ptr<ModelPublisher>> publishers;
+    std::vector<std::unique_ptr<services::ServiceBase>> services;
+    std::vector<std::thread> serviceThreads;
+    std::exception_ptr serviceError;
+    auto stopServices = [&] {
+        if (serviceThreads.empty()) return;
+        services::stopRequested() = true;
+        for (auto& t : serviceThreads) t.join();
+        serviceThreads.clear();
+        services.clear();
+        services::stopRequested() = false;
+    };
+    if (overDds) {
+        services::dds::ConnectionSettings base = o.dds;
+        if (o.mode == OrchestratorOptions::Mode::Embedded) {
+            base.localOnly = true;  // everything is in this process
+            base.partition = "stabnet-orch-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());
+        }
+        for (int w = 0; w < workers; ++w) {
+            auto ps = base;
+            if (o.mode == OrchestratorOptions::Mode::Embedded) ps.partition += "-w" + std::to_string(w);
+            partitions.push_back(ps);
+            publishers.push_back(std::make_unique<ModelPublisher>(ps));
+            for (const auto& art : report.seeds)
+                for (const auto& va : art.variants) publishers.back()->publish(modelIdOf(x, art.seed, va.name), va.modelDir);
+        }
+        say("validation", std::to_string(workers) + " worker(s) over DDS" +
+                              (o.mode == OrchestratorOptions::Mode::Embedded ? ", services in this process" : ", external services") +
+                              ", partition " + partitions.front().partition);
+        if (o.mode == OrchestratorOptions::Mode::Embedded) {
+            std::vector<std::string> kinds;
+            for (const auto& st : x.stabilizers)
+                if (std::find(kinds.begin(), kinds.end(), st.kind) == kinds.end()) kinds.push_back(st.kind);
+            for (int w = 0; w < workers; ++w) {
+                const std::string tag = "w" + std::to_string(w);
+                services.push_back(std::make_unique<services::PlantService>(partitions[w], "orch-plant-" + tag));
+                for (const auto& k : kinds)
+                    services.push_back(std::make_unique<services::StabilizerService>(partitions[w], "orch-" + k + "-" + tag, k));
+            }
+            for (auto& svc : services) {
+                services::ServiceBase* ptr = svc.get();
+                serviceThreads.emplace_back([ptr, &serviceError, &mu = serviceErrorMutex()] {
+                    try {
+                        if (auto* p = dynamic_cast<services::PlantService*>(ptr)) p->serve(false);
+                        else if (auto* st = dynamic_cast<services::StabilizerService*>(ptr)) st->serve(false);
+                    } catch (...) {
+                        std::lock_guard<std::mutex> lock(mu);
+                        if (!serviceError) serviceError = std::current_exception();
+                    }
+                });
+            }
+        }
+    }
+
     std::atomic<std::size_t> next{0}, finished{0};
     std::mutex mu;
     std::exception_ptr failure;
-    auto worker = [&] {
+    auto worker = [&](int w) {
+        std::unique_ptr<services::RunController> controller;
+        if (overDds) controller = std::make_unique<services::RunController>(partitions[static_cast<std::size_t>(w)],
+                                                                            "orchestrator-w" + std::to_string(w));
         while (true) {
             const std::size_t i = next++;
             if (i >= jobs.size()) return;
@@ -277,26 +384,41 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                 RunTrace tr;
                 const std::string csvPath = (dir / "traces" / (job.record.name + ".csv")).string();
                 plant::TraceCsv csv(csvPath);
-                const auto r = services::runDirect(job.scenario, [&](const services::StepState& s) {
+                auto sink = [&](const services::StepState& s) {
                     csv.write(s.outputs);
                     tr.tS.push_back(s.outputs.tS);
                     tr.dwPu.push_back(s.outputs.dwPu);
                     tr.deltaDeg.push_back(s.outputs.deltaRad * 180.0 / M_PI);
                     tr.upssPu.push_back(s.outputs.upssPu);
-                });
+                };
+                if (overDds) {
+                    const auto r = controller->execute(job.scenario, job.record.name, sink);
+                    job.record.outcome = r.outcome;
+                    job.record.reason = r.reason;
+                    job.record.counters = r.counters;
+                    job.record.eventCount = r.stabilizerEventCount;
+                    if (!r.stabilizerEventSummary.empty()) job.record.events = {r.stabilizerEventSummary};
+                    job.record.via = (o.mode == OrchestratorOptions::Mode::Embedded ? "dds-embedded " : "dds-external ") +
+                                     r.plantId + " + " + r.stabilizerId;
+                } else {
+                    const auto r = services::runDirect(job.scenario, sink);
+                    job.record.outcome = plant::toString(r.summary.outcome);
+                    job.record.reason = r.summary.reason;
+                    job.record.events = r.stabilizerEvents;
+                    job.record.eventCount = static_cast<int>(r.stabilizerEvents.size());
+                    job.record.counters = r.counters;
+                    job.record.via = "direct";
+                }
                 MetricsSettings ms;
                 ms.disturbanceTimesS = disturbanceTimes(job.scenario);
                 ms.windowStartS = ms.disturbanceTimesS.empty() ? 0.0 : ms.disturbanceTimesS.front();
                 ms.upssLimitPu = job.record.upssLimitPu;
                 job.record.metrics = computeMetrics(tr, ms);
-                job.record.outcome = plant::toString(r.summary.outcome);
-                job.record.reason = r.summary.reason;
-                job.record.events = r.stabilizerEvents;
-                job.record.counters = r.counters;
                 job.record.tracePath = csvPath;
             } catch (...) {
                 std::lock_guard<std::mutex> lock(mu);
                 if (!failure) failure = std::current_exception();
+                next = jobs.size();  // the first failure ends the phase
             }
             const std::size_t f = ++finished;
             std::lock_guard<std::mutex> lock(mu);
@@ -305,8 +427,10 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
         }
     };
     std::vector<std::thread> pool;
-    for (int t = 0; t < std::max(1, o.jobs); ++t) pool.emplace_back(worker);
+    for (int t = 0; t < workers; ++t) pool.emplace_back(worker, t);
     for (auto& t : pool) t.join();
+    stopServices();
+    if (serviceError) std::rethrow_exception(serviceError);
     if (failure) std::rethrow_exception(failure);
     for (auto& j : jobs) report.runs.push_back(std::move(j.record));
     result.runs = static_cast<int>(report.runs.size());

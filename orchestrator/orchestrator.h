@@ -11,16 +11,17 @@
 // directory from a run with the same settings (a marker file records them),
 // or when the experiment names a saved dataset or model.
 //
-// Today every phase runs in this process, without DDS: the lockstep is the
-// same code the DDS services run and is bit-identical to them
-// (docs/PROTOCOL.md). Distributing the phases over DDS services on other
-// hosts is not written yet.
+// Phases 1-3 run in this process, without DDS (the lockstep is the code the
+// DDS services run, bit-identical to them); phase 4 runs over DDS by default
+// (see OrchestratorOptions::Mode). Running the identification and training
+// phases on remote services is not written yet.
 #pragma once
 
 #include <functional>
 #include <string>
 
 #include "orchestrator/experiment.h"
+#include "services/dds/participant.h"
 
 namespace stabnet::orchestrator {
 
@@ -28,6 +29,15 @@ struct OrchestratorOptions {
     std::string runDir = "out/run";
     int jobs = 2;
     bool figures = true;  // gnuplot PNG + SVG
+    // How the closed-loop validation runs are carried out:
+    //   Embedded: plant and stabilizer services started in this process, one
+    //     set per job, each set in its own DDS partition; runs over DDS;
+    //   External: the services are other processes (stabnet plant, stabnet
+    //     stabilizer --kind ...) on `dds`'s domain and partition; one job;
+    //   Direct: in-process lockstep without DDS (the reference).
+    // Trained models go to the stabilizers over the model_parameters topic.
+    enum class Mode { Embedded, External, Direct } mode = Mode::Embedded;
+    services::dds::ConnectionSettings dds;
 };
 
 struct OrchestratorResult {

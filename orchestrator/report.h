@@ -32,7 +32,9 @@ struct RunRecord {
     double upssLimitPu = 0.0;
     RunMetrics metrics;
     std::string outcome, reason, tracePath;
-    std::vector<std::string> events;  // supervisor hand-overs
+    std::vector<std::string> events;  // supervisor hand-overs (over DDS: their summary)
+    int eventCount = 0;
+    std::string via;                  // direct, or the DDS services that ran it
     services::SampleCounters counters;
 };
 

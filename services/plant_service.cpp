@@ -127,6 +127,9 @@ void PlantService::publishResult(const std::string& runId, const std::string& ou
                                  const LockstepPlant* plant, const SampleCounters& c) {
     // The last states must reach the recorders before the result says "done".
     state_.waitForAcknowledgments(std::chrono::seconds(5));
+    cosim::PlantState key;
+    key.run_id(runId.c_str());
+    state_.unregister(key);  // the run's instance ends: a long-lived plant serves any number of runs
     cosim::RunResult r;
     r.run_id(runId.c_str());
     r.outcome(outcome.c_str());

@@ -1,5 +1,6 @@
 #include "services/run_controller.h"
 
+#include <cstdlib>
 #include <thread>
 
 namespace stabnet::services {
@@ -149,6 +150,22 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     report.counters = countersOf(result);
     report.flagged = result.flagged();
     report.lockstepWallS = std::chrono::duration<double>(finalState - firstState).count();
+    // The stabilizer reports what happened inside it with its return to IDLE.
+    const auto noteDeadline = Clock::now() + std::chrono::seconds(3);
+    while (Clock::now() < noteDeadline) {
+        refreshStatuses();
+        const auto it = known_.find(*stabilizerId);
+        if (it != known_.end() && it->second.run_id().to_string() == runId && it->second.state() == cosim::SERVICE_IDLE) {
+            const std::string note = it->second.message().to_string();
+            if (note.rfind("events ", 0) == 0) {
+                report.stabilizerEventCount = std::atoi(note.c_str() + 7);
+                const auto colon = note.find(": ");
+                if (colon != std::string::npos) report.stabilizerEventSummary = note.substr(colon + 2);
+            }
+            break;
+        }
+        statuses_.wait(std::chrono::milliseconds(20));
+    }
     return report;
 }
 

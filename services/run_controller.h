@@ -24,6 +24,8 @@ struct RunReport {
     SampleCounters counters;
     bool flagged = false;
     double lockstepWallS = 0.0;  // from the first recorded state to the final one
+    int stabilizerEventCount = 0;        // e.g. supervisor hand-overs, from the stabilizer's status after the run
+    std::string stabilizerEventSummary;  // their text (truncated to the status message's 255 characters)
 };
 
 class RunController {

@@ -20,13 +20,21 @@ StabilizerService::StabilizerService(const dds::ConnectionSettings& settings, co
     const auto kinds = stabilizers::availableKinds();
     if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
         throw std::invalid_argument("unknown stabilizer kind '" + kind + "'");
-    if (kind == "ann" && !annModel_) throw std::invalid_argument("a stabilizer service of kind ann needs a trained model (--model DIR)");
+    // A neural stabilizer serves the model it was started with, or the one a
+    // run names from the model_parameters topic.
+    if (kind == "ann") models_ = std::make_unique<dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType>>(
+                           participant_, topic::kModelParameters, "state_reader");
 }
 
 void StabilizerService::serve(bool once) {
     announce(cosim::SERVICE_IDLE);
     cosim::RunControl command;
+    cosim::PlantState discard;
     while (!stopRequested()) {
+        // While idle, drop the plant states of other runs in the partition: a
+        // full KEEP_ALL reader stops acknowledging and would stall their plant.
+        while (states_.take(discard)) {
+        }
         if (!nextCommand(command, std::chrono::milliseconds(100))) continue;
         if (command.command() != cosim::RUN_PREPARE || !addressedToMe(command)) continue;
         const std::string runId = command.run_id().to_string();
@@ -37,7 +45,12 @@ void StabilizerService::serve(bool once) {
             if (sc.cosim.stabilizer.kind != kind_)
                 throw std::invalid_argument("the run asks for stabilizer kind '" + sc.cosim.stabilizer.kind +
                                             "', this service is '" + kind_ + "'");
-            model = stabilizers::makeStabilizer(sc.cosim.stabilizer, command.exchange_step_s(), annModel_.get());
+            std::shared_ptr<const stabilizers::ann::AnnModel> ann = annModel_;
+            if (kind_ == "ann" && !sc.cosim.stabilizer.annModelId.empty()) ann = publishedModel(sc.cosim.stabilizer.annModelId);
+            if (kind_ == "ann" && !ann)
+                throw std::invalid_argument("this ann service has no model: start it with --model DIR, or name a published "
+                                            "model in cosim.stabilizer.model_id");
+            model = stabilizers::makeStabilizer(sc.cosim.stabilizer, command.exchange_step_s(), ann.get());
         } catch (const std::exception& e) {
             announce(cosim::SERVICE_IDLE, runId, e.what());
             continue;
@@ -52,9 +65,43 @@ void StabilizerService::serve(bool once) {
         }
         announce(cosim::SERVICE_READY, runId);
         serveRun(runId, *model);
-        announce(cosim::SERVICE_IDLE);
+        outputs_.waitForAcknowledgments(std::chrono::seconds(2));
+        cosim::StabilizerOutput key;
+        key.run_id(runId.c_str());
+        key.stabilizer_id(id_.c_str());
+        outputs_.unregister(key);
+        // What happened inside (hand-overs) goes to the controller with the run's id.
+        const auto events = model->eventLog();
+        std::string note = "events " + std::to_string(events.size());
+        for (const auto& e : events) note += (note.size() < 20 ? ": " : "; ") + e;
+        announce(cosim::SERVICE_IDLE, runId, note.substr(0, 255));
         if (once) break;
     }
+}
+
+std::shared_ptr<const stabilizers::ann::AnnModel> StabilizerService::publishedModel(const std::string& modelId) {
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    cosim::ModelParameters m;
+    while (true) {
+        while (models_->take(m))
+            modelTexts_[m.model_id().to_string()] = std::string(m.metadata_json().begin(), m.metadata_json().end());
+        if (modelTexts_.count(modelId)) break;
+        if (Clock::now() > deadline || stopRequested())
+            throw std::invalid_argument("model '" + modelId + "' was not published on " + topic::kModelParameters + " within 10 s");
+        models_->wait(std::chrono::milliseconds(50));
+    }
+    const std::string source = "model '" + modelId + "' from " + topic::kModelParameters;
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(modelTexts_[modelId]);
+    } catch (const nlohmann::json::parse_error& e) {
+        throw stabilizers::ann::ModelFileError(source + ": not valid JSON (" + e.what() + ")");
+    }
+    if (!j.is_object() || !j.contains("identifier") || !j.contains("controller"))
+        throw stabilizers::ann::ModelFileError(source + ": needs an identifier and a controller document");
+    return std::make_shared<const stabilizers::ann::AnnModel>(stabilizers::ann::AnnModel{
+        stabilizers::ann::identifierFromJson(j["identifier"], source + " identifier"),
+        stabilizers::ann::controllerFromJson(j["controller"], source + " controller")});
 }
 
 void StabilizerService::serveRun(const std::string& runId, stabilizers::Stabilizer& model) {

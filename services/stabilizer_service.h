@@ -3,6 +3,7 @@
 #pragma once
 
 #include "services/service_base.h"
+#include <map>
 #include <memory>
 
 #include "stabilizers/ann/model_file.h"
@@ -22,9 +23,15 @@ private:
     // Returns when the run's final state was answered, a STOP came, or the service stops.
     void serveRun(const std::string& runId, stabilizers::Stabilizer& model);
 
+    // A model named by the run (cosim.stabilizer.model_id), from the
+    // model_parameters topic; waits up to 10 s for it.
+    std::shared_ptr<const stabilizers::ann::AnnModel> publishedModel(const std::string& modelId);
+
     std::shared_ptr<const stabilizers::ann::AnnModel> annModel_;
+    std::map<std::string, std::string> modelTexts_;  // model id -> its JSON, as received
     dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
     dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
+    std::unique_ptr<dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType>> models_;
 };
 
 }  // namespace stabnet::services

@@ -40,6 +40,7 @@ struct StabilizerConfig {
     std::string kind = "none";                // "none", "cpss" or "ann"
     std::optional<LeadLagPssParams> leadLag;  // "cpss": its parameters; "ann": the fallback's
     std::string annModelDir;                  // "ann": identifier.json + controller.json (resolved path)
+    std::string annModelId;                   // "ann": a model published on the model_parameters topic
     ann::AssuranceSettings assurance;         // "ann"
 };
 

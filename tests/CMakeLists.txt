@@ -44,9 +44,12 @@ set_tests_properties(ann_pipeline PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 add_executable(stabnet_orchestrator_tests orchestrator/metrics_test.cpp orchestrator/orchestrator_test.cpp)
 target_include_directories(stabnet_orchestrator_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_orchestrator_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(stabnet_orchestrator_tests PRIVATE stabnet_phases GTest::gtest_main stabnet_warnings)
+target_link_libraries(stabnet_orchestrator_tests PRIVATE stabnet_orchestrator GTest::gtest_main stabnet_warnings)
 gtest_discover_tests(stabnet_orchestrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 # `stabnet run` with no argument: the shipped experiment, end to end.
 add_test(NAME cli_run_default_experiment COMMAND stabnet run --out ${CMAKE_CURRENT_BINARY_DIR}/cli_default_experiment
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_run_default_experiment PROPERTIES PASS_REGULAR_EXPRESSION "report +[^\n]*report.html" TIMEOUT 300)
+add_test(NAME orchestrator_external_services
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/external_services_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(orchestrator_external_services PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -195,6 +195,8 @@ void readAnnStabilizer(MapReader& st, stabilizers::StabilizerConfig& config) {
         config.annModelDir = model.is_absolute() ? model.string()
                                                  : (std::filesystem::path(st.file()).parent_path() / model).string();
     }
+    config.annModelId = st.text("model_id", "");
+    if (config.annModelId.size() > 64) st.failAt("model_id", "must be at most 64 characters");
     if (auto node = st.optionalChild("fallback")) {
         MapReader f(*node, st.field("fallback"), st.file());
         config.leadLag = readLeadLagPss(f);

@@ -95,6 +95,9 @@ public:
     bool waitForAcknowledgments(std::chrono::nanoseconds timeout) {
         return writer_->wait_for_acknowledgments(toDuration(timeout)) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
     }
+    // Ends an instance (one run's samples): its slot in the writer's and the
+    // readers' resource limits is freed once its samples are acknowledged.
+    void unregister(T& keySample) { writer_->unregister_instance(&keySample, eprosima::fastdds::dds::HANDLE_NIL); }
     int matchedReaders() const {
         eprosima::fastdds::dds::PublicationMatchedStatus s;
         writer_->get_publication_matched_status(s);

@@ -63,8 +63,8 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>80000</max_samples>
-          <max_instances>4</max_instances>
+          <max_samples>1280000</max_samples>
+          <max_instances>64</max_instances>
           <max_samples_per_instance>20000</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
@@ -72,7 +72,6 @@
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <deadline><period><sec>10</sec></period></deadline>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>10</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
@@ -82,8 +81,8 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>80000</max_samples>
-          <max_instances>4</max_instances>
+          <max_samples>1280000</max_samples>
+          <max_instances>64</max_instances>
           <max_samples_per_instance>20000</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
@@ -91,7 +90,6 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <deadline><period><sec>10</sec></period></deadline>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>10</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
@@ -102,6 +100,13 @@
     <data_writer profile_name="state_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <!-- One instance per run (run control, results), per service, per
+             model: an experiment has many. Fast DDS's default is 10. -->
+        <resourceLimitsQos>
+          <max_samples>200000</max_samples>
+          <max_instances>100000</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -112,6 +117,13 @@
     <data_reader profile_name="state_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <!-- One instance per run (run control, results), per service, per
+             model: an experiment has many. Fast DDS's default is 10. -->
+        <resourceLimitsQos>
+          <max_samples>200000</max_samples>
+          <max_instances>100000</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

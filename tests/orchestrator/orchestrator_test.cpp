@@ -49,8 +49,9 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
     const fs::path dir = fs::temp_directory_path() / ("stabnet_orch_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     const Experiment x = loadExperiment(writeExperiment(dir));
-    OrchestratorOptions o;
+    OrchestratorOptions o;  // validation over DDS, services in this process (the default)
     o.runDir = (dir / "run").string();
+    o.dds.domainId = 25;
     std::vector<std::string> phases;
     const auto r = orchestrate(x, o, [&](const std::string& phase, const std::string&, double) {
         if (phases.empty() || phases.back() != phase) phases.push_back(phase);
@@ -84,11 +85,28 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
     EXPECT_EQ(neuralRuns, 4);
     EXPECT_EQ(m["verdicts"].size(), 4u);  // two neural variants x two scenarios
 
-    // A re-run skips the finished phases and gives the same metrics.
-    const auto again = orchestrate(x, o, {});
+    for (const auto& run : m["runs"]) EXPECT_EQ(run["via"].get<std::string>().rfind("dds-embedded", 0), 0u) << run["via"];
+
+    // A re-run skips the finished phases; its validation runs in-process
+    // without DDS (direct) and gives the same traces to the last bit.
+    OrchestratorOptions direct = o;
+    direct.mode = OrchestratorOptions::Mode::Direct;
+    direct.figures = false;
+    fs::rename(dir / "run" / "traces", dir / "dds_traces");
+    const auto again = orchestrate(x, direct, {});
     EXPECT_EQ(again.phasesSkipped.size(), 4u);  // identification, identifier, two controllers
     const auto m2 = readJson(again.metricsJson);
-    EXPECT_EQ(m2["runs"], m["runs"]);
+    ASSERT_EQ(m2["runs"].size(), m["runs"].size());
+    for (std::size_t i = 0; i < m["runs"].size(); ++i) {
+        EXPECT_EQ(m2["runs"][i]["metrics"], m["runs"][i]["metrics"]) << m["runs"][i]["run"];
+        EXPECT_EQ(m2["runs"][i]["supervisor_hand_overs"], m["runs"][i]["supervisor_hand_overs"]);
+        const std::string name = m["runs"][i]["run"].get<std::string>() + ".csv";
+        std::ifstream a(dir / "dds_traces" / name), b(dir / "run" / "traces" / name);
+        const std::string ta((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+        const std::string tb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+        EXPECT_FALSE(ta.empty());
+        EXPECT_EQ(ta, tb) << name;
+    }
 
     // A corrupt saved model: a clear error naming the file and the field.
     {
@@ -97,7 +115,7 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
         std::ofstream(dir / "run" / "seed_7" / "identifier.json") << id.dump();
     }
     try {
-        orchestrate(x, o, {});
+        orchestrate(x, direct, {});
         ADD_FAILURE() << "a corrupt model was accepted";
     } catch (const stabilizers::ann::ModelFileError& e) {
         EXPECT_NE(std::string(e.what()).find("identifier.json: network.weights"), std::string::npos) << e.what();
@@ -144,6 +162,7 @@ TEST(Orchestrator, ASweepGivesATablePerPointASummaryAndAHeatMap) {
                                                              "    - {label: nominal}\n"));
     OrchestratorOptions o;
     o.runDir = (dir / "run").string();
+    o.mode = OrchestratorOptions::Mode::Direct;
     const auto r = orchestrate(x, o, {});
     EXPECT_EQ(r.runs, 2 * 2 * 4);
     std::ifstream md(r.reportMarkdown);

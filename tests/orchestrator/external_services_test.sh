@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The orchestrator with every service in its own process: a plant and the
+# none, cpss and ann stabilizers are started as separate `stabnet` processes
+# (the ann one without a model: the trained models reach it over DDS), then
+# `stabnet orchestrate --mode external` runs a shortened study through them.
+# Its traces must equal the in-process (direct) run byte for byte.
+# Shared memory and 127.0.0.1 only (--local); every process is bounded by
+# `timeout` and killed on exit.
+set -euo pipefail
+STABNET=$1
+SRC=$2
+WORK=$(mktemp -d)
+PARTITION="orch-ext-$$"
+DOMAIN=26
+DDS=(--local --domain $DOMAIN --partition "$PARTITION")
+pids=()
+cleanup() {
+  rc=$?
+  if [ $rc -ne 0 ]; then for f in "$WORK"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -20 "$f"; }; done; fi
+  for p in "${pids[@]:-}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$WORK"
+}
+trap cleanup EXIT
+
+S="$SRC/scenarios"
+cat > "$WORK/short.yaml" <<YAML
+experiment: short_external
+description: shortened study, every service in its own process
+identification: {scenario: $S/kharrazi2015_identification.yaml}
+identifier: {max_epochs: 30}
+controller:
+  training: [$S/kharrazi2015_training.yaml]
+  episodes: 1
+  variants: [{name: n1, horizon: 1}, {name: n10, horizon: 10, effort: 0.1}]
+validation:
+  scenarios: [$S/kharrazi2015_a.yaml, $S/kharrazi2015_c.yaml]
+  stabilizers:
+    - {name: none, kind: none}
+    - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}
+    - {name: n1, kind: ann, variant: n1}
+    - {name: n10, kind: ann, variant: n10}
+seeds: [5]
+YAML
+
+timeout 240 "$STABNET" plant "${DDS[@]}" --id ext-plant > "$WORK/plant.log" 2>&1 &
+pids+=($!)
+for kind in none cpss ann; do
+  timeout 240 "$STABNET" stabilizer --kind $kind "${DDS[@]}" --id ext-$kind > "$WORK/stabilizer-$kind.log" 2>&1 &
+  pids+=($!)
+done
+timeout 200 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/ext" --no-figures > "$WORK/orchestrate.log"
+grep -q "report .*report.html" "$WORK/orchestrate.log"
+grep -q '"via": "dds-external ext-plant + ext-ann"' "$WORK/ext/metrics.json"
+# The same experiment in-process, from the same trained models (phases reused).
+cp -r "$WORK/ext" "$WORK/direct"
+rm -rf "$WORK/direct/traces"
+timeout 200 "$STABNET" orchestrate "$WORK/short.yaml" --mode direct --out "$WORK/direct" --no-figures > "$WORK/direct.log"
+grep -q "phases reused" "$WORK/direct.log"
+n=0
+for f in "$WORK"/ext/traces/*.csv; do
+  cmp "$f" "$WORK/direct/traces/$(basename "$f")"
+  n=$((n + 1))
+done
+[ $n -eq 8 ] || { echo "expected 8 traces, got $n"; exit 1; }
+echo "orchestrator over external service processes: $n runs, traces identical to the in-process runs"
