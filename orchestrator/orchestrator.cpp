@@ -374,8 +374,21 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     std::exception_ptr failure;
     auto worker = [&](int w) {
         std::unique_ptr<services::RunController> controller;
-        if (overDds) controller = std::make_unique<services::RunController>(partitions[static_cast<std::size_t>(w)],
-                                                                            "orchestrator-w" + std::to_string(w));
+        if (overDds) {
+            try {
+                controller = std::make_unique<services::RunController>(partitions[static_cast<std::size_t>(w)],
+                                                                       "orchestrator-w" + std::to_string(w));
+                std::vector<std::string> kinds;
+                for (const auto& st : x.stabilizers)
+                    if (std::find(kinds.begin(), kinds.end(), st.kind) == kinds.end()) kinds.push_back(st.kind);
+                controller->requireServices(kinds, std::chrono::seconds(10));
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(mu);
+                if (!failure) failure = std::current_exception();
+                next = jobs.size();
+                return;
+            }
+        }
         while (true) {
             const std::size_t i = next++;
             if (i >= jobs.size()) return;

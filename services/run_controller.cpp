@@ -27,6 +27,37 @@ std::optional<std::string> RunController::findIdle(const std::string& role, cons
     return std::nullopt;
 }
 
+void RunController::requireServices(const std::vector<std::string>& kinds, std::chrono::seconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    std::vector<std::string> missing;
+    while (true) {
+        refreshStatuses();
+        missing.clear();
+        auto online = [&](const std::string& role, const std::string& kind) {
+            for (const auto& [id, s] : known_)
+                if (s.role().to_string() == role && s.state() != cosim::SERVICE_OFFLINE &&
+                    (kind.empty() || s.kind().to_string() == kind))
+                    return true;
+            return false;
+        };
+        if (!online("plant", "")) missing.push_back("a plant");
+        for (const auto& k : kinds)
+            if (!online("stabilizer", k)) missing.push_back("a stabilizer of kind '" + k + "'");
+        if (missing.empty() || Clock::now() > deadline || stopRequested()) break;
+        statuses_.wait(std::chrono::milliseconds(100));
+    }
+    for (const auto& [id, s] : known_)
+        if (s.state() != cosim::SERVICE_OFFLINE && s.version().to_string() != kStabnetVersion)
+            throw std::runtime_error("service " + id + " runs stabnet " + s.version().to_string() + ", this controller " +
+                                     kStabnetVersion + ": the protocol may differ; use one version");
+    if (!missing.empty()) {
+        std::string m;
+        for (const auto& x : missing) m += (m.empty() ? "" : ", ") + x;
+        throw std::runtime_error("missing on this domain and partition after " + std::to_string(timeout.count()) + " s: " + m +
+                                 "; services seen: " + describeServices());
+    }
+}
+
 std::string RunController::describeServices() const {
     if (known_.empty()) return "no stabnet service answered on this domain and partition";
     static const char* states[] = {"idle", "ready", "busy", "offline"};

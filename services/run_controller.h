@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <vector>
 
 #include "services/dds/participant.h"
 #include "services/topics.h"
@@ -37,6 +38,13 @@ public:
     RunReport execute(const plant::Scenario& scenario, const std::string& runId,
                       const std::function<void(const StepState&)>& sink,
                       std::chrono::seconds discoveryTimeout = std::chrono::seconds(15));
+
+    // Waits up to `timeout` until a plant and a stabilizer of every kind in
+    // `kinds` are online (any state but offline) and run this stabnet
+    // version; throws std::runtime_error naming what is missing or
+    // mismatched and listing every service seen. The orchestrator calls it
+    // before its first run, so a missing kind fails fast.
+    void requireServices(const std::vector<std::string>& kinds, std::chrono::seconds timeout);
 
 private:
     void refreshStatuses();

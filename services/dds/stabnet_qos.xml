@@ -75,6 +75,10 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>10</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- Heartbeats every 50 ms (Fast DDS default 3 s): a writer learns
+           promptly that its last samples were acknowledged, so the end of a
+           run (wait_for_acknowledgments) costs milliseconds, not seconds. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="step_reader">
@@ -112,6 +116,10 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
+      <!-- Heartbeats every 50 ms (Fast DDS default 3 s): a writer learns
+           promptly that its last samples were acknowledged, so the end of a
+           run (wait_for_acknowledgments) costs milliseconds, not seconds. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="state_reader">

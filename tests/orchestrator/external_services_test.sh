@@ -64,3 +64,15 @@ for f in "$WORK"/ext/traces/*.csv; do
 done
 [ $n -eq 8 ] || { echo "expected 8 traces, got $n"; exit 1; }
 echo "orchestrator over external service processes: $n runs, traces identical to the in-process runs"
+
+# Without an ann stabilizer service the experiment fails fast, saying what is missing and what is there.
+kill -TERM "${pids[3]}"
+wait "${pids[3]}" 2>/dev/null || true
+set +e
+timeout 100 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/ext" --no-figures > "$WORK/missing.log" 2>&1
+rc=$?
+set -e
+if [ $rc -eq 0 ] || ! grep -q "missing on this domain and partition after 10 s: a stabilizer of kind 'ann'; services seen: .*ext-plant" "$WORK/missing.log"; then
+  echo "a missing stabilizer kind was not reported (rc $rc)"; cat "$WORK/missing.log"; exit 1
+fi
+echo "missing kind reported: $(grep missing "$WORK/missing.log")"
