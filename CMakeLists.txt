@@ -34,6 +34,10 @@ if(STABNET_NATIVE)
   add_compile_options(-march=native -mno-avx512f)
 endif()
 if(STABNET_SANITIZE)
+  # GCC 12 with the sanitizers at -O2 reports -Wmaybe-uninitialized inside
+  # yaml-cpp's headers (node/impl.h) that the normal build does not: keep it
+  # a warning there, an error nowhere else.
+  target_compile_options(stabnet_warnings INTERFACE -Wno-error=maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -6,7 +6,7 @@ BUILD ?= build
 ASAN_BUILD ?= build-asan
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps build build-asan demo test bench clean
+.PHONY: all deps build build-app build-asan demo test bench clean
 
 all: build
 
@@ -17,11 +17,16 @@ build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
 	cmake --build $(BUILD) -j$(JOBS)
 
+# The command line only (no tests, no benchmarks): what the demo needs.
+build-app: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD) -j$(JOBS) --target stabnet
+
 build-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTABNET_SANITIZE=ON
 	cmake --build $(ASAN_BUILD) -j$(JOBS) --target stabnet_unit_tests
 
-demo: build
+demo: build-app
 	./$(BUILD)/stabnet run --out $(DEMO_OUT)
 	@echo "demo: the report is $(DEMO_OUT)/report.html ($(DEMO_OUT)/report.md)"
 
