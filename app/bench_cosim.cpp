@@ -25,6 +25,22 @@
 namespace stabnet::app {
 
 namespace {
+
+// Ends a child process within a bounded time: SIGTERM (unless it should end
+// by itself), up to 10 s of waiting, then SIGKILL. The bench never hangs on a
+// child that does not stop.
+void reap(pid_t child, bool terminate = true) {
+    if (child <= 0) return;
+    if (terminate) ::kill(child, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(terminate ? 10 : 60);
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (::waitpid(child, nullptr, WNOHANG) == child) return;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ::kill(child, SIGKILL);
+    ::waitpid(child, nullptr, 0);
+}
+
 using Clock = std::chrono::steady_clock;
 constexpr int kDomain = 29;
 
@@ -80,8 +96,7 @@ double udpPingPong(int n) {
     }
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     ::close(fd);
-    ::kill(child, SIGTERM);
-    ::waitpid(child, nullptr, 0);
+    reap(child);
     return done / s;
 }
 
@@ -96,7 +111,7 @@ void ddsEcho(const std::string& partition, int n) {
     o.stabilizer_id("echo");
     int answered = 0;
     const auto deadline = Clock::now() + std::chrono::seconds(120);
-    while (answered < n && Clock::now() < deadline) {
+    while (answered < n && Clock::now() < deadline && !services::stopRequested()) {
         if (!in.wait(std::chrono::seconds(1))) continue;
         while (in.take(st)) {
             o.step(st.step());
@@ -146,8 +161,7 @@ double ddsPingPong(const std::string& partition, int n, bool otherProcess) {
         rate = done / std::chrono::duration<double>(Clock::now() - t0).count();
     }
     if (otherProcess) {
-        ::kill(child, SIGTERM);
-        ::waitpid(child, nullptr, 0);
+        reap(child);
     } else {
         echoThread.join();
     }
@@ -192,7 +206,7 @@ double fullLockstep(const plant::Scenario& sc, const std::string& partition, boo
     }
     if (a.joinable()) a.join();
     if (b.joinable()) b.join();
-    for (pid_t c : children) ::waitpid(c, nullptr, 0);
+    for (pid_t c : children) reap(c, false);
     return static_cast<double>(r.steps) / r.lockstepWallS;
 }
 
