@@ -77,8 +77,6 @@ std::mutex& serviceErrorMutex() {
     return m;
 }
 
-}  // namespace
-
 // The id under which a trained model travels on the model_parameters topic.
 std::string modelIdOf(const Experiment& x, std::uint64_t seed, const std::string& variant) {
     std::string id = x.name + "/seed" + std::to_string(seed) + "/" + variant;
@@ -109,6 +107,8 @@ private:
     services::dds::Participant participant_;
     services::dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType> writer_;
 };
+
+}  // namespace
 
 OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o, const ProgressSink& progress) {
     auto say = [&](const std::string& phase, const std::string& detail, double f = -1.0) {

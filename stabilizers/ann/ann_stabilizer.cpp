@@ -68,7 +68,11 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
     double u = 0.0;
     if (!handedOver()) {
         const auto& c = model_.controller.structure();
-        std::vector<double> dw(static_cast<std::size_t>(c.speedDelays + 1)), pastU(static_cast<std::size_t>(std::max(c.outputDelays, 1)));
+        // Scratch buffers sized once: step() runs inside the lockstep loop.
+        std::vector<double>& dw = dwScratch_;
+        std::vector<double>& pastU = pastUScratch_;
+        dw.resize(static_cast<std::size_t>(c.speedDelays + 1));
+        pastU.resize(static_cast<std::size_t>(std::max(c.outputDelays, 1)));
         for (std::size_t j = 0; j < dw.size(); ++j) dw[j] = history_.omega()[j] - 1.0;
         for (std::size_t j = 0; j < pastU.size(); ++j) pastU[j] = history_.upss()[j];
         double uNeural;
@@ -111,7 +115,10 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
 
     // The NI's prediction of w(k+1) for the next residual.
     const auto n = static_cast<std::size_t>(model_.identifier.structure().delays);
-    std::vector<double> w(n + 1), uu(n + 1);
+    std::vector<double>& w = dwScratch_;
+    std::vector<double>& uu = pastUScratch_;
+    w.resize(n + 1);
+    uu.resize(n + 1);
     for (std::size_t j = 0; j <= n; ++j) {
         w[j] = history_.omega()[j];
         uu[j] = j == 0 ? u : history_.upss()[j - 1];

@@ -60,6 +60,7 @@ private:
     double handOverTimeS_ = 0.0;
     bool started_ = false;
     std::vector<HandOver> handOvers_;
+    std::vector<double> dwScratch_, pastUScratch_;  // per-step network inputs, reused
     std::vector<TrainingStep> trainingLog_;
 };
 
