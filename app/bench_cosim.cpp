@@ -14,6 +14,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <cstdio>
 #include <iostream>
 #include <thread>
@@ -100,65 +102,109 @@ double udpPingPong(int n) {
     return done / s;
 }
 
-// Answers n plant states with stabilizer outputs: the transport only.
-void ddsEcho(const std::string& partition, int n) {
-    services::dds::Participant p(benchSettings(partition), "bench-echo");
-    services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> in(p, services::topic::kPlantState, "step_reader");
+// Answers n plant states with stabilizer outputs, from the reader's handler
+// as the stabilizer service does: the transport only.
+void ddsEcho(const services::dds::ConnectionSettings& settings, int n) {
+    services::dds::Participant p(settings, "bench-echo");
+    services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> in(p, services::topic::kPlantState,
+                                                                              settings.lockstepReaderProfile());
     services::dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> out(p, services::topic::kStabilizerOutput, "step_writer");
+    std::mutex m;
+    std::condition_variable cv;
     cosim::PlantState st;
     cosim::StabilizerOutput o;
     o.run_id("bench");
     o.stabilizer_id("echo");
     int answered = 0;
-    const auto deadline = Clock::now() + std::chrono::seconds(120);
-    while (answered < n && Clock::now() < deadline && !services::stopRequested()) {
-        if (!in.wait(std::chrono::seconds(1))) continue;
+    in.setHandler([&] {
+        std::lock_guard<std::mutex> lock(m);
         while (in.take(st)) {
             o.step(st.step());
             o.upss_pu(st.dw_pu());
             out.write(o);
-            ++answered;
+            if (++answered >= n) cv.notify_all();
         }
+    });
+    {
+        std::unique_lock<std::mutex> lock(m);
+        const auto deadline = Clock::now() + std::chrono::seconds(120);
+        while (answered < n && Clock::now() < deadline && !services::stopRequested())
+            cv.wait_for(lock, std::chrono::milliseconds(100));
     }
+    in.setHandler({});
 }
 
+// Round trips per second: the next state is written from the handler that
+// takes the answer, as the plant service does (one thread drives at a time;
+// a call re-entered from inside write() only counts the answer).
 double ddsPingPong(const std::string& partition, int n, bool otherProcess) {
+    const auto settings = benchSettings(partition);
     pid_t child = -1;
     std::thread echoThread;
     if (otherProcess) {
         child = ::fork();  // before this process creates any DDS entity
         if (child == 0) {
-            ddsEcho(partition, n);
+            ddsEcho(settings, n);
             ::_exit(0);
         }
     } else {
-        echoThread = std::thread([&] { ddsEcho(partition, n); });
+        echoThread = std::thread([&] { ddsEcho(settings, n); });
     }
     double rate = 0.0;
     {
-        services::dds::Participant p(benchSettings(partition), "bench-plant");
+        services::dds::Participant p(settings, "bench-plant");
         services::dds::Writer<cosim::PlantState, cosim::PlantStatePubSubType> out(p, services::topic::kPlantState, "step_writer");
-        services::dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> in(p, services::topic::kStabilizerOutput, "step_reader");
+        services::dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> in(
+            p, services::topic::kStabilizerOutput, settings.lockstepReaderProfile());
         const auto matchDeadline = Clock::now() + std::chrono::seconds(10);
         while ((out.matchedReaders() < 1 || in.matchedWriters() < 1) && Clock::now() < matchDeadline)
             std::this_thread::sleep_for(std::chrono::milliseconds(10));
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        std::mutex m;
+        std::condition_variable cv;
         cosim::PlantState st;
         st.run_id("bench");
         cosim::StabilizerOutput o;
-        int done = 0;
-        const auto t0 = Clock::now();
-        for (; done < n; ++done) {
-            st.step(static_cast<uint64_t>(done));
-            out.write(st);
-            bool got = false;
-            while (!got) {
-                if (!in.wait(std::chrono::seconds(2))) break;
-                while (in.take(o)) got = got || o.step() == static_cast<uint64_t>(done);
+        bool driving = false;
+        std::uint64_t published = 0, answered = 0;
+        const auto total = static_cast<std::uint64_t>(n);
+        // As the plant service: take before locking m (the reader's lock
+        // comes first), write with m released.
+        auto driveLocked = [&](std::unique_lock<std::mutex>& lock) {
+            while (answered == published && published < total) {
+                st.step(published++);
+                lock.unlock();
+                out.write(st);
+                lock.lock();
             }
-            if (!got) break;
+            driving = false;
+            if (answered >= total) cv.notify_all();
+        };
+        in.setHandler([&] {
+            std::uint64_t got = 0;
+            std::uint64_t last = 0;
+            while (in.take(o)) {
+                ++got;
+                last = o.step();
+            }
+            std::unique_lock<std::mutex> lock(m);
+            if (got > 0 && last == answered) ++answered;
+            if (!driving) {
+                driving = true;
+                driveLocked(lock);
+            }
+        });
+        const auto t0 = Clock::now();
+        {
+            std::unique_lock<std::mutex> lock(m);
+            driving = true;
+            driveLocked(lock);
+            const auto deadline = Clock::now() + std::chrono::seconds(120);
+            while (answered < total && Clock::now() < deadline && !services::stopRequested())
+                cv.wait_for(lock, std::chrono::milliseconds(100));
+            rate = static_cast<double>(answered) / std::chrono::duration<double>(Clock::now() - t0).count();
         }
-        rate = done / std::chrono::duration<double>(Clock::now() - t0).count();
+        in.setHandler({});
     }
     if (otherProcess) {
         reap(child);
@@ -219,8 +265,11 @@ double directLockstep(const plant::Scenario& sc) {
 }
 }  // namespace
 
-int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, int n) {
-    const plant::Scenario sc = plant::loadScenario(scenarioFile);
+int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, double tEndS, int n) {
+    plant::Scenario sc = plant::loadScenario(scenarioFile);
+    // Long enough that the run's start and end (and the recorder's 1 ms
+    // polling) are a small part of the measured time.
+    sc.simulation.tEndS = tEndS;
     const std::string tag = std::to_string(::getpid());
     std::printf("stabnet bench cosim: %d round trips per transport measurement, scenario %s (%g steps of %g s)\n", n,
                 sc.name.c_str(), sc.simulation.tEndS / sc.cosim.exchangeStepS, sc.cosim.exchangeStepS);

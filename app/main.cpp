@@ -194,6 +194,10 @@ int main(int argc, char** argv) {
     std::string benchScenario = "scenarios/cosim_cpss_a.yaml";
     int roundTrips = 20000;
     benchCosim->add_option("--scenario", benchScenario, "Co-simulation scenario for the full lockstep")->capture_default_str();
+    double benchTEnd = 60.0;
+    benchCosim->add_option("--t-end", benchTEnd, "Simulated seconds of the full lockstep (the scenario's own end is replaced)")
+        ->check(CLI::Range(1.0, 3600.0))
+        ->capture_default_str();
     benchCosim->add_option("--round-trips", roundTrips, "Round trips per transport measurement")
         ->check(CLI::Range(100, 1000000))
         ->capture_default_str();
@@ -223,7 +227,7 @@ int main(int argc, char** argv) {
             runOptions.partitionGiven = run->count("--partition") > 0;
             return app::runCommand(runOptions);
         }
-        if (*benchCosim) return app::benchCosim(argv[0], benchScenario, roundTrips);
+        if (*benchCosim) return app::benchCosim(argv[0], benchScenario, benchTEnd, roundTrips);
         if (*plantCmd) return app::plantCommand(dds, serviceId.empty() ? defaultId("plant") : serviceId, once);
         if (*stabCmd) {
             return app::stabilizerCommand(dds, serviceId.empty() ? defaultId("stabilizer-" + kind) : serviceId, kind, modelDir,

@@ -211,7 +211,8 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
     for (const auto& r : d.runs) {
         json c = {{"dropped_other_run", r.counters.droppedOtherRun}, {"dropped_stale", r.counters.droppedStale},
                   {"dropped_future", r.counters.droppedFuture},      {"dropped_duplicate", r.counters.droppedDuplicate},
-                  {"dropped_unknown_sender", r.counters.droppedUnknownSender}, {"bad_values", r.counters.badValues}};
+                  {"dropped_unknown_sender", r.counters.droppedUnknownSender}, {"bad_values", r.counters.badValues},
+                  {"retransmitted_states", r.counters.retransmittedStates}};
         runsJ.push_back({{"run", r.name}, {"point", r.point}, {"scenario", r.scenario}, {"stabilizer", r.stabilizer},
                          {"kind", r.kind}, {"seed", r.seed}, {"outcome", r.outcome}, {"reason", r.reason},
                          {"trace_csv", r.tracePath}, {"metrics", metricsJson(r.metrics)}, {"counters", c},

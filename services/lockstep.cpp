@@ -8,15 +8,27 @@
 namespace stabnet::services {
 
 OutputGate::OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const plant::CosimSettings& settings)
-    : runId_(std::move(runId)), ids_(std::move(stabilizerIds)), settings_(settings), lastGood_(ids_.size(), 0.0) {}
+    : runId_(std::move(runId)),
+      ids_(std::move(stabilizerIds)),
+      settings_(settings),
+      answered_(ids_.size(), false),
+      lastGood_(ids_.size(), 0.0),
+      applied_(ids_.size(), 0.0) {}
 
 void OutputGate::beginStep(std::uint64_t k) {
     step_ = k;
-    answered_.clear();
-    sum_ = 0.0;
+    std::fill(answered_.begin(), answered_.end(), false);
+    answeredCount_ = 0;
+    std::fill(applied_.begin(), applied_.end(), 0.0);
 }
 
-OutputGate::Verdict OutputGate::offer(const std::string& runId, const std::string& stabilizerId, std::uint64_t step,
+double OutputGate::combined() const {
+    double sum = 0.0;
+    for (double u : applied_) sum += u;
+    return sum;
+}
+
+OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view stabilizerId, std::uint64_t step,
                                       double upssPu) {
     if (runId != runId_) {
         ++counters_.droppedOtherRun;
@@ -35,20 +47,21 @@ OutputGate::Verdict OutputGate::offer(const std::string& runId, const std::strin
         ++counters_.droppedFuture;
         return Verdict::Future;
     }
-    if (answered_.count(stabilizerId)) {
+    const auto index = static_cast<std::size_t>(it - ids_.begin());
+    if (answered_[index]) {
         ++counters_.droppedDuplicate;
         return Verdict::Duplicate;
     }
-    answered_.insert(stabilizerId);
-    const auto index = static_cast<std::size_t>(it - ids_.begin());
+    answered_[index] = true;
+    ++answeredCount_;
     if (!std::isfinite(upssPu) || std::abs(upssPu) > settings_.outputLimitPu) {
         // Never integrated: the run's policy decides what the plant holds instead.
         ++counters_.badValues;
-        sum_ += settings_.badValuePolicy == plant::CosimSettings::BadValuePolicy::HoldLast ? lastGood_[index] : 0.0;
+        applied_[index] = settings_.badValuePolicy == plant::CosimSettings::BadValuePolicy::HoldLast ? lastGood_[index] : 0.0;
         return Verdict::AcceptedReplaced;
     }
     lastGood_[index] = upssPu;
-    sum_ += upssPu;
+    applied_[index] = upssPu;
     return Verdict::Accepted;
 }
 

@@ -8,8 +8,8 @@
 #include <deque>
 #include <functional>
 #include <memory>
-#include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "plant/config/scenario.h"
@@ -31,6 +31,7 @@ struct SampleCounters {
     std::uint32_t droppedDuplicate = 0;    // a second answer for this step from the same stabilizer
     std::uint32_t droppedUnknownSender = 0;
     std::uint32_t badValues = 0;           // NaN/Inf or |u| > output_limit: replaced by the policy
+    std::uint32_t retransmittedStates = 0; // the plant published a state again: an answer was missing (not a drop)
     std::uint64_t total() const {
         return droppedOtherRun + droppedStale + droppedFuture + droppedDuplicate + droppedUnknownSender + badValues;
     }
@@ -43,11 +44,16 @@ public:
 
     OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const plant::CosimSettings& settings);
     void beginStep(std::uint64_t k);
-    Verdict offer(const std::string& runId, const std::string& stabilizerId, std::uint64_t step, double upssPu);
-    bool complete() const { return answered_.size() == ids_.size(); }
-    // Sum of this step's accepted outputs (after the bad-value policy).
-    double combined() const { return sum_; }
+    // Views, not strings: the plant offers straight from the received sample
+    // at every step, without allocating.
+    Verdict offer(std::string_view runId, std::string_view stabilizerId, std::uint64_t step, double upssPu);
+    bool complete() const { return answeredCount_ == ids_.size(); }
+    // Sum of this step's accepted outputs (after the bad-value policy), in
+    // the order of the run's stabilizer ids, whatever order they arrived in:
+    // the same bits every time.
+    double combined() const;
     const SampleCounters& counters() const { return counters_; }
+    void countRetransmission() { ++counters_.retransmittedStates; }
     const std::vector<std::string>& stabilizerIds() const { return ids_; }
 
 private:
@@ -55,9 +61,10 @@ private:
     std::vector<std::string> ids_;
     plant::CosimSettings settings_;
     std::uint64_t step_ = 0;
-    std::set<std::string> answered_;
+    std::vector<bool> answered_;  // per stabilizer, this step
+    std::size_t answeredCount_ = 0;
     std::vector<double> lastGood_;
-    double sum_ = 0.0;
+    std::vector<double> applied_;  // this step's value per stabilizer (0 until it answers)
     SampleCounters counters_;
 };
 

@@ -1,16 +1,190 @@
 #include "services/plant_service.h"
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <vector>
 #include <thread>
 
 namespace stabnet::services {
 
 using Clock = std::chrono::steady_clock;
 
+namespace {
+
+// Runs one lockstep from whichever thread has news. The service thread
+// publishes step 0 and then only watches the clock (a silent stabilizer, a
+// stop request); the outputs reader's handler takes the answers and, once
+// step k is complete, advances the plant and publishes step k + 1. Between
+// processes that is Fast DDS's receive thread; in one process the answer is
+// delivered inside the stabilizer's write(), which the plant's own write()
+// called, so the whole run turns in one thread without a context switch.
+// One thread drives at a time; a call that finds another driving (or itself,
+// re-entered from inside its write) only hands its samples to the gate.
+// The step readers are best effort: the protocol is its own reliability. A
+// state whose answers are missing after kRetransmitAfter is published again
+// (a stabilizer answers a repeated state with the same u(k), without
+// stepping its model), until the run's stabilizer timeout ends the run.
+class LockstepDriver {
+public:
+    // An answer missing this long after the state was sent: send it again.
+    // Loopback answers take tens of microseconds; a lost sample is rare.
+    static constexpr Clock::duration kRetransmitAfter = std::chrono::milliseconds(20);
+
+    using StateWriter = dds::Writer<cosim::PlantState, cosim::PlantStatePubSubType>;
+    using OutputReader = dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType>;
+    using RecordWriter = dds::Writer<cosim::PlantRecord, cosim::PlantRecordPubSubType>;
+    // A record chunk goes out when it holds this many rows or is this old.
+    static constexpr std::size_t kRecordRows = 256;
+    static constexpr Clock::duration kRecordMaxAge = std::chrono::milliseconds(50);
+
+    LockstepDriver(const std::string& runId, LockstepPlant& plant, OutputGate& gate, StateWriter& states,
+                   OutputReader& outputs, RecordWriter& record)
+        : runId_(runId), plant_(plant), gate_(gate), states_(states), outputs_(outputs), record_(record),
+          timeout_(std::chrono::duration_cast<Clock::duration>(
+              std::chrono::duration<double>(plant.scenario().cosim.stabilizerTimeoutS))) {
+        chunk_.run_id(runId_.c_str());
+        chunk_.rows().reserve(kRecordRows);
+    }
+
+    // Wall time from state 0 to the final state.
+    double wallSeconds() const { return std::chrono::duration<double>(finished_ - started_).count(); }
+
+    ~LockstepDriver() { outputs_.setHandler({}); }
+
+    // Returns when the final state is published.
+    void run() {
+        outputs_.setHandler([this] { onOutputs(); });  // before m_: see onOutputs
+        std::unique_lock<std::mutex> lock(m_);
+        driving_ = true;
+        started_ = Clock::now();
+        publishLocked(lock, plant_.state());
+        driveLocked(lock);
+        while (!done_) {
+            cv_.wait_for(lock, std::chrono::milliseconds(5));
+            if (done_ || driving_) continue;  // a driver busy integrating is not a silent stabilizer
+            const bool stop = stopRequested();
+            const auto now = Clock::now();
+            if (!stop && now - lastSent_ < kRetransmitAfter) continue;
+            if (!stop && now - stepStarted_ <= timeout_) {
+                // Take whatever is there even if no handler ran (a missed
+                // notification), then, if an answer is still missing, publish
+                // state k again: the step readers are best effort, so a lost
+                // sample costs one retransmission, never the run.
+                lock.unlock();
+                onOutputs();
+                lock.lock();
+                if (done_ || driving_ || gate_.complete()) continue;
+                driving_ = true;
+                gate_.countRetransmission();
+                lastSent_ = Clock::now();
+                lock.unlock();
+                states_.write(message_);
+                lock.lock();
+                driveLocked(lock);  // the answer may have come inside write()
+                continue;
+            }
+            plant_.abort(stop ? "plant service stopped"
+                              : "stabilizer silent for " + std::to_string(plant_.scenario().cosim.stabilizerTimeoutS) +
+                                    " s at step " + std::to_string(plant_.state().step));
+            StepState last = plant_.state();
+            last.finalStep = true;
+            driving_ = true;
+            publishLocked(lock, last);
+            driving_ = false;
+        }
+        lock.unlock();
+        outputs_.setHandler({});  // waits for a handler still running
+    }
+
+private:
+    // Lock order: the reader's own lock (held by Fast DDS around the
+    // handler, and taken inside take()) before m_, never the other way
+    // round. So samples are taken before m_ is locked, into a buffer of the
+    // calling thread, and nothing is taken while m_ is held.
+    void onOutputs() {
+        thread_local std::vector<cosim::StabilizerOutput> taken;
+        thread_local cosim::StabilizerOutput sample;
+        taken.clear();
+        while (outputs_.take(sample)) taken.push_back(sample);
+        std::unique_lock<std::mutex> lock(m_);
+        for (const auto& o : taken)
+            gate_.offer(o.run_id().c_str(), o.stabilizer_id().c_str(), o.step(), o.upss_pu());
+        if (!driving_) {
+            driving_ = true;
+            driveLocked(lock);
+        }
+    }
+
+    // Called with driving_ set; clears it on return.
+    void driveLocked(std::unique_lock<std::mutex>& lock) {
+        while (!done_ && gate_.complete()) {
+            plant_.advance(gate_.combined());
+            StepState s = plant_.state();
+            if (stopRequested() && !s.finalStep) {
+                plant_.abort("plant service stopped");
+                s.finalStep = true;
+            }
+            publishLocked(lock, s);
+        }
+        driving_ = false;
+        if (done_) cv_.notify_all();
+    }
+
+    // The gate moves to step k before the write: the answer may arrive, and
+    // be offered, before write() returns. The lock is released around the
+    // write so that such an answer can be taken.
+    // Every published state also goes into the record, once.
+    void publishLocked(std::unique_lock<std::mutex>& lock, const StepState& s) {
+        if (s.finalStep) done_ = true;
+        else gate_.beginStep(s.step);
+        stepStarted_ = lastSent_ = Clock::now();
+        if (s.finalStep) finished_ = stepStarted_;
+        message_ = toIdl(runId_, s);
+        lock.unlock();
+        states_.write(message_);
+        record(s);
+        lock.lock();
+    }
+
+    // Only the driver calls it (driving_ set), so the chunk needs no lock.
+    void record(const StepState& s) {
+        if (chunk_.rows().empty()) chunkStarted_ = stepStarted_;
+        cosim::PlantRecordRow row;
+        setStepFields(row, s);
+        chunk_.rows().push_back(row);
+        if (s.finalStep || chunk_.rows().size() >= kRecordRows || stepStarted_ - chunkStarted_ >= kRecordMaxAge) {
+            chunk_.final_chunk(s.finalStep);
+            record_.write(chunk_);
+            chunk_.rows().clear();
+        }
+    }
+
+    const std::string runId_;
+    LockstepPlant& plant_;
+    OutputGate& gate_;
+    StateWriter& states_;
+    OutputReader& outputs_;
+    RecordWriter& record_;
+    const Clock::duration timeout_;
+    std::mutex m_;
+    std::condition_variable cv_;
+    bool driving_ = false;
+    bool done_ = false;
+    Clock::time_point stepStarted_;  // state k first published
+    Clock::time_point lastSent_;     // state k last published (retransmissions)
+    cosim::PlantState message_;
+    cosim::PlantRecord chunk_;
+    Clock::time_point chunkStarted_, started_, finished_;
+};
+
+}  // namespace
+
 PlantService::PlantService(const dds::ConnectionSettings& settings, const std::string& serviceId)
     : ServiceBase(settings, serviceId, "plant", "SMIB"),
       state_(participant_, topic::kPlantState, "step_writer"),
-      outputs_(participant_, topic::kStabilizerOutput, "step_reader"),
+      outputs_(participant_, topic::kStabilizerOutput, settings.lockstepReaderProfile()),
+      record_(participant_, topic::kPlantRecord, "record_writer"),
       results_(participant_, topic::kRunResult, "state_writer") {}
 
 void PlantService::serve(bool once) {
@@ -83,53 +257,18 @@ void PlantService::runLockstep(const cosim::RunControl& command) {
     }
 
     OutputGate gate(runId, stabilizerIds, plant->scenario().cosim);
-    const auto timeout = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(plant->scenario().cosim.stabilizerTimeoutS));
-    while (true) {
-        StepState s = plant->state();
-        if (stopRequested()) {
-            plant->abort("plant service stopped");
-            s.finalStep = true;
-        }
-        cosim::PlantState msg = toIdl(runId, s);
-        state_.write(msg);
-        if (s.finalStep) break;
-        gate.beginStep(s.step);
-        const auto deadline = Clock::now() + timeout;
-        while (!gate.complete()) {
-            const auto left = deadline - Clock::now();
-            if (left <= Clock::duration::zero() || stopRequested()) break;
-            // Take whatever is there even if no wake-up came: a missed
-            // notification must cost at most one wait, never the run.
-            outputs_.wait(std::min<Clock::duration>(left, std::chrono::milliseconds(100)));
-            while (outputs_.take(out))
-                gate.offer(out.run_id().to_string(), out.stabilizer_id().to_string(), out.step(), out.upss_pu());
-        }
-        if (!gate.complete()) {
-            plant->abort(stopRequested() ? "plant service stopped"
-                                         : "stabilizer silent for " + std::to_string(plant->scenario().cosim.stabilizerTimeoutS) +
-                                               " s at step " + std::to_string(s.step));
-            StepState last = plant->state();
-            last.finalStep = true;
-            cosim::PlantState fin = toIdl(runId, last);
-            state_.write(fin);
-            break;
-        }
-        plant->advance(gate.combined());
-    }
+    LockstepDriver driver(runId, *plant, gate, state_, outputs_, record_);
+    driver.run();
     const auto& summary = plant->summary();
     const std::string outcome = !plant->abortReason().empty() ? "aborted" : plant::toString(summary.outcome);
     publishResult(runId, outcome, !plant->abortReason().empty() ? plant->abortReason() : summary.reason, plant.get(),
-                  gate.counters());
+                  gate.counters(), driver.wallSeconds());
 }
 
 void PlantService::publishResult(const std::string& runId, const std::string& outcome, const std::string& reason,
-                                 const LockstepPlant* plant, const SampleCounters& c) {
-    // The last states must reach the recorders before the result says "done".
-    state_.waitForAcknowledgments(std::chrono::seconds(5));
-    cosim::PlantState key;
-    key.run_id(runId.c_str());
-    state_.unregister(key);  // the run's instance ends: a long-lived plant serves any number of runs
+                                 const LockstepPlant* plant, const SampleCounters& c, double lockstepWallS) {
+    // The record must reach the recorders before the result says "done".
+    record_.waitForAcknowledgments(std::chrono::seconds(5));
     cosim::RunResult r;
     r.run_id(runId.c_str());
     r.outcome(outcome.c_str());
@@ -140,6 +279,7 @@ void PlantService::publishResult(const std::string& runId, const std::string& ou
         r.peak_abs_dw_pu(plant->summary().peakAbsDwPu);
     }
     setCounters(r, c);
+    r.lockstep_wall_s(lockstepWallS);
     results_.write(r);
     results_.waitForAcknowledgments(std::chrono::seconds(5));
 }

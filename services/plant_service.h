@@ -17,11 +17,12 @@ public:
 private:
     void runLockstep(const cosim::RunControl& command);
     void publishResult(const std::string& runId, const std::string& outcome, const std::string& reason,
-                       const LockstepPlant* plant, const SampleCounters& counters);
+                       const LockstepPlant* plant, const SampleCounters& counters, double lockstepWallS = 0.0);
     bool waitForPeers(std::size_t stabilizers, std::chrono::seconds timeout);
 
     dds::Writer<cosim::PlantState, cosim::PlantStatePubSubType> state_;
     dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
+    dds::Writer<cosim::PlantRecord, cosim::PlantRecordPubSubType> record_;
     dds::Writer<cosim::RunResult, cosim::RunResultPubSubType> results_;
 };
 

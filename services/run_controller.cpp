@@ -11,7 +11,7 @@ RunController::RunController(const dds::ConnectionSettings& settings, std::strin
     : participant_(settings, controllerId),
       statuses_(participant_, topic::kServiceStatus, "state_reader"),
       control_(participant_, topic::kRunControl, "state_writer"),
-      states_(participant_, topic::kPlantState, "step_reader"),
+      record_(participant_, topic::kPlantRecord, "record_reader"),
       results_(participant_, topic::kRunResult, "state_reader") {}
 
 void RunController::refreshStatuses() {
@@ -97,7 +97,7 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
         refreshStatuses();
         plantId = findIdle("plant", "");
         stabilizerId = findIdle("stabilizer", kind);
-        if (plantId && stabilizerId && states_.matchedWriters() >= 1) break;
+        if (plantId && stabilizerId && record_.matchedWriters() >= 1) break;
         statuses_.wait(std::chrono::milliseconds(50));
     }
     if (!plantId || !stabilizerId)
@@ -107,9 +107,9 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     report.plantId = *plantId;
     report.stabilizerId = *stabilizerId;
 
-    // Leftover states of earlier runs are not recorded.
-    cosim::PlantState st;
-    while (states_.take(st)) {
+    // Leftover records of earlier runs are not this run's.
+    cosim::PlantRecord leftover;
+    while (record_.take(leftover)) {
     }
 
     send(scenario, runId, cosim::RUN_PREPARE, *plantId, *stabilizerId);
@@ -146,15 +146,24 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     cosim::RunResult result;
     auto lastProgress = Clock::now();
     Clock::time_point resultTime{};
-    Clock::time_point firstState{}, finalState{};
+    std::uint64_t nextStep = 0;
+    cosim::PlantRecord chunk;
     while (!(finalSeen && resultSeen)) {
-        while (states_.take(st)) {
-            if (st.run_id().to_string() != runId) continue;
-            const StepState s = fromIdl(st);
-            if (s.step == 0) firstState = Clock::now();
-            if (s.finalStep) finalState = Clock::now();
-            if (sink) sink(s);
-            finalSeen = finalSeen || s.finalStep;
+        while (!finalSeen && record_.take(chunk)) {
+            if (chunk.run_id().to_string() != runId) continue;
+            for (const auto& row : chunk.rows()) {
+                const StepState s = stepFields(row);
+                // The record is reliable and in order; a hole would be a
+                // broken plant, and is an error of the run, never a silent
+                // gap in its trace. The final state may repeat the last step
+                // (a run that ended early).
+                if (s.step > nextStep || (s.step + 1 < nextStep) || (s.step + 1 == nextStep && !s.finalStep))
+                    throw std::runtime_error("run " + runId + ": the plant's record jumps from step " +
+                                             std::to_string(nextStep) + " to " + std::to_string(s.step));
+                nextStep = s.step + 1;
+                if (sink) sink(s);
+                finalSeen = finalSeen || s.finalStep;
+            }
             lastProgress = Clock::now();
         }
         while (!resultSeen && results_.take(result))
@@ -172,7 +181,7 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
         }
         if (Clock::now() - lastProgress > std::chrono::seconds(60))
             throw std::runtime_error("run " + runId + ": no progress from the plant for 60 s");
-        if (!(finalSeen && resultSeen)) states_.wait(std::chrono::milliseconds(20));
+        if (!(finalSeen && resultSeen)) record_.wait(std::chrono::milliseconds(20));
     }
     report.outcome = result.outcome().to_string();
     report.reason = result.reason().to_string();
@@ -180,7 +189,7 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     report.peakAbsDwPu = result.peak_abs_dw_pu();
     report.counters = countersOf(result);
     report.flagged = result.flagged();
-    report.lockstepWallS = std::chrono::duration<double>(finalState - firstState).count();
+    report.lockstepWallS = result.lockstep_wall_s();
     // The stabilizer reports what happened inside it with its return to IDLE.
     const auto noteDeadline = Clock::now() + std::chrono::seconds(3);
     while (Clock::now() < noteDeadline) {

@@ -24,7 +24,7 @@ struct RunReport {
     double peakAbsDwPu = 0.0;
     SampleCounters counters;
     bool flagged = false;
-    double lockstepWallS = 0.0;  // from the first recorded state to the final one
+    double lockstepWallS = 0.0;  // the plant's wall clock from state 0 to the final state
     int stabilizerEventCount = 0;        // e.g. supervisor hand-overs, from the stabilizer's status after the run
     std::string stabilizerEventSummary;  // their text (truncated to the status message's 255 characters)
 };
@@ -56,7 +56,7 @@ private:
     dds::Participant participant_;
     dds::Reader<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> statuses_;
     dds::Writer<cosim::RunControl, cosim::RunControlPubSubType> control_;
-    dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
+    dds::Reader<cosim::PlantRecord, cosim::PlantRecordPubSubType> record_;
     dds::Reader<cosim::RunResult, cosim::RunResultPubSubType> results_;
     std::map<std::string, cosim::ServiceStatus> known_;
 };

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "stabilizers/registry.h"
@@ -15,7 +17,7 @@ StabilizerService::StabilizerService(const dds::ConnectionSettings& settings, co
                                      std::shared_ptr<const stabilizers::ann::AnnModel> annModel)
     : ServiceBase(settings, serviceId, "stabilizer", kind),
       annModel_(std::move(annModel)),
-      states_(participant_, topic::kPlantState, "step_reader"),
+      states_(participant_, topic::kPlantState, settings.lockstepReaderProfile()),
       outputs_(participant_, topic::kStabilizerOutput, "step_writer") {
     const auto kinds = stabilizers::availableKinds();
     if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
@@ -63,13 +65,8 @@ void StabilizerService::serve(bool once) {
             announce(cosim::SERVICE_IDLE, runId, "no plant matched on the step topics within 10 s");
             continue;
         }
-        announce(cosim::SERVICE_READY, runId);
         serveRun(runId, *model);
         outputs_.waitForAcknowledgments(std::chrono::seconds(2));
-        cosim::StabilizerOutput key;
-        key.run_id(runId.c_str());
-        key.stabilizer_id(id_.c_str());
-        outputs_.unregister(key);
         // What happened inside (hand-overs) goes to the controller with the run's id.
         const auto events = model->eventLog();
         std::string note = "events " + std::to_string(events.size());
@@ -105,23 +102,41 @@ std::shared_ptr<const stabilizers::ann::AnnModel> StabilizerService::publishedMo
 }
 
 void StabilizerService::serveRun(const std::string& runId, stabilizers::Stabilizer& model) {
+    // The answer is computed and written in the states reader's handler, on
+    // the thread that delivers the plant's state (see dds::DataSignal): no
+    // thread switch between the plant's state and this stabilizer's output.
+    // This thread only waits for the end, a STOP, or a plant that vanished.
+    std::mutex m;
+    std::condition_variable cv;
+    bool finished = false;
+    bool busy = false;
+    std::uint64_t expected = 0;
+    auto lastActivity = Clock::now();
     cosim::PlantState state;
     cosim::StabilizerOutput out;
     out.run_id(runId.c_str());
     out.stabilizer_id(id_.c_str());
-    std::uint64_t expected = 0;
-    bool busy = false;
-    cosim::RunControl command;
-    auto lastActivity = Clock::now();
-    while (!stopRequested()) {
-        while (states_.take(state)) {
-            if (state.run_id().to_string() != runId || state.step() < expected) continue;  // another run, or old
+    auto answer = [&] {
+        std::lock_guard<std::mutex> lock(m);
+        while (!finished && states_.take(state)) {
+            if (runId != state.run_id().c_str()) continue;  // another run
+            if (expected > 0 && state.step() + 1 == expected && !state.final_step()) {
+                // The plant sent step k again: our answer was lost. The same
+                // answer again; the model has already seen this step.
+                outputs_.write(out);
+                continue;
+            }
+            if (state.step() < expected) continue;  // old
+            lastActivity = Clock::now();
             if (!busy) {
                 announce(cosim::SERVICE_BUSY, runId);
                 busy = true;
             }
-            lastActivity = Clock::now();
-            if (state.final_step()) return;
+            if (state.final_step()) {
+                finished = true;
+                cv.notify_all();
+                break;
+            }
             expected = state.step() + 1;
             const stabilizers::StabilizerInput in{state.step(), state.time_s(), state.dw_pu(), state.pe_pu(), state.vt_pu()};
             out.step(state.step());
@@ -129,13 +144,25 @@ void StabilizerService::serveRun(const std::string& runId, stabilizers::Stabiliz
             out.upss_pu(model.step(in));
             outputs_.write(out);
         }
+    };
+    // The handler is in place before READY: the plant publishes step 0 only
+    // after it, so every state of this run is answered on the delivering
+    // thread (in one process, inside the plant's own write()).
+    states_.setHandler(answer);
+    announce(cosim::SERVICE_READY, runId);
+    cosim::RunControl command;
+    while (!stopRequested()) {
+        {
+            std::unique_lock<std::mutex> lock(m);
+            if (cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return finished; })) break;
+            // A plant that vanished must not keep this service busy forever.
+            if (Clock::now() - lastActivity > std::chrono::seconds(60)) break;
+        }
         if (nextCommand(command, std::chrono::milliseconds(0)) && command.run_id().to_string() == runId &&
             command.command() == cosim::RUN_STOP)
-            return;
-        // A plant that vanished must not keep this service busy forever.
-        if (Clock::now() - lastActivity > std::chrono::seconds(60)) return;
-        states_.wait(std::chrono::milliseconds(100));
+            break;
     }
+    states_.setHandler({});  // returns once no answer is being computed
 }
 
 }  // namespace stabnet::services

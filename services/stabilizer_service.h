@@ -20,7 +20,8 @@ public:
     void serve(bool once);
 
 private:
-    // Returns when the run's final state was answered, a STOP came, or the service stops.
+    // Announces READY, then answers the run's states; returns when its final
+    // state came, a STOP came, or the service stops.
     void serveRun(const std::string& runId, stabilizers::Stabilizer& model);
 
     // A model named by the run (cosim.stabilizer.model_id), from the

@@ -13,6 +13,7 @@ namespace stabnet::services {
 
 namespace topic {
 inline const std::string kPlantState = "stabnet/plant_state";
+inline const std::string kPlantRecord = "stabnet/plant_record";
 inline const std::string kStabilizerOutput = "stabnet/stabilizer_output";
 inline const std::string kRunControl = "stabnet/run_control";
 inline const std::string kServiceStatus = "stabnet/service_status";
@@ -27,9 +28,9 @@ inline void checkId(const std::string& id, const char* what) {
     if (id.empty() || id.size() > 64) throw std::invalid_argument(std::string(what) + " must be 1 to 64 characters: '" + id + "'");
 }
 
-inline cosim::PlantState toIdl(const std::string& runId, const StepState& s) {
-    cosim::PlantState m;
-    m.run_id(runId.c_str());
+// PlantState and PlantRecordRow carry the same fields under the same names.
+template <class Sample>
+void setStepFields(Sample& m, const StepState& s) {
     m.step(s.step);
     m.time_s(s.outputs.tS);
     m.omega_pu(s.outputs.omegaPu);
@@ -44,10 +45,10 @@ inline cosim::PlantState toIdl(const std::string& runId, const StepState& s) {
     m.te_pu(s.outputs.tePu);
     m.upss_pu(s.outputs.upssPu);
     m.final_step(s.finalStep);
-    return m;
 }
 
-inline StepState fromIdl(const cosim::PlantState& m) {
+template <class Sample>
+StepState stepFields(const Sample& m) {
     StepState s;
     s.step = m.step();
     s.outputs.tS = m.time_s();
@@ -66,6 +67,15 @@ inline StepState fromIdl(const cosim::PlantState& m) {
     return s;
 }
 
+inline cosim::PlantState toIdl(const std::string& runId, const StepState& s) {
+    cosim::PlantState m;
+    m.run_id(runId.c_str());
+    setStepFields(m, s);
+    return m;
+}
+
+inline StepState fromIdl(const cosim::PlantState& m) { return stepFields(m); }
+
 inline void setCounters(cosim::RunResult& r, const SampleCounters& c) {
     r.dropped_other_run(c.droppedOtherRun);
     r.dropped_stale(c.droppedStale);
@@ -73,6 +83,7 @@ inline void setCounters(cosim::RunResult& r, const SampleCounters& c) {
     r.dropped_duplicate(c.droppedDuplicate);
     r.dropped_unknown_sender(c.droppedUnknownSender);
     r.bad_values(c.badValues);
+    r.retransmitted_states(c.retransmittedStates);
     r.flagged(c.badValues > 0);
 }
 
@@ -84,6 +95,7 @@ inline SampleCounters countersOf(const cosim::RunResult& r) {
     c.droppedDuplicate = r.dropped_duplicate();
     c.droppedUnknownSender = r.dropped_unknown_sender();
     c.badValues = r.bad_values();
+    c.retransmittedStates = r.retransmitted_states();
     return c;
 }
 

@@ -73,4 +73,10 @@ DataReader* Participant::createReader(Topic* t, const std::string& profile, Data
     return r;
 }
 
+void Participant::deleteReader(DataReader* r) {
+    // Called from destructors: a reader that cannot be deleted now (it has
+    // loans out) is left to delete_contained_entities() in ~Participant.
+    if (r) (void)subscriber_->delete_datareader(r);
+}
+
 }  // namespace stabnet::services::dds

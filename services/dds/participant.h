@@ -5,6 +5,7 @@
 // raw DDS pointer leaves this header's types.
 #pragma once
 
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -19,11 +20,13 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace stabnet::services::dds {
 
@@ -37,6 +40,9 @@ struct ConnectionSettings {
     std::string partition = "stabnet";  // experiments in other partitions never see each other
     std::string qosFile;                // empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else stabnet's own
     bool localOnly = false;             // this host only: shared memory and 127.0.0.1 (profile stabnet_participant_local)
+    // The plant's and the stabilizers' step readers: best effort always, the
+    // lockstep retransmits a state whose answer is missing.
+    static const char* lockstepReaderProfile() { return "lockstep_reader"; }
 };
 
 // Which QoS file a service loads, and why (for logs and --help).
@@ -64,6 +70,9 @@ public:
     eprosima::fastdds::dds::DataWriter* createWriter(eprosima::fastdds::dds::Topic* t, const std::string& profile);
     eprosima::fastdds::dds::DataReader* createReader(eprosima::fastdds::dds::Topic* t, const std::string& profile,
                                                      eprosima::fastdds::dds::DataReaderListener* listener = nullptr);
+    // Deletes a reader now; returns once no listener call on it is running
+    // (Fast DDS holds the reader's lock around its listener calls).
+    void deleteReader(eprosima::fastdds::dds::DataReader* r);
     const ConnectionSettings& settings() const { return settings_; }
 
 private:
@@ -108,12 +117,22 @@ private:
     eprosima::fastdds::dds::DataWriter* writer_;
 };
 
-// Wakes a waiting thread when data arrives. The listener runs on Fast DDS's
-// thread and only signals: the samples are taken, and the simulation state
-// touched, on the caller's thread.
+// Tells the reader's owner that data arrived, in two ways:
+//  - wakes a thread blocked in wait() (run control, statuses, recorders);
+//  - runs a handler, if one is set, on the thread that delivers the data:
+//    Fast DDS's receive thread for a remote writer, or the writer's own
+//    thread, inside its write(), for a writer in the same process. The
+//    lockstep answers from the handler, so a step costs no thread switch in
+//    one process and one per side between processes.
+// The handler lock is recursive: a handler may write a sample whose delivery
+// (in the same process) calls this listener again on the same thread.
 class DataSignal : public eprosima::fastdds::dds::DataReaderListener {
 public:
     void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+        {
+            std::lock_guard<std::recursive_mutex> lock(handlerMutex_);
+            if (handler_) handler_();
+        }
         {
             std::lock_guard<std::mutex> lock(m_);
             arrivals_.fetch_add(1, std::memory_order_release);
@@ -127,32 +146,67 @@ public:
         seen_ = arrivals_.load(std::memory_order_acquire);
         return got;
     }
+    // Sets (or, with an empty function, clears) the handler. Returns once no
+    // call of the previous handler is running, so what it captured may go.
+    void setHandler(std::function<void()> handler) {
+        std::lock_guard<std::recursive_mutex> lock(handlerMutex_);
+        handler_ = std::move(handler);
+    }
 
 private:
     std::mutex m_;
     std::condition_variable cv_;
     std::atomic<std::uint64_t> arrivals_{0};
     std::uint64_t seen_ = 0;
+    std::recursive_mutex handlerMutex_;
+    std::function<void()> handler_;
 };
 
 template <class T, class PubSubType>
 class Reader {
 public:
     Reader(Participant& p, const std::string& topicName, const std::string& profile)
-        : signal_(std::make_unique<DataSignal>()),
+        : participant_(p),
+          signal_(std::make_unique<DataSignal>()),
           reader_(p.createReader(p.topic<PubSubType>(topicName), profile, signal_.get())) {}
-    ~Reader() { reader_->set_listener(nullptr); }
+    // The DDS reader goes first, and with it any listener call still
+    // running on Fast DDS's thread; only then the listener it calls. (Only
+    // detaching the listener left a running call on freed memory: a bench
+    // run hung that way.)
+    ~Reader() {
+        reader_->set_listener(nullptr);
+        participant_.deleteReader(reader_);
+    }
     Reader(const Reader&) = delete;
     Reader& operator=(const Reader&) = delete;
     // Waits up to `timeout` for data; true if some arrived. Callers take()
     // until it returns false before waiting again.
     bool wait(std::chrono::nanoseconds timeout) { return signal_->wait(timeout); }
+    // Runs `handler` on the delivering thread at every arrival (see
+    // DataSignal); an empty function removes it. The handler must take().
+    void setHandler(std::function<void()> handler) { signal_->setHandler(std::move(handler)); }
     // Takes the next valid sample (skipping disposal notices); false if none.
     bool take(T& sample) {
         eprosima::fastdds::dds::SampleInfo info;
         while (reader_->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
             if (info.valid_data) return true;
         return false;
+    }
+    // Takes every valid sample there is (up to maxSamples) under one lock of
+    // the reader, appending to `out`; returns how many. A recorder uses it:
+    // one take per sample would contend with the writer at every step.
+    std::size_t takeAll(std::vector<T>& out, std::int32_t maxSamples = 4096) {
+        eprosima::fastdds::dds::LoanableSequence<T> data;
+        eprosima::fastdds::dds::SampleInfoSeq infos;
+        if (reader_->take(data, infos, maxSamples) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return 0;
+        std::size_t n = 0;
+        for (eprosima::fastdds::dds::LoanableCollection::size_type i = 0; i < data.length(); ++i)
+            if (infos[i].valid_data) {
+                out.push_back(data[i]);
+                ++n;
+            }
+        reader_->return_loan(data, infos);
+        return n;
     }
     int matchedWriters() const {
         eprosima::fastdds::dds::SubscriptionMatchedStatus s;
@@ -161,6 +215,7 @@ public:
     }
 
 private:
+    Participant& participant_;
     std::unique_ptr<DataSignal> signal_;
     eprosima::fastdds::dds::DataReader* reader_;
 };

@@ -55,24 +55,33 @@
       </rtps>
     </participant>
 
-    <!-- Per-step topics (plant_state, stabilizer_output): every sample must
-         arrive, in order; the lockstep itself bounds what is outstanding.
-         KEEP_ALL so that a slow recorder never loses a step (the writer
-         blocks instead). Deadline and liveliness expose a silent peer. -->
+    <!-- Per-step topics (plant_state, stabilizer_output). The writer is
+         reliable so that reliable recorders get every state; the lockstep's
+         own readers are best effort (lockstep_reader below). KEEP_ALL so
+         that a slow recorder never loses a step (the writer blocks
+         instead). No DEADLINE and no finite LIVELINESS lease here:
+         Fast DDS 2.9 restarts a timer for them on every sample, which wakes
+         its event thread at every step (most of an embedded run's context
+         switches, docs/PERFORMANCE.md). A silent peer is caught by the
+         lockstep's own stabilizer timeout and by the service status topic. -->
     <data_writer profile_name="step_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <!-- Keyless topic: one instance. The lockstep keeps one or two
+             samples outstanding; the bound is for a lagging recorder (the
+             writer blocks, up to max_blocking_time, when it is reached).
+             With data-sharing the writer preallocates this pool in shared
+             memory: 4096 samples of about 200 bytes. -->
         <resourceLimitsQos>
-          <max_samples>1280000</max_samples>
-          <max_instances>64</max_instances>
-          <max_samples_per_instance>20000</max_samples_per_instance>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>10</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <!-- Heartbeats every 50 ms (Fast DDS default 3 s): a writer learns
@@ -81,20 +90,71 @@
       <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
-    <data_reader profile_name="step_reader">
+    <!-- The plant's and the stabilizers' step readers (the lockstep itself).
+         Best effort: the protocol is its own reliability. The plant sends
+         a state again when an answer is missing after 20 ms, a stabilizer
+         answers a repeated state with the same u(k), and duplicates are
+         dropped and counted (docs/PROTOCOL.md). So a lost sample costs one
+         retransmission, never the run, without Fast DDS's reliable reader,
+         which as Debian builds it (assertions compiled in) makes about 14
+         gettid system calls per sample: most of a step's transport cost on
+         this machine (docs/PERFORMANCE.md). The lockstep keeps one or two
+         samples outstanding. -->
+    <data_reader profile_name="lockstep_reader">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>1280000</max_samples>
-          <max_instances>64</max_instances>
-          <max_samples_per_instance>20000</max_samples_per_instance>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- The plant's record (stabnet/plant_record): chunks of up to 256
+         states for recorders (stabnet run, the orchestrator, any logger).
+         Reliable and KEEP_ALL: every state of the run, in order; a recorder
+         that lags makes the plant's writer block, never lose a step. One
+         reliable sample per chunk, not per step: see lockstep_reader for
+         what a reliable sample costs. With data-sharing the writer's pool
+         is 64 chunks of about 29 kB. -->
+    <data_writer profile_name="record_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="record_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>256</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>256</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>10</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>

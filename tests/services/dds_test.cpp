@@ -11,6 +11,9 @@
 #include "services/plant_service.h"
 #include "services/run_controller.h"
 #include "services/stabilizer_service.h"
+#include "stabilizers/registry.h"
+
+#include <set>
 
 using namespace stabnet;
 using namespace stabnet::services;
@@ -138,7 +141,7 @@ TEST(Lockstep, GarbageOnTheOutputTopicIsDroppedAndCountedAndChangesNothing) {
     // one for a step long gone and one for a step far ahead.
     std::thread intruder([&] {
         services::dds::Participant p(local(partition), "intruder");
-        services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states(p, topic::kPlantState, "step_reader");
+        services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states(p, topic::kPlantState, "lockstep_reader");
         services::dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> out(p, topic::kStabilizerOutput,
                                                                                   "step_writer");
         cosim::PlantState st;
@@ -183,7 +186,7 @@ namespace {
 class SilentStabilizer : public ServiceBase {
 public:
     SilentStabilizer(const services::dds::ConnectionSettings& s, const std::string& id) : ServiceBase(s, id, "stabilizer", "cpss"),
-        states_(participant_, topic::kPlantState, "step_reader"),
+        states_(participant_, topic::kPlantState, "lockstep_reader"),
         outputs_(participant_, topic::kStabilizerOutput, "step_writer") {}
     void serveOnce() {
         announce(cosim::SERVICE_IDLE);
@@ -237,4 +240,156 @@ TEST(Lockstep, AKindThatNoServiceOffersFailsFastListingWhatIsThere) {
     stopRequested() = true;
     p.join();
     stopRequested() = false;
+}
+
+namespace {
+// A stabilizer behind a lossy link: the first copy of every 7th plant state
+// never reaches it. Otherwise it follows the protocol (docs/PROTOCOL.md),
+// including its rule for a repeated state.
+class LossyStabilizer : public ServiceBase {
+public:
+    LossyStabilizer(const services::dds::ConnectionSettings& s, const std::string& id)
+        : ServiceBase(s, id, "stabilizer", "cpss"),
+          states_(participant_, topic::kPlantState, "lockstep_reader"),
+          outputs_(participant_, topic::kStabilizerOutput, "step_writer") {}
+    int lost = 0;
+    void serveOnce() {
+        announce(cosim::SERVICE_IDLE);
+        cosim::RunControl c;
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (std::chrono::steady_clock::now() < deadline && !(nextCommand(c, std::chrono::milliseconds(50)) &&
+                                                              c.command() == cosim::RUN_PREPARE && addressedToMe(c))) {
+        }
+        const std::string runId = c.run_id().to_string();
+        const plant::Scenario sc = plant::parseScenario(scenarioText(c), "lossy run");
+        auto model = stabilizers::makeStabilizer(sc.cosim.stabilizer, c.exchange_step_s());
+        announce(cosim::SERVICE_READY, runId);
+        cosim::PlantState st;
+        cosim::StabilizerOutput out;
+        out.run_id(runId.c_str());
+        out.stabilizer_id(id_.c_str());
+        std::uint64_t expected = 0;
+        std::set<std::uint64_t> seen;
+        while (std::chrono::steady_clock::now() < deadline) {
+            states_.wait(std::chrono::milliseconds(50));
+            while (states_.take(st)) {
+                if (st.run_id().to_string() != runId) continue;
+                if (st.final_step()) return;
+                if (st.step() % 7 == 3 && seen.insert(st.step()).second) {
+                    ++lost;  // the first copy is lost on the way
+                    continue;
+                }
+                if (expected > 0 && st.step() + 1 == expected) {
+                    outputs_.write(out);  // repeated state: the same answer
+                    continue;
+                }
+                if (st.step() < expected) continue;
+                expected = st.step() + 1;
+                out.step(st.step());
+                out.time_s(st.time_s());
+                out.upss_pu(model->step({st.step(), st.time_s(), st.dw_pu(), st.pe_pu(), st.vt_pu()}));
+                outputs_.write(out);
+            }
+        }
+    }
+
+private:
+    services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
+    services::dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
+};
+}  // namespace
+
+TEST(Lockstep, ALostStateIsSentAgainAndTheTrajectoryIsUnchanged) {
+    const plant::Scenario sc = shortScenario(1.0);
+    const auto s = local("t-lossy");
+    PlantService plantService(s, "plant-lossy");
+    LossyStabilizer lossy(s, "stabilizer-lossy");
+    std::thread p([&] { plantService.serve(true); }), q([&] { lossy.serveOnce(); });
+    RunController controller(s, "controller-lossy");
+    std::vector<StepState> states;
+    const RunReport r = controller.execute(sc, "run-lossy", [&](const StepState& st) { states.push_back(st); });
+    p.join();
+    q.join();
+    EXPECT_EQ(r.outcome, "stable") << r.reason;
+    expectIdentical(states, direct(sc));
+    ASSERT_GT(lossy.lost, 10);
+    EXPECT_EQ(r.counters.retransmittedStates, static_cast<std::uint32_t>(lossy.lost));
+    EXPECT_EQ(r.counters.total(), 0u);  // nothing dropped: every lost state was answered once
+}
+
+TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingAgain) {
+    // This test plays the plant: PREPARE to a real cpss service, states 0..5
+    // with step 3 sent twice, and the answers compared with the CPSS stepped
+    // once per step in process.
+    const plant::Scenario sc = shortScenario(1.0);
+    const auto s = local("t-repeat");
+    StabilizerService service(s, "stabilizer-repeat", "cpss");
+    std::thread q([&] { service.serve(true); });
+    std::vector<double> answers;
+    {
+        services::dds::Participant p(s, "fake-plant");
+        services::dds::Writer<cosim::RunControl, cosim::RunControlPubSubType> control(p, topic::kRunControl, "state_writer");
+        services::dds::Reader<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> status(p, topic::kServiceStatus,
+                                                                                           "state_reader");
+        services::dds::Writer<cosim::PlantState, cosim::PlantStatePubSubType> states(p, topic::kPlantState, "step_writer");
+        services::dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs(p, topic::kStabilizerOutput,
+                                                                                                  "lockstep_reader");
+        cosim::RunControl c;
+        c.run_id("run-repeat");
+        c.command(cosim::RUN_PREPARE);
+        c.plant_id("fake-plant");
+        c.stabilizer_ids().push_back("stabilizer-repeat");
+        c.exchange_step_s(sc.cosim.exchangeStepS);
+        c.scenario_yaml().assign(sc.text.begin(), sc.text.end());
+        control.write(c);
+        bool ready = false;
+        cosim::ServiceStatus st;
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+        while (!ready && std::chrono::steady_clock::now() < deadline) {
+            status.wait(std::chrono::milliseconds(50));
+            while (status.take(st)) ready = ready || (st.state() == cosim::SERVICE_READY && st.run_id().to_string() == "run-repeat");
+        }
+        ASSERT_TRUE(ready);
+        while (states.matchedReaders() < 1 && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        const std::vector<std::uint64_t> sent{0, 1, 2, 3, 3, 4, 5};
+        for (std::uint64_t k : sent) {
+            cosim::PlantState m;
+            m.run_id("run-repeat");
+            m.step(k);
+            m.time_s(0.01 * static_cast<double>(k));
+            m.dw_pu(1e-6 * static_cast<double>(k + 1));  // a ramp, so every step changes the CPSS state
+            m.pe_pu(0.9);
+            m.vt_pu(1.0);
+            states.write(m);
+            cosim::StabilizerOutput o;
+            bool got = false;
+            while (!got && std::chrono::steady_clock::now() < deadline) {
+                outputs.wait(std::chrono::milliseconds(20));
+                while (outputs.take(o)) {
+                    EXPECT_EQ(o.step(), k);
+                    answers.push_back(o.upss_pu());
+                    got = true;
+                }
+            }
+            ASSERT_TRUE(got) << "no answer for step " << k;
+        }
+        cosim::PlantState fin;
+        fin.run_id("run-repeat");
+        fin.step(6);
+        fin.final_step(true);
+        states.write(fin);
+        states.waitForAcknowledgments(std::chrono::seconds(2));
+        q.join();
+    }
+    auto reference = stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS);
+    std::vector<double> want;
+    for (std::uint64_t k = 0; k <= 5; ++k)
+        want.push_back(reference->step({k, 0.01 * static_cast<double>(k), 1e-6 * static_cast<double>(k + 1), 0.9, 1.0}));
+    ASSERT_EQ(answers.size(), 7u);
+    EXPECT_EQ(answers[3], want[3]);
+    EXPECT_EQ(answers[4], want[3]);  // the repeat: same bits
+    EXPECT_EQ(answers[5], want[4]);  // and the model was not stepped twice
+    EXPECT_EQ(answers[6], want[5]);
+    EXPECT_NE(want[4], want[3]);
 }
