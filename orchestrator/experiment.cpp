@@ -105,15 +105,7 @@ Experiment loadExperiment(const std::string& path) {
         if (!fs::exists(x.identificationScenario)) id.failAt("scenario", "no such file: " + x.identificationScenario);
         if (auto sig = id.optionalChild("signal")) {
             MapReader s(*sig, id.field("signal"), path);
-            const std::string kind = s.text("kind", "multisine");
-            if (kind == "prbs") x.signal.kind = IdentificationSignal::Kind::Prbs;
-            else if (kind != "multisine") s.failAt("kind", "must be multisine or prbs");
-            x.signal.bandLowHz = s.number("band_low_Hz", x.signal.bandLowHz);
-            x.signal.bandHighHz = s.number("band_high_Hz", x.signal.bandHighHz);
-            x.signal.multisine.levelMinPu = x.signal.prbs.levelMinPu = s.number("min", -0.05);
-            x.signal.multisine.levelMaxPu = x.signal.prbs.levelMaxPu = s.number("max", 0.05);
-            x.signal.multisine.sinusoids = static_cast<int>(s.number("sinusoids", 30));
-            x.signal.multisine.trials = static_cast<int>(s.number("trials", 10));
+            x.signal = readExcitationSignal(s, false);
             s.finish();
         }
         id.finish();

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <random>
 #include <thread>
@@ -122,6 +123,81 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     report.experiment = &x;
     report.runDir = o.runDir;
 
+    // The services, over DDS: one partition per worker (its own plant and
+    // stabilizers, so two workers never pick the same idle service), and in
+    // embedded mode the services started here. Phases 1-3 run on worker 0's
+    // partition, phase 4 on all.
+    const plant::Scenario identificationBase = plant::loadScenario(x.identificationScenario);
+    std::vector<std::string> kinds{identificationBase.cosim.stabilizer.kind};
+    for (const auto& st : x.stabilizers)
+        if (std::find(kinds.begin(), kinds.end(), st.kind) == kinds.end()) kinds.push_back(st.kind);
+    const bool overDds = o.mode != OrchestratorOptions::Mode::Direct;
+    const int workers = o.mode == OrchestratorOptions::Mode::External ? 1 : std::max(1, o.jobs);
+    // DDS: one partition per worker (its own plant and stabilizers, so two
+    // workers never pick the same idle service), the trained models published
+    // in each, and in embedded mode the services started here.
+    std::vector<services::dds::ConnectionSettings> partitions;
+    std::vector<std::unique_ptr<ModelPublisher>> publishers;
+    std::vector<std::unique_ptr<services::ServiceBase>> services;
+    std::vector<std::thread> serviceThreads;
+    std::exception_ptr serviceError;
+    auto stopServices = [&] {
+        if (serviceThreads.empty()) return;
+        services::stopRequested() = true;
+        for (auto& t : serviceThreads) t.join();
+        serviceThreads.clear();
+        services.clear();
+        services::stopRequested() = false;
+    };
+    // Whatever way this function leaves (a phase that fails throws), the
+    // service threads are stopped and joined.
+    struct StopOnExit {
+        std::function<void()> stop;
+        ~StopOnExit() { stop(); }
+    } stopOnExit{stopServices};
+    if (overDds) {
+        services::dds::ConnectionSettings base = o.dds;
+        if (o.mode == OrchestratorOptions::Mode::Embedded) {
+            base.localOnly = true;  // everything is in this process
+            base.partition = "stabnet-orch-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());
+        }
+        for (int w = 0; w < workers; ++w) {
+            auto ps = base;
+            if (o.mode == OrchestratorOptions::Mode::Embedded) ps.partition += "-w" + std::to_string(w);
+            partitions.push_back(ps);
+            publishers.push_back(std::make_unique<ModelPublisher>(ps));
+        }
+        say("services", std::to_string(workers) + " worker(s) over DDS" +
+                              (o.mode == OrchestratorOptions::Mode::Embedded ? ", services in this process" : ", external services") +
+                              ", partition " + partitions.front().partition);
+        if (o.mode == OrchestratorOptions::Mode::Embedded) {
+            for (int w = 0; w < workers; ++w) {
+                const std::string tag = "w" + std::to_string(w);
+                services.push_back(std::make_unique<services::PlantService>(partitions[w], "orch-plant-" + tag));
+                for (const auto& k : kinds)
+                    services.push_back(std::make_unique<services::StabilizerService>(partitions[w], "orch-" + k + "-" + tag, k));
+            }
+            for (auto& svc : services) {
+                services::ServiceBase* ptr = svc.get();
+                serviceThreads.emplace_back([ptr, &serviceError, &mu = serviceErrorMutex()] {
+                    try {
+                        if (auto* p = dynamic_cast<services::PlantService*>(ptr)) p->serve(false);
+                        else if (auto* st = dynamic_cast<services::StabilizerService*>(ptr)) st->serve(false);
+                    } catch (...) {
+                        std::lock_guard<std::mutex> lock(mu);
+                        if (!serviceError) serviceError = std::current_exception();
+                    }
+                });
+            }
+        }
+    }
+
+    std::optional<services::RunController> phaseController;  // phases 1-3; gone before phase 4
+    if (overDds) {
+        phaseController.emplace(partitions.front(), "orchestrator-phases");
+        phaseController->requireServices({identificationBase.cosim.stabilizer.kind}, std::chrono::seconds(10));
+    }
+
     // Phases 1-3, per seed.
     for (std::size_t si = 0; si < x.seeds.size(); ++si) {
         const std::uint64_t seed = x.seeds[si];
@@ -144,9 +220,26 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
             say("identification", "seed " + std::to_string(seed) + ": done in an earlier run, skipped");
             result.phasesSkipped.push_back("identification seed " + std::to_string(seed));
         } else {
-            say("identification", "seed " + std::to_string(seed) + ": " + fs::path(x.identificationScenario).filename().string());
-            const plant::Scenario sc = plant::loadScenario(x.identificationScenario);
-            const ann::Dataset d = runIdentification(sc, signal, &art.linesHz);
+            say("identification", "seed " + std::to_string(seed) + ": " + fs::path(x.identificationScenario).filename().string() +
+                                      (overDds ? " over DDS" : " in process"));
+            ann::Dataset d;
+            if (overDds) {
+                // The plant service runs it, the stabilizer service plays the
+                // signal (it travels in the scenario); the record streams back.
+                const plant::Scenario sc = withExcitation(identificationBase, signal);
+                std::vector<services::StepState> states;
+                const auto r = phaseController->execute(sc, "identification-seed" + std::to_string(seed),
+                                                        [&](const services::StepState& st) { states.push_back(st); });
+                if (r.outcome == "aborted")
+                    throw std::runtime_error(x.identificationScenario + ": the identification run aborted: " + r.reason);
+                d = datasetFromTrace(states, sc.cosim.exchangeStepS);
+            } else {
+                d = runIdentification(identificationBase, signal);
+            }
+            art.linesHz = ann::makeExcitation(signal, static_cast<std::size_t>(std::llround(identificationBase.simulation.tEndS /
+                                                                                             identificationBase.cosim.exchangeStepS)) + 1,
+                                              identificationBase.cosim.exchangeStepS)
+                              .frequenciesHz;
             ann::writeDatasetCsv(dataPath, d);
             idMark.mark();
         }
@@ -277,6 +370,11 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
         report.seeds.push_back(art);
     }
 
+    phaseController.reset();  // its record reader must not hold the plant back
+    for (auto& publisher : publishers)
+        for (const auto& art : report.seeds)
+            for (const auto& va : art.variants) publisher->publish(modelIdOf(x, art.seed, va.name), va.modelDir);
+
     // 4. Closed-loop validation: one job per run.
     struct Job {
         RunRecord record;
@@ -309,66 +407,6 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     for (const auto& va : art.variants)
                         if (va.name == st.variant) add(art.seed, va.modelDir);
             }
-    const bool overDds = o.mode != OrchestratorOptions::Mode::Direct;
-    const int workers = o.mode == OrchestratorOptions::Mode::External ? 1 : std::max(1, o.jobs);
-    // DDS: one partition per worker (its own plant and stabilizers, so two
-    // workers never pick the same idle service), the trained models published
-    // in each, and in embedded mode the services started here.
-    std::vector<services::dds::ConnectionSettings> partitions;
-    std::vector<std::unique_ptr<ModelPublisher>> publishers;
-    std::vector<std::unique_ptr<services::ServiceBase>> services;
-    std::vector<std::thread> serviceThreads;
-    std::exception_ptr serviceError;
-    auto stopServices = [&] {
-        if (serviceThreads.empty()) return;
-        services::stopRequested() = true;
-        for (auto& t : serviceThreads) t.join();
-        serviceThreads.clear();
-        services.clear();
-        services::stopRequested() = false;
-    };
-    if (overDds) {
-        services::dds::ConnectionSettings base = o.dds;
-        if (o.mode == OrchestratorOptions::Mode::Embedded) {
-            base.localOnly = true;  // everything is in this process
-            base.partition = "stabnet-orch-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());
-        }
-        for (int w = 0; w < workers; ++w) {
-            auto ps = base;
-            if (o.mode == OrchestratorOptions::Mode::Embedded) ps.partition += "-w" + std::to_string(w);
-            partitions.push_back(ps);
-            publishers.push_back(std::make_unique<ModelPublisher>(ps));
-            for (const auto& art : report.seeds)
-                for (const auto& va : art.variants) publishers.back()->publish(modelIdOf(x, art.seed, va.name), va.modelDir);
-        }
-        say("validation", std::to_string(workers) + " worker(s) over DDS" +
-                              (o.mode == OrchestratorOptions::Mode::Embedded ? ", services in this process" : ", external services") +
-                              ", partition " + partitions.front().partition);
-        if (o.mode == OrchestratorOptions::Mode::Embedded) {
-            std::vector<std::string> kinds;
-            for (const auto& st : x.stabilizers)
-                if (std::find(kinds.begin(), kinds.end(), st.kind) == kinds.end()) kinds.push_back(st.kind);
-            for (int w = 0; w < workers; ++w) {
-                const std::string tag = "w" + std::to_string(w);
-                services.push_back(std::make_unique<services::PlantService>(partitions[w], "orch-plant-" + tag));
-                for (const auto& k : kinds)
-                    services.push_back(std::make_unique<services::StabilizerService>(partitions[w], "orch-" + k + "-" + tag, k));
-            }
-            for (auto& svc : services) {
-                services::ServiceBase* ptr = svc.get();
-                serviceThreads.emplace_back([ptr, &serviceError, &mu = serviceErrorMutex()] {
-                    try {
-                        if (auto* p = dynamic_cast<services::PlantService*>(ptr)) p->serve(false);
-                        else if (auto* st = dynamic_cast<services::StabilizerService*>(ptr)) st->serve(false);
-                    } catch (...) {
-                        std::lock_guard<std::mutex> lock(mu);
-                        if (!serviceError) serviceError = std::current_exception();
-                    }
-                });
-            }
-        }
-    }
-
     std::atomic<std::size_t> next{0}, finished{0};
     std::mutex mu;
     std::exception_ptr failure;
@@ -378,10 +416,11 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
             try {
                 controller = std::make_unique<services::RunController>(partitions[static_cast<std::size_t>(w)],
                                                                        "orchestrator-w" + std::to_string(w));
-                std::vector<std::string> kinds;
+                std::vector<std::string> validationKinds;
                 for (const auto& st : x.stabilizers)
-                    if (std::find(kinds.begin(), kinds.end(), st.kind) == kinds.end()) kinds.push_back(st.kind);
-                controller->requireServices(kinds, std::chrono::seconds(10));
+                    if (std::find(validationKinds.begin(), validationKinds.end(), st.kind) == validationKinds.end())
+                        validationKinds.push_back(st.kind);
+                controller->requireServices(validationKinds, std::chrono::seconds(10));
             } catch (...) {
                 std::lock_guard<std::mutex> lock(mu);
                 if (!failure) failure = std::current_exception();

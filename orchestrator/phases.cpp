@@ -3,6 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <yaml-cpp/yaml.h>
+
+#include "plant/config/map_reader.h"
 #include "services/lockstep.h"
 #include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/registry.h"
@@ -11,89 +14,51 @@ namespace stabnet::orchestrator {
 
 namespace ann = stabilizers::ann;
 
-namespace {
-
-// Plays a precomputed signal as the stabilizer output, added to a base
-// stabilizer's output when there is one.
-class SignalPlayer : public stabilizers::Stabilizer {
-public:
-    SignalPlayer(std::vector<double> values, std::unique_ptr<stabilizers::Stabilizer> base)
-        : values_(std::move(values)), base_(std::move(base)) {}
-    std::string kind() const override { return "excitation"; }
-    void reset() override {
-        if (base_) base_->reset();
+ann::Dataset datasetFromTrace(const std::vector<services::StepState>& states, double sampleTimeS) {
+    ann::Dataset d;
+    d.sampleTimeS = sampleTimeS;
+    // Row k: the state at step k and the UPSS the plant applied over step k,
+    // which state k + 1 carries (after the run's delay and bad-value policy).
+    for (std::size_t k = 0; k + 1 < states.size(); ++k) {
+        if (states[k].finalStep) break;
+        d.timeS.push_back(states[k].outputs.tS);
+        d.omegaPu.push_back(states[k].outputs.omegaPu);
+        d.upssPu.push_back(states[k + 1].outputs.upssPu);
     }
-    double step(const stabilizers::StabilizerInput& in) override {
-        const double u = in.step < values_.size() ? values_[in.step] : 0.0;
-        return base_ ? u + base_->step(in) : u;
-    }
-
-private:
-    std::vector<double> values_;
-    std::unique_ptr<stabilizers::Stabilizer> base_;
-};
-
-}  // namespace
+    return d;
+}
 
 ann::Dataset recordRun(const plant::Scenario& scenario, stabilizers::Stabilizer& stabilizer, plant::RunSummary* summary) {
-    ann::Dataset d;
-    d.sampleTimeS = scenario.cosim.exchangeStepS;
-    std::vector<double> outputs;
-    // Wraps the stabilizer to see what it answers at each step.
-    class Recorder : public stabilizers::Stabilizer {
-    public:
-        Recorder(stabilizers::Stabilizer& inner, std::vector<double>& out) : inner_(inner), out_(out) {}
-        std::string kind() const override { return inner_.kind(); }
-        void reset() override { inner_.reset(); }
-        double step(const stabilizers::StabilizerInput& in) override {
-            const double u = inner_.step(in);
-            out_.push_back(u);
-            return u;
-        }
-
-    private:
-        stabilizers::Stabilizer& inner_;
-        std::vector<double>& out_;
-    } recorder(stabilizer, outputs);
-    const auto r = services::runDirect(scenario, recorder, [&](const services::StepState& s) {
-        if (s.finalStep) return;
-        d.timeS.push_back(s.outputs.tS);
-        d.omegaPu.push_back(s.outputs.omegaPu);
-    });
-    const std::size_t delay = scenario.cosim.computationDelaySteps;
-    d.upssPu.assign(d.timeS.size(), 0.0);
-    for (std::size_t k = delay; k < d.timeS.size() && k - delay < outputs.size(); ++k) d.upssPu[k] = outputs[k - delay];
+    std::vector<services::StepState> states;
+    const auto r = services::runDirect(scenario, stabilizer, [&](const services::StepState& s) { states.push_back(s); });
     if (summary) *summary = r.summary;
     if (r.summary.outcome == plant::Outcome::Aborted)
         throw std::runtime_error(scenario.sourceFile + ": the recorded run aborted: " + r.summary.reason);
-    return d;
+    return datasetFromTrace(states, scenario.cosim.exchangeStepS);
+}
+
+plant::Scenario withExcitation(const plant::Scenario& scenario, const IdentificationSignal& signal) {
+    if (scenario.hasEmbeddedPss())
+        throw std::invalid_argument(scenario.sourceFile + ": pss: the identification run needs pss.model: none "
+                                    "(the excitation signal takes the PSS's place)");
+    // Through the text, which is what travels to the services.
+    YAML::Node root = YAML::Load(scenario.text);
+    if (!root["cosim"]) root["cosim"] = YAML::Node(YAML::NodeType::Map);
+    if (!root["cosim"]["stabilizer"]) root["cosim"]["stabilizer"]["kind"] = "none";
+    root["cosim"]["stabilizer"]["excitation"] = plant::excitationYaml(signal);
+    YAML::Emitter out;
+    out.SetDoublePrecision(17);
+    out << root;
+    return plant::parseScenario(out.c_str(), scenario.sourceFile + " with its identification signal");
 }
 
 ann::Dataset runIdentification(const plant::Scenario& scenario, const IdentificationSignal& signal,
                                std::vector<double>* linesHz, plant::RunSummary* summary) {
-    if (scenario.hasEmbeddedPss())
-        throw std::invalid_argument(scenario.sourceFile + ": pss: the identification run needs pss.model: none "
-                                    "(the excitation signal takes the PSS's place)");
-    const double h = scenario.cosim.exchangeStepS;
-    const double nyquistHz = 0.5 / h;
-    const auto samples = static_cast<std::size_t>(std::llround(scenario.simulation.tEndS / h)) + 1;
-    ann::Excitation e;
-    if (signal.kind == IdentificationSignal::Kind::Multisine) {
-        ann::MultisineSpec spec = signal.multisine;
-        spec.bandLow = signal.bandLowHz / nyquistHz;
-        spec.bandHigh = signal.bandHighHz / nyquistHz;
-        e = ann::multisine(samples, h, spec);
-    } else {
-        ann::PrbsSpec spec = signal.prbs;
-        spec.bandHigh = std::min(1.0, signal.bandHighHz / nyquistHz);
-        e = ann::prbs(samples, spec);
-    }
-    if (linesHz) *linesHz = e.frequenciesHz;
-    std::unique_ptr<stabilizers::Stabilizer> base;
-    if (scenario.cosim.stabilizer.kind != "none")
-        base = stabilizers::makeStabilizer(scenario.cosim.stabilizer, scenario.cosim.exchangeStepS);
-    SignalPlayer player(e.values, std::move(base));
-    return recordRun(scenario, player, summary);
+    const plant::Scenario sc = withExcitation(scenario, signal);
+    const double h = sc.cosim.exchangeStepS;
+    if (linesHz) *linesHz = ann::makeExcitation(signal, sc.cosim.stabilizer.excitationSamples, h).frequenciesHz;
+    auto stabilizer = stabilizers::makeStabilizer(sc.cosim.stabilizer, h);
+    return recordRun(sc, *stabilizer, summary);
 }
 
 ann::NeuralController trainController(const ann::NarxIdentifier& identifier, const ControllerTrainingPlan& plan,

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "plant/config/scenario.h"
+#include "services/lockstep.h"
 #include "stabilizers/ann/excitation.h"
 #include "stabilizers/ann/narx_identifier.h"
 #include "stabilizers/ann/neural_controller.h"
@@ -18,17 +19,19 @@
 
 namespace stabnet::orchestrator {
 
-struct IdentificationSignal {
-    enum class Kind { Multisine, Prbs } kind = Kind::Multisine;
-    stabilizers::ann::MultisineSpec multisine;
-    stabilizers::ann::PrbsSpec prbs;
-    // Band given in Hz (converted to fractions of Nyquist at the run's step).
-    double bandLowHz = 0.1;
-    double bandHighHz = 3.0;
-};
+using IdentificationSignal = stabilizers::ann::ExcitationSignal;
 
-// The plant's record (time, applied UPSS, speed) under a stabilizer. The
-// applied value accounts for the run's computation delay.
+// The identifier's dataset from a run's states (time, speed, and the UPSS
+// applied over each step: after the computation delay and the bad-value
+// policy). The same for a run in process and one recorded over DDS.
+stabilizers::ann::Dataset datasetFromTrace(const std::vector<services::StepState>& states, double sampleTimeS);
+
+// The identification scenario: `scenario` with the signal added to its
+// cosim.stabilizer's output (the excitation travels with the scenario, so a
+// stabilizer service on another host plays the same samples).
+plant::Scenario withExcitation(const plant::Scenario& scenario, const IdentificationSignal& signal);
+
+// The plant's record (time, applied UPSS, speed) under a stabilizer.
 stabilizers::ann::Dataset recordRun(const plant::Scenario& scenario, stabilizers::Stabilizer& stabilizer,
                                     plant::RunSummary* summary = nullptr);
 

@@ -4,7 +4,40 @@
 
 namespace stabnet::stabilizers {
 
+namespace {
+
+// Adds a precomputed identification signal to a stabilizer's output.
+class ExcitedStabilizer : public Stabilizer {
+public:
+    ExcitedStabilizer(std::vector<double> signal, std::unique_ptr<Stabilizer> base)
+        : signal_(std::move(signal)), base_(std::move(base)) {}
+    std::string kind() const override { return base_->kind(); }
+    void reset() override { base_->reset(); }
+    double step(const StabilizerInput& in) override {
+        const double u = base_->step(in);
+        return in.step < signal_.size() ? u + signal_[in.step] : u;
+    }
+    std::vector<std::string> eventLog() const override { return base_->eventLog(); }
+
+private:
+    std::vector<double> signal_;
+    std::unique_ptr<Stabilizer> base_;
+};
+
+std::unique_ptr<Stabilizer> makeBase(const StabilizerConfig& config, double stepS, const ann::AnnModel* annModel);
+
+}  // namespace
+
 std::unique_ptr<Stabilizer> makeStabilizer(const StabilizerConfig& config, double stepS, const ann::AnnModel* annModel) {
+    auto base = makeBase(config, stepS, annModel);
+    if (!config.excitation) return base;
+    return std::make_unique<ExcitedStabilizer>(
+        ann::makeExcitation(*config.excitation, config.excitationSamples, stepS).values, std::move(base));
+}
+
+namespace {
+
+std::unique_ptr<Stabilizer> makeBase(const StabilizerConfig& config, double stepS, const ann::AnnModel* annModel) {
     if (config.kind == "none") return std::make_unique<NoStabilizer>();
     if (config.kind == "cpss") {
         if (!config.leadLag) throw std::invalid_argument("stabilizer kind cpss needs its lead-lag parameters");
@@ -23,5 +56,7 @@ std::unique_ptr<Stabilizer> makeStabilizer(const StabilizerConfig& config, doubl
     for (const auto& k : availableKinds()) kinds += (kinds.empty() ? "" : ", ") + k;
     throw std::invalid_argument("unknown stabilizer kind '" + config.kind + "' (available: " + kinds + ")");
 }
+
+}  // namespace
 
 }  // namespace stabnet::stabilizers

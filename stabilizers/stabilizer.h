@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "stabilizers/ann/assurance_settings.h"
+#include "stabilizers/ann/excitation.h"
 #include "stabilizers/lead_lag_pss.h"
 
 namespace stabnet::stabilizers {
@@ -42,6 +43,10 @@ struct StabilizerConfig {
     std::string annModelDir;                  // "ann": identifier.json + controller.json (resolved path)
     std::string annModelId;                   // "ann": a model published on the model_parameters topic
     ann::AssuranceSettings assurance;         // "ann"
+    // Any kind: an identification signal added to the output, sample k at
+    // step k (the identification run). excitationSamples: the run's length.
+    std::optional<ann::ExcitationSignal> excitation;
+    std::size_t excitationSamples = 0;
 };
 
 class NoStabilizer : public Stabilizer {

@@ -127,4 +127,42 @@ inline stabilizers::LeadLagPssParams readLeadLagPss(MapReader& r) {
     return p;
 }
 
+// An identification signal: an experiment's identification.signal or a
+// scenario's cosim.stabilizer.excitation (same keys; `seed` only in the
+// scenario, where the experiment's seeds have put it).
+inline stabilizers::ann::ExcitationSignal readExcitationSignal(MapReader& s, bool seedAllowed) {
+    stabilizers::ann::ExcitationSignal x;
+    const std::string kind = s.text("kind", "multisine");
+    if (kind == "prbs") x.kind = stabilizers::ann::ExcitationSignal::Kind::Prbs;
+    else if (kind != "multisine") s.failAt("kind", "must be multisine or prbs");
+    x.bandLowHz = s.number("band_low_Hz", x.bandLowHz);
+    x.bandHighHz = s.number("band_high_Hz", x.bandHighHz);
+    x.multisine.levelMinPu = x.prbs.levelMinPu = s.number("min", -0.05);
+    x.multisine.levelMaxPu = x.prbs.levelMaxPu = s.number("max", 0.05);
+    x.multisine.sinusoids = static_cast<int>(s.number("sinusoids", 30));
+    x.multisine.trials = static_cast<int>(s.number("trials", 10));
+    if (seedAllowed) {
+        const double seed = s.number("seed", 1.0);
+        if (!(seed >= 0.0) || seed != std::floor(seed)) s.failAt("seed", "must be a whole number >= 0");
+        x.multisine.seed = static_cast<std::uint64_t>(seed);
+    } else if (s.has("seed")) {
+        s.failAt("seed", "is set per run from the experiment's seeds");
+    }
+    return x;
+}
+
+// The same, as YAML, for a scenario's text.
+inline YAML::Node excitationYaml(const stabilizers::ann::ExcitationSignal& x) {
+    YAML::Node n;
+    n["kind"] = x.kind == stabilizers::ann::ExcitationSignal::Kind::Prbs ? "prbs" : "multisine";
+    n["band_low_Hz"] = x.bandLowHz;
+    n["band_high_Hz"] = x.bandHighHz;
+    n["min"] = x.multisine.levelMinPu;
+    n["max"] = x.multisine.levelMaxPu;
+    n["sinusoids"] = x.multisine.sinusoids;
+    n["trials"] = x.multisine.trials;
+    n["seed"] = x.multisine.seed;
+    return n;
+}
+
 }  // namespace stabnet::plant

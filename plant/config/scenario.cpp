@@ -255,6 +255,14 @@ void readCosim(MapReader& r, Scenario& sc) {
             for (const auto& k : stabilizers::availableKinds()) kinds += (kinds.empty() ? "" : ", ") + k;
             st.failAt("kind", "unknown stabilizer kind '" + c.stabilizer.kind + "' (available: " + kinds + ")");
         }
+        if (auto signal = st.optionalChild("excitation")) {
+            // The identification run: a signal added to this stabilizer's output.
+            MapReader e(*signal, st.field("excitation"), st.file());
+            c.stabilizer.excitation = readExcitationSignal(e, true);
+            e.finish();
+            c.stabilizer.excitationSamples =
+                static_cast<std::size_t>(std::llround(sc.simulation.tEndS / c.exchangeStepS)) + 1;
+        }
         st.finish();
     }
     r.finish();

@@ -107,4 +107,17 @@ Excitation prbs(std::size_t n, const PrbsSpec& s) {
     return e;
 }
 
+Excitation makeExcitation(const ExcitationSignal& signal, std::size_t samples, double h) {
+    const double nyquistHz = 0.5 / h;
+    if (signal.kind == ExcitationSignal::Kind::Multisine) {
+        MultisineSpec spec = signal.multisine;
+        spec.bandLow = signal.bandLowHz / nyquistHz;
+        spec.bandHigh = signal.bandHighHz / nyquistHz;
+        return multisine(samples, h, spec);
+    }
+    PrbsSpec spec = signal.prbs;
+    spec.bandHigh = std::min(1.0, signal.bandHighHz / nyquistHz);
+    return prbs(samples, spec);
+}
+
 }  // namespace stabnet::stabilizers::ann

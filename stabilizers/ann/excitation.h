@@ -42,6 +42,21 @@ struct Excitation {
     std::vector<double> frequenciesHz;  // multisine lines (empty for PRBS)
 };
 
+// An identification signal as an experiment or a scenario names it
+// (cosim.stabilizer.excitation): the band in Hz, turned into fractions of
+// Nyquist for the run's sample time by makeExcitation.
+struct ExcitationSignal {
+    enum class Kind { Multisine, Prbs } kind = Kind::Multisine;
+    MultisineSpec multisine;
+    PrbsSpec prbs;
+    double bandLowHz = 0.1;
+    double bandHighHz = 3.0;
+};
+
+// The signal's N samples at sample time h: the same values on every host
+// (the multisine's phases come from its seed).
+Excitation makeExcitation(const ExcitationSignal& signal, std::size_t samples, double sampleTimeS);
+
 // N samples at sample time h; throws std::invalid_argument naming the bad field.
 Excitation multisine(std::size_t samples, double sampleTimeS, const MultisineSpec& spec);
 Excitation prbs(std::size_t samples, const PrbsSpec& spec);

@@ -10,6 +10,8 @@
 #include <fstream>
 
 #include "orchestrator/orchestrator.h"
+#include "orchestrator/phases.h"
+#include "stabilizers/ann/dataset_csv.h"
 #include "stabilizers/ann/model_file.h"
 
 using namespace stabnet;
@@ -52,11 +54,30 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
     OrchestratorOptions o;  // validation over DDS, services in this process (the default)
     o.runDir = (dir / "run").string();
     o.dds.domainId = 25;
-    std::vector<std::string> phases;
-    const auto r = orchestrate(x, o, [&](const std::string& phase, const std::string&, double) {
+    std::vector<std::string> phases, identificationNotes;
+    const auto r = orchestrate(x, o, [&](const std::string& phase, const std::string& detail, double) {
         if (phases.empty() || phases.back() != phase) phases.push_back(phase);
+        if (phase == "identification") identificationNotes.push_back(detail);
     });
-    EXPECT_EQ(phases, (std::vector<std::string>{"identification", "identifier", "controller", "validation", "report"}));
+    EXPECT_EQ(phases,
+              (std::vector<std::string>{"services", "identification", "identifier", "controller", "validation", "report"}));
+
+    // The identification ran on the plant and stabilizer services (the signal
+    // travelled in the scenario) and its record came back over DDS: the same
+    // dataset, byte for byte, as the in-process identification.
+    ASSERT_FALSE(identificationNotes.empty());
+    EXPECT_NE(identificationNotes.front().find("over DDS"), std::string::npos) << identificationNotes.front();
+    {
+        IdentificationSignal signal = x.signal;
+        signal.multisine.seed = 7;
+        const auto d = runIdentification(plant::loadScenario(x.identificationScenario), signal);
+        stabilizers::ann::writeDatasetCsv((dir / "in_process_identification.csv").string(), d);
+        std::ifstream a(dir / "in_process_identification.csv"), b(dir / "run" / "seed_7" / "identification.csv");
+        const std::string ta((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+        const std::string tb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+        EXPECT_GT(ta.size(), 1000u);
+        EXPECT_EQ(ta, tb);
+    }
     EXPECT_EQ(r.runs, 2 * 4);
     EXPECT_TRUE(r.phasesSkipped.empty());
     for (const auto& f : {r.reportMarkdown, r.reportHtml, r.metricsJson}) EXPECT_GT(fs::file_size(f), 1000u) << f;
