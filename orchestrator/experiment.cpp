@@ -271,6 +271,7 @@ plant::Scenario composeScenario(const std::string& file, const OperatingPoint& p
             }
             YAML::Node a;
             a["supervisor"] = st->assurance.supervisorEnabled;
+            a["rate_limit"] = st->assurance.rateLimitPuPerS;
             s["assurance"] = a;
         }
         if (!root["cosim"]) root["cosim"] = YAML::Node(YAML::NodeType::Map);

@@ -1,6 +1,7 @@
 #include "orchestrator/orchestrator.h"
 
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <atomic>
 #include <cmath>
@@ -93,8 +94,10 @@ public:
     explicit ModelPublisher(const services::dds::ConnectionSettings& s)
         : participant_(s, "stabnet-orchestrator-models"), writer_(participant_, services::topic::kModelParameters, "state_writer") {}
     void publish(const std::string& id, const std::string& modelDir) {
-        const json doc = {{"identifier", ann::readModel((fs::path(modelDir) / "identifier.json").string())},
-                          {"controller", ann::readModel((fs::path(modelDir) / "controller.json").string())}};
+        publishDocument(id, {{"identifier", ann::readModel((fs::path(modelDir) / "identifier.json").string())},
+                             {"controller", ann::readModel((fs::path(modelDir) / "controller.json").string())}});
+    }
+    void publishDocument(const std::string& id, const json& doc) {
         const std::string text = doc.dump();
         cosim::ModelParameters m;
         m.model_id(id.c_str());
@@ -108,6 +111,62 @@ private:
     services::dds::Participant participant_;
     services::dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType> writer_;
 };
+
+// Waits for models on the model_parameters topic (a training episode's
+// result, published by the neural stabilizer service that learnt it).
+class ModelCollector {
+public:
+    explicit ModelCollector(const services::dds::ConnectionSettings& s)
+        : participant_(s, "stabnet-orchestrator-collector"), reader_(participant_, services::topic::kModelParameters, "state_reader") {}
+    // The model `id` and its weights sequence; throws after `timeout`.
+    std::pair<json, std::vector<double>> wait(const std::string& id, std::chrono::seconds timeout) {
+        const auto deadline = std::chrono::steady_clock::now() + timeout;
+        cosim::ModelParameters m;
+        while (std::chrono::steady_clock::now() < deadline) {
+            while (reader_.take(m)) {
+                if (m.model_id().to_string() != id) continue;
+                const std::string text(m.metadata_json().begin(), m.metadata_json().end());
+                try {
+                    return {json::parse(text), std::vector<double>(m.weights().begin(), m.weights().end())};
+                } catch (const json::parse_error& e) {
+                    throw ann::ModelFileError("model '" + id + "' from " + services::topic::kModelParameters + ": not valid JSON (" +
+                                              e.what() + ")");
+                }
+            }
+            reader_.wait(std::chrono::milliseconds(50));
+        }
+        throw std::runtime_error("model '" + id + "' was not published on " + services::topic::kModelParameters + " within " +
+                                 std::to_string(timeout.count()) + " s (the training episode's stabilizer service)");
+    }
+
+private:
+    services::dds::Participant participant_;
+    services::dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType> reader_;
+};
+
+// A model id per training episode, within the IDL's 64 characters.
+std::string episodeModelId(const std::string& base, int n) {
+    const std::string tail = "/e" + std::to_string(n);
+    return base.substr(0, 64 - tail.size()) + tail;
+}
+
+// A training episode's scenario: the neural stabilizer learns online and
+// publishes what it learnt as `publishId`.
+plant::Scenario withTraining(const plant::Scenario& sc, const ann::ControllerTrainingSettings& t, const std::string& publishId) {
+    YAML::Node root = YAML::Load(sc.text);
+    YAML::Node n;
+    n["horizon"] = t.horizon;
+    n["learning_rate"] = t.learningRate;
+    n["effort_weight"] = t.effortWeight;
+    n["omega_ref"] = t.omegaRefPu;
+    n["gradient_clip"] = t.gradientClip;
+    n["publish_model_id"] = publishId;
+    root["cosim"]["stabilizer"]["training"] = n;
+    YAML::Emitter out;
+    out.SetDoublePrecision(17);
+    out << root;
+    return plant::parseScenario(out.c_str(), sc.sourceFile + " (training episode)");
+}
 
 }  // namespace
 
@@ -129,6 +188,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     // partition, phase 4 on all.
     const plant::Scenario identificationBase = plant::loadScenario(x.identificationScenario);
     std::vector<std::string> kinds{identificationBase.cosim.stabilizer.kind};
+    if (!x.variants.empty() && kinds.front() != "ann") kinds.push_back("ann");  // the training episodes
     for (const auto& st : x.stabilizers)
         if (std::find(kinds.begin(), kinds.end(), st.kind) == kinds.end()) kinds.push_back(st.kind);
     const bool overDds = o.mode != OrchestratorOptions::Mode::Direct;
@@ -193,9 +253,11 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     }
 
     std::optional<services::RunController> phaseController;  // phases 1-3; gone before phase 4
+    std::optional<ModelCollector> collector;                  // the models training episodes publish
     if (overDds) {
         phaseController.emplace(partitions.front(), "orchestrator-phases");
-        phaseController->requireServices({identificationBase.cosim.stabilizer.kind}, std::chrono::seconds(10));
+        collector.emplace(partitions.front());
+        phaseController->requireServices(kinds, std::chrono::seconds(10));
     }
 
     // Phases 1-3, per seed.
@@ -272,8 +334,18 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
             for (const auto& e : x.stabilizers)
                 if (e.kind == "cpss") driver = e;
             const plant::Scenario vsc = composeScenario(x.validationScenarios.front(), OperatingPoint{}, "ni_validation", &driver);
-            auto st = stabilizers::makeStabilizer(vsc.cosim.stabilizer, vsc.cosim.exchangeStepS);
-            const ann::Dataset v = recordRun(vsc, *st);
+            ann::Dataset v;
+            if (overDds) {
+                std::vector<services::StepState> states;
+                const auto r = phaseController->execute(vsc, "ni-validation-seed" + std::to_string(seed),
+                                                        [&](const services::StepState& s) { states.push_back(s); });
+                if (r.outcome == "aborted")
+                    throw std::runtime_error(x.validationScenarios.front() + ": the identifier's validation run aborted: " + r.reason);
+                v = datasetFromTrace(states, vsc.cosim.exchangeStepS);
+            } else {
+                auto st = stabilizers::makeStabilizer(vsc.cosim.stabilizer, vsc.cosim.exchangeStepS);
+                v = recordRun(vsc, *st);
+            }
             std::vector<double> freeRun;
             const auto oneStep = identifier.oneStepError(v);
             const auto free = identifier.freeRunError(v, &freeRun);
@@ -340,14 +412,68 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                 std::vector<TrainingLogRow> log;
                 int done = 0;
                 const int total = plan.episodes * static_cast<int>(plan.disturbances.size());
-                const auto nc = trainController(identifier, plan, episodes, &log, [&](const EpisodeResult& r) {
+                auto onEpisode = [&](const EpisodeResult& r) {
                     ++done;
                     char line[200];
-                    std::snprintf(line, sizeof line, "%s seed %llu episode %d %s: mean J %.3g, ITAE %.3g, %s", v.name.c_str(),
+                    std::snprintf(line, sizeof line, "%s seed %llu episode %d %s: mean J %.3g, ITAE %.3g, %s%s", v.name.c_str(),
                                   static_cast<unsigned long long>(seed), r.episode, r.scenario.c_str(), r.meanCost, r.itae,
-                                  r.outcome.c_str());
+                                  r.outcome.c_str(), overDds ? " (over DDS)" : "");
                     say("controller", line, static_cast<double>(done) / total);
-                });
+                };
+                ann::NeuralController nc;
+                if (overDds) {
+                    // The episodes run on the plant service with a neural
+                    // stabilizer service that learns online: each starts
+                    // from the model the last one published and publishes
+                    // its own. The first is this seed's initial controller.
+                    ann::NeuralController start(plan.structure, identifier.sampleTimeS(), plan.dwScalePu, plan.upssMinPu,
+                                                plan.upssMaxPu);
+                    start.network().initialise(plan.seed);
+                    const std::string base = modelIdOf(x, seed, v.name);
+                    std::string modelIn = episodeModelId(base, 0);
+                    publishers.front()->publishDocument(modelIn, {{"identifier", ann::toJson(identifier)},
+                                                                  {"controller", ann::toJson(start)}});
+                    StabilizerEntry learner{"ann", "ann", std::nullopt, "", {}};
+                    learner.assurance.supervisorEnabled = false;  // it learns unsupervised and unlimited, as in process
+                    learner.assurance.rateLimitPuPerS = 0.0;
+                    int n = 0;
+                    nc = start;
+                    for (int ep = 1; ep <= plan.episodes; ++ep)
+                        for (const auto& f : x.trainingScenarios) {
+                            const std::string modelOut = episodeModelId(base, ++n);
+                            const std::string runName = "train-" + std::to_string(seed) + "-" + v.name + "-" + std::to_string(n);
+                            const plant::Scenario sc = withTraining(
+                                composeScenario(f, OperatingPoint{}, fs::path(f).stem().string(), &learner, "", modelIn),
+                                v.training, modelOut);
+                            EpisodeResult r;
+                            r.episode = ep;
+                            r.scenario = fs::path(f).stem().string();
+                            const double h = sc.cosim.exchangeStepS;
+                            const auto run = phaseController->execute(sc, runName.substr(0, 64), [&](const services::StepState& s) {
+                                if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
+                            });
+                            const auto [doc, weights] = collector->wait(modelOut, std::chrono::seconds(30));
+                            nc = ann::controllerFromJson(doc.at("controller"), "model '" + modelOut + "' controller");
+                            r.meanCost = doc.at("episode").at("mean_cost").get<double>();
+                            r.steps = doc.at("episode").at("steps").get<std::size_t>();
+                            r.outcome = run.outcome;
+                            r.peakAbsDwPu = run.peakAbsDwPu;
+                            for (std::size_t k = 0; k + 5 <= weights.size(); k += 5) {
+                                ann::TrainingStep t;
+                                t.upssPu = weights[k];
+                                t.predictedOmegaPu = weights[k + 1];
+                                t.errorPu = weights[k + 2];
+                                t.backpropagatedError = weights[k + 3];
+                                t.cost = weights[k + 4];
+                                log.push_back({ep, static_cast<double>(k / 5) * h, t});
+                            }
+                            episodes.push_back(r);
+                            onEpisode(r);
+                            modelIn = modelOut;
+                        }
+                } else {
+                    nc = trainController(identifier, plan, episodes, &log, onEpisode);
+                }
                 json eps = json::array();
                 for (const auto& r : episodes)
                     eps.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"mean_cost", r.meanCost}, {"itae", r.itae},

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <thread>
 
+#include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/registry.h"
 
 namespace stabnet::services {
@@ -24,8 +25,13 @@ StabilizerService::StabilizerService(const dds::ConnectionSettings& settings, co
         throw std::invalid_argument("unknown stabilizer kind '" + kind + "'");
     // A neural stabilizer serves the model it was started with, or the one a
     // run names from the model_parameters topic.
-    if (kind == "ann") models_ = std::make_unique<dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType>>(
-                           participant_, topic::kModelParameters, "state_reader");
+    // It also publishes what it learnt in a training episode.
+    if (kind == "ann") {
+        models_ = std::make_unique<dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType>>(
+            participant_, topic::kModelParameters, "state_reader");
+        trained_ = std::make_unique<dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType>>(
+            participant_, topic::kModelParameters, "state_writer");
+    }
 }
 
 void StabilizerService::serve(bool once) {
@@ -42,6 +48,7 @@ void StabilizerService::serve(bool once) {
         const std::string runId = command.run_id().to_string();
         finishedRuns_.insert(runId);
         std::unique_ptr<stabilizers::Stabilizer> model;
+        stabilizers::StabilizerConfig runConfig;
         try {
             const plant::Scenario sc = plant::parseScenario(scenarioText(command), "run " + runId + " scenario");
             if (sc.cosim.stabilizer.kind != kind_)
@@ -53,6 +60,7 @@ void StabilizerService::serve(bool once) {
                 throw std::invalid_argument("this ann service has no model: start it with --model DIR, or name a published "
                                             "model in cosim.stabilizer.model_id");
             model = stabilizers::makeStabilizer(sc.cosim.stabilizer, command.exchange_step_s(), ann.get());
+            runConfig = sc.cosim.stabilizer;
         } catch (const std::exception& e) {
             announce(cosim::SERVICE_IDLE, runId, e.what());
             continue;
@@ -67,6 +75,7 @@ void StabilizerService::serve(bool once) {
         }
         serveRun(runId, *model);
         outputs_.waitForAcknowledgments(std::chrono::seconds(2));
+        if (runConfig.onlineTraining) publishTrained(runConfig.publishModelId, runId, *model);
         // What happened inside (hand-overs) goes to the controller with the run's id.
         const auto events = model->eventLog();
         std::string note = "events " + std::to_string(events.size());
@@ -99,6 +108,39 @@ std::shared_ptr<const stabilizers::ann::AnnModel> StabilizerService::publishedMo
     return std::make_shared<const stabilizers::ann::AnnModel>(stabilizers::ann::AnnModel{
         stabilizers::ann::identifierFromJson(j["identifier"], source + " identifier"),
         stabilizers::ann::controllerFromJson(j["controller"], source + " controller")});
+}
+
+void StabilizerService::publishTrained(const std::string& modelId, const std::string& runId,
+                                       const stabilizers::Stabilizer& model) {
+    const auto* learner = dynamic_cast<const stabilizers::ann::AnnStabilizer*>(&model);
+    if (!learner) return;
+    // The weights it learnt, with the identifier it learnt through, as one
+    // model document; the episode's training log (the study's Fig. 13
+    // quantities) in `weights`, five numbers per step.
+    const auto& log = learner->trainingLog();
+    double meanCost = 0.0;
+    for (const auto& s : log) meanCost += s.cost;
+    if (!log.empty()) meanCost /= static_cast<double>(log.size());
+    const nlohmann::json doc = {{"identifier", stabilizers::ann::toJson(learner->identifier())},
+                                {"controller", stabilizers::ann::toJson(learner->controller())},
+                                {"episode", {{"run_id", runId}, {"steps", log.size()}, {"mean_cost", meanCost},
+                                             {"log_columns", {"upss_pu", "predicted_omega_pu", "error_pu",
+                                                              "backpropagated_error", "cost"}}}}};
+    const std::string text = doc.dump();
+    cosim::ModelParameters m;
+    m.model_id(modelId.c_str());
+    m.kind("ann");
+    m.format_version(static_cast<std::uint32_t>(stabilizers::ann::kModelVersion));
+    m.metadata_json(std::vector<std::uint8_t>(text.begin(), text.end()));
+    std::vector<double> w;
+    w.reserve(std::min<std::size_t>(log.size() * 5, 1000000));
+    for (const auto& s : log) {
+        if (w.size() + 5 > 1000000) break;  // the IDL bound; a longer log is cut, the model is whole
+        w.insert(w.end(), {s.upssPu, s.predictedOmegaPu, s.errorPu, s.backpropagatedError, s.cost});
+    }
+    m.weights(w);
+    trained_->write(m);
+    trained_->waitForAcknowledgments(std::chrono::seconds(5));
 }
 
 void StabilizerService::serveRun(const std::string& runId, stabilizers::Stabilizer& model) {

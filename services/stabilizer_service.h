@@ -24,6 +24,9 @@ private:
     // state came, a STOP came, or the service stops.
     void serveRun(const std::string& runId, stabilizers::Stabilizer& model);
 
+    // After a training episode: the learnt model on model_parameters.
+    void publishTrained(const std::string& modelId, const std::string& runId, const stabilizers::Stabilizer& model);
+
     // A model named by the run (cosim.stabilizer.model_id), from the
     // model_parameters topic; waits up to 10 s for it.
     std::shared_ptr<const stabilizers::ann::AnnModel> publishedModel(const std::string& modelId);
@@ -33,6 +36,7 @@ private:
     dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
     dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
     std::unique_ptr<dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType>> models_;
+    std::unique_ptr<dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType>> trained_;
 };
 
 }  // namespace stabnet::services

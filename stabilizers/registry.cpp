@@ -48,7 +48,11 @@ std::unique_ptr<Stabilizer> makeBase(const StabilizerConfig& config, double step
         if (annModel) model = *annModel;
         else if (!config.annModelDir.empty()) model = ann::loadModelDirectory(config.annModelDir);
         else throw std::invalid_argument("stabilizer kind ann needs a trained model (cosim.stabilizer.model, or --model)");
-        // The fallback is the CPSS given in the section, else the default lead-lag parameters.
+        // A training episode learns unsupervised: no fallback (as in
+        // process, orchestrator/phases.cpp). Otherwise the fallback is the
+        // CPSS given in the section, else the default lead-lag parameters.
+        if (config.onlineTraining)
+            return std::make_unique<ann::AnnStabilizer>(std::move(model), nullptr, config.assurance, stepS, config.onlineTraining);
         auto fallback = std::make_unique<LeadLagStabilizer>(config.leadLag.value_or(LeadLagPssParams{}), stepS);
         return std::make_unique<ann::AnnStabilizer>(std::move(model), std::move(fallback), config.assurance, stepS);
     }

@@ -13,6 +13,7 @@
 
 #include "stabilizers/ann/assurance_settings.h"
 #include "stabilizers/ann/excitation.h"
+#include "stabilizers/ann/neural_controller.h"
 #include "stabilizers/lead_lag_pss.h"
 
 namespace stabnet::stabilizers {
@@ -47,6 +48,11 @@ struct StabilizerConfig {
     // step k (the identification run). excitationSamples: the run's length.
     std::optional<ann::ExcitationSignal> excitation;
     std::size_t excitationSamples = 0;
+    // "ann": learn online during the run (a controller training episode,
+    // cosim.stabilizer.training) and publish the result under this id on
+    // the model_parameters topic when the run ends.
+    std::optional<ann::ControllerTrainingSettings> onlineTraining;
+    std::string publishModelId;
 };
 
 class NoStabilizer : public Stabilizer {

@@ -203,6 +203,26 @@ void readAnnStabilizer(MapReader& st, stabilizers::StabilizerConfig& config) {
         f.finish();
         validateAt(f, [&] { config.leadLag->validate(); });
     }
+    if (auto node = st.optionalChild("training")) {
+        // A controller training episode: online learning through the
+        // identifier, the result published as publish_model_id.
+        MapReader t(*node, st.field("training"), st.file());
+        stabilizers::ann::ControllerTrainingSettings s;
+        s.horizon = static_cast<int>(t.number("horizon", s.horizon));
+        if (s.horizon < 1) t.failAt("horizon", "must be >= 1");
+        s.learningRate = t.number("learning_rate", s.learningRate);
+        if (!(s.learningRate > 0.0)) t.failAt("learning_rate", "must be > 0");
+        s.effortWeight = t.number("effort_weight", s.effortWeight);
+        if (!(s.effortWeight >= 0.0)) t.failAt("effort_weight", "must be >= 0");
+        s.omegaRefPu = t.number("omega_ref", s.omegaRefPu);
+        s.gradientClip = t.number("gradient_clip", s.gradientClip);
+        if (!(s.gradientClip >= 0.0)) t.failAt("gradient_clip", "must be >= 0 (0: no clip)");
+        config.publishModelId = t.text("publish_model_id");
+        if (config.publishModelId.empty() || config.publishModelId.size() > 64)
+            t.failAt("publish_model_id", "must be 1 to 64 characters");
+        t.finish();
+        config.onlineTraining = s;
+    }
     if (auto node = st.optionalChild("assurance")) {
         MapReader a(*node, st.field("assurance"), st.file());
         auto& s = config.assurance;

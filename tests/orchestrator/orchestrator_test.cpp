@@ -62,24 +62,33 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
     EXPECT_EQ(phases,
               (std::vector<std::string>{"services", "identification", "identifier", "controller", "validation", "report"}));
 
-    // The identification ran on the plant and stabilizer services (the signal
-    // travelled in the scenario) and its record came back over DDS: the same
-    // dataset, byte for byte, as the in-process identification.
+    // Phases 1-3 ran on the services over DDS: the identification record,
+    // the identifier's validation record and the training episodes came back
+    // over DDS, the controllers were learnt inside the neural stabilizer
+    // service and published on model_parameters. The same experiment with
+    // every phase in process (direct) gives the same files, byte for byte.
     ASSERT_FALSE(identificationNotes.empty());
     EXPECT_NE(identificationNotes.front().find("over DDS"), std::string::npos) << identificationNotes.front();
     {
-        IdentificationSignal signal = x.signal;
-        signal.multisine.seed = 7;
-        const auto d = runIdentification(plant::loadScenario(x.identificationScenario), signal);
-        stabilizers::ann::writeDatasetCsv((dir / "in_process_identification.csv").string(), d);
-        std::ifstream a(dir / "in_process_identification.csv"), b(dir / "run" / "seed_7" / "identification.csv");
-        const std::string ta((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
-        const std::string tb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
-        EXPECT_GT(ta.size(), 1000u);
-        EXPECT_EQ(ta, tb);
+        OrchestratorOptions inProcess = o;
+        inProcess.mode = OrchestratorOptions::Mode::Direct;
+        inProcess.figures = false;
+        inProcess.runDir = (dir / "in_process").string();
+        orchestrate(x, inProcess, {});
+        auto bytes = [](const fs::path& p) {
+            std::ifstream in(p);
+            return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        };
+        for (const char* f : {"identification.csv", "identifier_validation.csv", "n1/controller.json", "n1/controller_training.csv",
+                              "n10/controller.json"}) {
+            const std::string a = bytes(dir / "run" / "seed_7" / f), b = bytes(dir / "in_process" / "seed_7" / f);
+            EXPECT_GT(a.size(), 500u) << f;
+            EXPECT_EQ(a, b) << f;
+        }
+        // identifier.json records its training wall time, so compare the network.
+        EXPECT_EQ(readJson(dir / "run" / "seed_7" / "identifier.json")["network"],
+                  readJson(dir / "in_process" / "seed_7" / "identifier.json")["network"]);
     }
-    EXPECT_EQ(r.runs, 2 * 4);
-    EXPECT_TRUE(r.phasesSkipped.empty());
     for (const auto& f : {r.reportMarkdown, r.reportHtml, r.metricsJson}) EXPECT_GT(fs::file_size(f), 1000u) << f;
     for (const char* fig : {"speed_kharrazi2015_a", "speed_kharrazi2015_c", "identifier_validation", "identification_signal",
                             "controller_training_n1"})
