@@ -97,19 +97,19 @@ public:
         publishDocument(id, {{"identifier", ann::readModel((fs::path(modelDir) / "identifier.json").string())},
                              {"controller", ann::readModel((fs::path(modelDir) / "controller.json").string())}});
     }
+    void submit(cosim::TrainingJob& job) {
+        if (!jobs_) jobs_.emplace(participant_, services::topic::kTrainingJob, "state_writer");
+        jobs_->write(job);
+    }
     void publishDocument(const std::string& id, const json& doc) {
-        const std::string text = doc.dump();
-        cosim::ModelParameters m;
-        m.model_id(id.c_str());
-        m.kind("ann");
-        m.format_version(static_cast<std::uint32_t>(ann::kModelVersion));
-        m.metadata_json(std::vector<std::uint8_t>(text.begin(), text.end()));
+        cosim::ModelParameters m = services::modelSample(id, "ann", doc);
         writer_.write(m);
     }
 
 private:
     services::dds::Participant participant_;
     services::dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType> writer_;
+    std::optional<services::dds::Writer<cosim::TrainingJob, cosim::TrainingJobPubSubType>> jobs_;
 };
 
 // Waits for models on the model_parameters topic (a training episode's
@@ -323,11 +323,40 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
             const ann::Dataset d = ann::readDatasetCsv(dataPath);
             ann::IdentifierTrainingSettings ts = x.identifier;
             ts.seed = seed;
-            ann::IdentifierTrainingReport rep;
-            identifier = ann::trainIdentifier(d, ts, rep, [&](int, const ann::LmEpoch& e) {
-                if (e.epoch % 10 == 0) say("identifier", "seed " + std::to_string(seed) + " epoch " + std::to_string(e.epoch),
-                                           static_cast<double>(e.epoch) / ts.lm.maxEpochs);
-            });
+            if (overDds) {
+                // On the neural service's host: the record and the settings
+                // travel in a training job, the identifier comes back on
+                // model_parameters.
+                const std::string service = phaseController->idleStabilizer("ann", std::chrono::seconds(10));
+                std::string jobId = x.name + "/seed" + std::to_string(seed) + "/identifier";
+                if (jobId.size() > 64) jobId = jobId.substr(0, 40) + "#" + std::to_string(std::hash<std::string>{}(jobId) % 100000000000ull);
+                say("identifier", "seed " + std::to_string(seed) + ": training on service " + service + " over DDS");
+                cosim::TrainingJob job;
+                job.job_id(jobId.c_str());
+                job.service_id(service.c_str());
+                job.kind("identifier");
+                job.sample_time_s(d.sampleTimeS);
+                const std::string settingsText = ann::toJson(ts).dump();
+                job.settings_json(std::vector<std::uint8_t>(settingsText.begin(), settingsText.end()));
+                std::vector<double> rows;
+                rows.reserve(3 * d.size());
+                for (std::size_t k = 0; k < d.size(); ++k) rows.insert(rows.end(), {d.timeS[k], d.upssPu[k], d.omegaPu[k]});
+                job.data(rows);
+                publishers.front()->submit(job);
+                const auto [doc, unused] = collector->wait(jobId, std::chrono::seconds(1800));
+                (void)unused;
+                if (doc.contains("error"))
+                    throw std::runtime_error("identifier training on service " + service + " failed: " + doc["error"].get<std::string>());
+                identifier = ann::identifierFromJson(doc.at("identifier"), "identifier from service " + service);
+                art.identifierTraining = doc.at("identifier").at("training");
+            } else {
+                ann::IdentifierTrainingReport rep;
+                identifier = ann::trainIdentifier(d, ts, rep, [&](int, const ann::LmEpoch& e) {
+                    if (e.epoch % 10 == 0) say("identifier", "seed " + std::to_string(seed) + " epoch " + std::to_string(e.epoch),
+                                               static_cast<double>(e.epoch) / ts.lm.maxEpochs);
+                });
+                art.identifierTraining = ann::trainingRecord(rep, seed);
+            }
             // Validation on the first validation scenario, its UPSS from the CPSS when the
             // experiment has one (the study's interface), else none.
             StabilizerEntry driver{"none", "none", std::nullopt, "", {}};
@@ -357,21 +386,9 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                 for (std::size_t k = 0; k < v.size(); ++k)
                     f << v.timeS[k] << ',' << v.omegaPu[k] << ',' << oneStepSeries[k] << ',' << freeRun[k] << ',' << v.upssPu[k] << '\n';
             }
-            auto errJ = [](const ann::PredictionError& e) {
-                return json{{"nrmse", e.nrmse}, {"rmse_pu", e.rmsePu}, {"max_abs_pu", e.maxAbsPu},
-                            {"persistence_nrmse", e.persistenceNrmse}, {"diverged", e.diverged}};
-            };
-            art.identifierTraining = {{"algorithm", "levenberg-marquardt"},
-                                      {"seed", seed},
-                                      {"epochs", rep.lm.epochs},
-                                      {"best_epoch", rep.lm.bestEpoch},
-                                      {"stop_reason", rep.lm.stopReason},
-                                      {"wall_s", rep.wallS},
-                                      {"one_step_test", errJ(rep.oneStepTest)},
-                                      {"free_run_test", errJ(rep.freeRunTest)},
-                                      {"validation_scenario", x.validationScenarios.front()},
-                                      {"validation_one_step", errJ(oneStep)},
-                                      {"validation_free_run", errJ(free)}};
+            art.identifierTraining["validation_scenario"] = x.validationScenarios.front();
+            art.identifierTraining["validation_one_step"] = ann::toJson(oneStep);
+            art.identifierTraining["validation_free_run"] = ann::toJson(free);
             ann::saveModel(idPath, ann::toJson(identifier, art.identifierTraining));
             niMark.mark();
         }

@@ -27,6 +27,17 @@ std::optional<std::string> RunController::findIdle(const std::string& role, cons
     return std::nullopt;
 }
 
+std::string RunController::idleStabilizer(const std::string& kind, std::chrono::seconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline && !stopRequested()) {
+        refreshStatuses();
+        if (auto id = findIdle("stabilizer", kind)) return *id;
+        statuses_.wait(std::chrono::milliseconds(50));
+    }
+    throw std::runtime_error("no idle stabilizer of kind '" + kind + "' within " + std::to_string(timeout.count()) +
+                             " s; services seen: " + describeServices());
+}
+
 void RunController::requireServices(const std::vector<std::string>& kinds, std::chrono::seconds timeout) {
     const auto deadline = Clock::now() + timeout;
     std::vector<std::string> missing;

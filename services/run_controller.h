@@ -46,6 +46,10 @@ public:
     // before its first run, so a missing kind fails fast.
     void requireServices(const std::vector<std::string>& kinds, std::chrono::seconds timeout);
 
+    // The id of an idle stabilizer service of `kind` (for work that is not a
+    // run: a training job); throws, listing the services seen, after timeout.
+    std::string idleStabilizer(const std::string& kind, std::chrono::seconds timeout);
+
 private:
     void refreshStatuses();
     std::optional<std::string> findIdle(const std::string& role, const std::string& kind) const;

@@ -1,6 +1,7 @@
 #include "services/stabilizer_service.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -31,6 +32,8 @@ StabilizerService::StabilizerService(const dds::ConnectionSettings& settings, co
             participant_, topic::kModelParameters, "state_reader");
         trained_ = std::make_unique<dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType>>(
             participant_, topic::kModelParameters, "state_writer");
+        jobs_ = std::make_unique<dds::Reader<cosim::TrainingJob, cosim::TrainingJobPubSubType>>(participant_, topic::kTrainingJob,
+                                                                                              "state_reader");
     }
 }
 
@@ -43,6 +46,7 @@ void StabilizerService::serve(bool once) {
         // full KEEP_ALL reader stops acknowledging and would stall their plant.
         while (states_.take(discard)) {
         }
+        if (jobs_) serveTrainingJobs();
         if (!nextCommand(command, std::chrono::milliseconds(100))) continue;
         if (command.command() != cosim::RUN_PREPARE || !addressedToMe(command)) continue;
         const std::string runId = command.run_id().to_string();
@@ -110,6 +114,53 @@ std::shared_ptr<const stabilizers::ann::AnnModel> StabilizerService::publishedMo
         stabilizers::ann::controllerFromJson(j["controller"], source + " controller")});
 }
 
+void StabilizerService::serveTrainingJobs() {
+    cosim::TrainingJob job;
+    while (jobs_->take(job)) {
+        const std::string jobId = job.job_id().to_string();
+        if (job.service_id().to_string() != id_ || doneJobs_.count(jobId)) continue;
+        doneJobs_.insert(jobId);  // transient-local: a finished job stays visible
+        announce(cosim::SERVICE_BUSY, jobId, "training " + job.kind().to_string());
+        nlohmann::json doc;
+        try {
+            if (job.kind().to_string() != "identifier")
+                throw std::invalid_argument("unknown training job kind '" + job.kind().to_string() + "' (this service: identifier)");
+            const std::string source = "training job '" + jobId + "'";
+            nlohmann::json settingsJson;
+            try {
+                settingsJson = nlohmann::json::parse(std::string(job.settings_json().begin(), job.settings_json().end()));
+            } catch (const nlohmann::json::parse_error& e) {
+                throw stabilizers::ann::ModelFileError(source + ": settings_json: not valid JSON (" + e.what() + ")");
+            }
+            const auto settings = stabilizers::ann::identifierSettingsFromJson(settingsJson, source + " settings_json");
+            const auto& data = job.data();
+            if (data.size() % 3 != 0 || data.size() < 30)
+                throw std::invalid_argument(source + ": data must hold rows of (time_s, upss_pu, omega_pu), got " +
+                                            std::to_string(data.size()) + " numbers");
+            stabilizers::ann::Dataset d;
+            d.sampleTimeS = job.sample_time_s();
+            for (std::size_t i = 0; i < data.size(); i += 3) {
+                if (!std::isfinite(data[i]) || !std::isfinite(data[i + 1]) || !std::isfinite(data[i + 2]))
+                    throw std::invalid_argument(source + ": data row " + std::to_string(i / 3) + " is not finite");
+                d.timeS.push_back(data[i]);
+                d.upssPu.push_back(data[i + 1]);
+                d.omegaPu.push_back(data[i + 2]);
+            }
+            stabilizers::ann::IdentifierTrainingReport rep;
+            const auto identifier = stabilizers::ann::trainIdentifier(d, settings, rep);
+            auto record = stabilizers::ann::trainingRecord(rep, settings.seed);
+            record["trained_by"] = id_;
+            doc = {{"identifier", stabilizers::ann::toJson(identifier, record)}};
+        } catch (const std::exception& e) {
+            doc = {{"error", e.what()}};
+        }
+        cosim::ModelParameters m = modelSample(jobId, "ann-identifier", doc);
+        trained_->write(m);
+        trained_->waitForAcknowledgments(std::chrono::seconds(5));
+        announce(cosim::SERVICE_IDLE, jobId, doc.contains("error") ? doc["error"].get<std::string>().substr(0, 250) : "trained");
+    }
+}
+
 void StabilizerService::publishTrained(const std::string& modelId, const std::string& runId,
                                        const stabilizers::Stabilizer& model) {
     const auto* learner = dynamic_cast<const stabilizers::ann::AnnStabilizer*>(&model);
@@ -126,19 +177,13 @@ void StabilizerService::publishTrained(const std::string& modelId, const std::st
                                 {"episode", {{"run_id", runId}, {"steps", log.size()}, {"mean_cost", meanCost},
                                              {"log_columns", {"upss_pu", "predicted_omega_pu", "error_pu",
                                                               "backpropagated_error", "cost"}}}}};
-    const std::string text = doc.dump();
-    cosim::ModelParameters m;
-    m.model_id(modelId.c_str());
-    m.kind("ann");
-    m.format_version(static_cast<std::uint32_t>(stabilizers::ann::kModelVersion));
-    m.metadata_json(std::vector<std::uint8_t>(text.begin(), text.end()));
     std::vector<double> w;
     w.reserve(std::min<std::size_t>(log.size() * 5, 1000000));
     for (const auto& s : log) {
         if (w.size() + 5 > 1000000) break;  // the IDL bound; a longer log is cut, the model is whole
         w.insert(w.end(), {s.upssPu, s.predictedOmegaPu, s.errorPu, s.backpropagatedError, s.cost});
     }
-    m.weights(w);
+    cosim::ModelParameters m = modelSample(modelId, "ann", doc, std::move(w));
     trained_->write(m);
     trained_->waitForAcknowledgments(std::chrono::seconds(5));
 }

@@ -4,6 +4,7 @@
 
 #include "services/service_base.h"
 #include <map>
+#include <set>
 #include <memory>
 
 #include "stabilizers/ann/model_file.h"
@@ -24,6 +25,9 @@ private:
     // state came, a STOP came, or the service stops.
     void serveRun(const std::string& runId, stabilizers::Stabilizer& model);
 
+    // Identifier training jobs addressed to this service (kind ann): the
+    // result, or the reason it failed, on model_parameters.
+    void serveTrainingJobs();
     // After a training episode: the learnt model on model_parameters.
     void publishTrained(const std::string& modelId, const std::string& runId, const stabilizers::Stabilizer& model);
 
@@ -37,6 +41,8 @@ private:
     dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
     std::unique_ptr<dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType>> models_;
     std::unique_ptr<dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType>> trained_;
+    std::unique_ptr<dds::Reader<cosim::TrainingJob, cosim::TrainingJobPubSubType>> jobs_;
+    std::set<std::string> doneJobs_;
 };
 
 }  // namespace stabnet::services

@@ -7,7 +7,10 @@
 #include <string>
 
 #include "idl/stabnetPubSubTypes.h"
+#include <nlohmann/json.hpp>
+
 #include "services/lockstep.h"
+#include "stabilizers/ann/model_file.h"
 
 namespace stabnet::services {
 
@@ -19,6 +22,7 @@ inline const std::string kRunControl = "stabnet/run_control";
 inline const std::string kServiceStatus = "stabnet/service_status";
 inline const std::string kModelParameters = "stabnet/model_parameters";
 inline const std::string kRunResult = "stabnet/run_result";
+inline const std::string kTrainingJob = "stabnet/training_job";
 }  // namespace topic
 
 inline const std::string kStabnetVersion = "0.1.0";
@@ -75,6 +79,20 @@ inline cosim::PlantState toIdl(const std::string& runId, const StepState& s) {
 }
 
 inline StepState fromIdl(const cosim::PlantState& m) { return stepFields(m); }
+
+// A model on stabnet/model_parameters: its JSON document in metadata_json
+// and any numbers that go with it (a training log) in weights.
+inline cosim::ModelParameters modelSample(const std::string& modelId, const std::string& kind, const nlohmann::json& doc,
+                                          std::vector<double> weights = {}) {
+    const std::string text = doc.dump();
+    cosim::ModelParameters m;
+    m.model_id(modelId.c_str());
+    m.kind(kind.c_str());
+    m.format_version(static_cast<std::uint32_t>(stabilizers::ann::kModelVersion));
+    m.metadata_json(std::vector<std::uint8_t>(text.begin(), text.end()));
+    m.weights(std::move(weights));
+    return m;
+}
 
 inline void setCounters(cosim::RunResult& r, const SampleCounters& c) {
     r.dropped_other_run(c.droppedOtherRun);

@@ -235,4 +235,64 @@ AnnModel loadModelDirectory(const std::string& dir) {
     return m;
 }
 
+nlohmann::json toJson(const IdentifierTrainingSettings& s) {
+    return {{"delays", s.structure.delays},
+            {"hidden", s.structure.hiddenNeurons},
+            {"train_fraction", s.trainFraction},
+            {"validation_fraction", s.validationFraction},
+            {"seed", s.seed},
+            {"restarts", s.restarts},
+            {"lm",
+             {{"mu", s.lm.mu},
+              {"mu_decrease", s.lm.muDecrease},
+              {"mu_increase", s.lm.muIncrease},
+              {"mu_max", s.lm.muMax},
+              {"max_epochs", s.lm.maxEpochs},
+              {"min_gradient", s.lm.minGradient},
+              {"max_validation_failures", s.lm.maxValidationFailures},
+              {"goal_mse", s.lm.goalMse}}}};
+}
+
+IdentifierTrainingSettings identifierSettingsFromJson(const nlohmann::json& j, const std::string& source) {
+    IdentifierTrainingSettings s;
+    std::string field;
+    auto num = [&](const nlohmann::json& o, const char* key, const std::string& path) -> const nlohmann::json& {
+        field = path + key;
+        if (!o.is_object() || !o.contains(key) || !o.at(key).is_number())
+            throw ModelFileError(source + ": " + field + ": missing or not a number");
+        return o.at(key);
+    };
+    s.structure.delays = num(j, "delays", "").get<int>();
+    s.structure.hiddenNeurons = num(j, "hidden", "").get<int>();
+    s.trainFraction = num(j, "train_fraction", "").get<double>();
+    s.validationFraction = num(j, "validation_fraction", "").get<double>();
+    s.seed = num(j, "seed", "").get<std::uint64_t>();
+    s.restarts = num(j, "restarts", "").get<int>();
+    if (!j.contains("lm")) throw ModelFileError(source + ": lm: missing");
+    const auto& lm = j.at("lm");
+    s.lm.mu = num(lm, "mu", "lm.").get<double>();
+    s.lm.muDecrease = num(lm, "mu_decrease", "lm.").get<double>();
+    s.lm.muIncrease = num(lm, "mu_increase", "lm.").get<double>();
+    s.lm.muMax = num(lm, "mu_max", "lm.").get<double>();
+    s.lm.maxEpochs = num(lm, "max_epochs", "lm.").get<int>();
+    s.lm.minGradient = num(lm, "min_gradient", "lm.").get<double>();
+    s.lm.maxValidationFailures = num(lm, "max_validation_failures", "lm.").get<int>();
+    s.lm.goalMse = num(lm, "goal_mse", "lm.").get<double>();
+    if (s.structure.delays < 1 || s.structure.hiddenNeurons < 1 || s.restarts < 1 || s.lm.maxEpochs < 1)
+        throw ModelFileError(source + ": delays, hidden, restarts and lm.max_epochs must be >= 1");
+    return s;
+}
+
+nlohmann::json toJson(const PredictionError& e) {
+    return {{"nrmse", e.nrmse}, {"rmse_pu", e.rmsePu}, {"max_abs_pu", e.maxAbsPu},
+            {"persistence_nrmse", e.persistenceNrmse}, {"diverged", e.diverged}};
+}
+
+nlohmann::json trainingRecord(const IdentifierTrainingReport& rep, std::uint64_t seed) {
+    return {{"algorithm", "levenberg-marquardt"}, {"seed", seed},
+            {"epochs", rep.lm.epochs},          {"best_epoch", rep.lm.bestEpoch},
+            {"stop_reason", rep.lm.stopReason}, {"wall_s", rep.wallS},
+            {"one_step_test", toJson(rep.oneStepTest)}, {"free_run_test", toJson(rep.freeRunTest)}};
+}
+
 }  // namespace stabnet::stabilizers::ann

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "stabilizers/ann/identifier_training.h"
 #include "stabilizers/ann/narx_identifier.h"
 #include "stabilizers/ann/neural_controller.h"
 
@@ -31,6 +32,13 @@ nlohmann::json toJson(const NeuralController& controller, const nlohmann::json& 
 // `source` names the document in errors (a path, "model from service X").
 NarxIdentifier identifierFromJson(const nlohmann::json& j, const std::string& source);
 NeuralController controllerFromJson(const nlohmann::json& j, const std::string& source);
+
+// Identifier training settings and report, as JSON: a training job's
+// settings (services' training_job topic) and the identifier's training record.
+nlohmann::json toJson(const IdentifierTrainingSettings& settings);
+IdentifierTrainingSettings identifierSettingsFromJson(const nlohmann::json& j, const std::string& source);
+nlohmann::json toJson(const PredictionError& e);
+nlohmann::json trainingRecord(const IdentifierTrainingReport& report, std::uint64_t seed);
 
 void saveModel(const std::string& path, const nlohmann::json& model);  // writes path.tmp, then renames
 nlohmann::json readModel(const std::string& path);                     // throws ModelFileError with the path

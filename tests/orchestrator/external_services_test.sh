@@ -52,6 +52,19 @@ done
 timeout 200 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/ext" --no-figures > "$WORK/orchestrate.log"
 grep -q "report .*report.html" "$WORK/orchestrate.log"
 grep -q '"via": "dds-external ext-plant + ext-ann"' "$WORK/ext/metrics.json"
+# Phases 1-3 ran through the service processes too: the identification and
+# the training episodes on ext-plant, the identifier trained by ext-ann (a
+# training job), the controllers learnt inside ext-ann.
+grep -q "identification.*over DDS" "$WORK/orchestrate.log"
+grep -q "training on service ext-ann over DDS" "$WORK/orchestrate.log"
+grep -q "episode 1 .*(over DDS)" "$WORK/orchestrate.log"
+grep -q '"trained_by": "ext-ann"' "$WORK/ext/seed_5/identifier.json"
+# ... with the same record and models as every phase in this process.
+timeout 200 "$STABNET" orchestrate "$WORK/short.yaml" --mode direct --out "$WORK/scratch" --no-figures > "$WORK/scratch.log"
+for f in identification.csv identifier_validation.csv n1/controller.json n10/controller.json n1/controller_training.csv; do
+  cmp "$WORK/ext/seed_5/$f" "$WORK/scratch/seed_5/$f"
+done
+echo "phases over DDS give the in-process dataset and models byte for byte"
 # The same experiment in-process, from the same trained models (phases reused).
 cp -r "$WORK/ext" "$WORK/direct"
 rm -rf "$WORK/direct/traces"

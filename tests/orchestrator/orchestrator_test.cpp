@@ -85,6 +85,10 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
             EXPECT_GT(a.size(), 500u) << f;
             EXPECT_EQ(a, b) << f;
         }
+        // The identifier was trained by the neural stabilizer service (a
+        // training job over DDS), not in this thread.
+        EXPECT_EQ(readJson(dir / "run" / "seed_7" / "identifier.json")["training"]["trained_by"].get<std::string>().rfind("orch-ann-", 0),
+                  0u);
         // identifier.json records its training wall time, so compare the network.
         EXPECT_EQ(readJson(dir / "run" / "seed_7" / "identifier.json")["network"],
                   readJson(dir / "in_process" / "seed_7" / "identifier.json")["network"]);
