@@ -11,10 +11,12 @@
 // directory from a run with the same settings (a marker file records them),
 // or when the experiment names a saved dataset or model.
 //
-// Phases 1-3 run in this process, without DDS (the lockstep is the code the
-// DDS services run, bit-identical to them); phase 4 runs over DDS by default
-// (see OrchestratorOptions::Mode). Running the identification and training
-// phases on remote services is not written yet.
+// Every phase runs through the services over DDS by default (see
+// OrchestratorOptions::Mode): the identification and training episodes on a
+// plant service, the identifier training as a job for a neural stabilizer
+// service, which also learns the controllers online and publishes them. The
+// direct mode runs the same code in this process without DDS; the results
+// are the same bit for bit.
 #pragma once
 
 #include <functional>
@@ -29,7 +31,7 @@ struct OrchestratorOptions {
     std::string runDir = "out/run";
     int jobs = 2;
     bool figures = true;  // gnuplot PNG + SVG
-    // How the closed-loop validation runs are carried out:
+    // Where the phases run:
     //   Embedded: plant and stabilizer services started in this process, one
     //     set per job, each set in its own DDS partition; runs over DDS;
     //   External: the services are other processes (stabnet plant, stabnet
