@@ -513,7 +513,10 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
         report.seeds.push_back(art);
     }
 
-    phaseController.reset();  // its record reader must not hold the plant back
+    // Worker 0 goes on with the phases' controller: replacing it here would
+    // leave the plant's record writer matched to a reader that is going (it
+    // waits for its acknowledgments) and not yet to the new one (a lost
+    // record; seen in about one run in three before this).
     for (auto& publisher : publishers)
         for (const auto& art : report.seeds)
             for (const auto& va : art.variants) publisher->publish(modelIdOf(x, art.seed, va.name), va.modelDir);
@@ -554,11 +557,17 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     std::mutex mu;
     std::exception_ptr failure;
     auto worker = [&](int w) {
-        std::unique_ptr<services::RunController> controller;
+        std::unique_ptr<services::RunController> own;
+        services::RunController* controller = nullptr;
         if (overDds) {
             try {
-                controller = std::make_unique<services::RunController>(partitions[static_cast<std::size_t>(w)],
-                                                                       "orchestrator-w" + std::to_string(w));
+                if (w == 0 && phaseController) {
+                    controller = &*phaseController;
+                } else {
+                    own = std::make_unique<services::RunController>(partitions[static_cast<std::size_t>(w)],
+                                                                    "orchestrator-w" + std::to_string(w));
+                    controller = own.get();
+                }
                 std::vector<std::string> validationKinds;
                 for (const auto& st : x.stabilizers)
                     if (std::find(validationKinds.begin(), validationKinds.end(), st.kind) == validationKinds.end())
@@ -604,6 +613,10 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     job.record.counters = r.counters;
                     job.record.via = "direct";
                 }
+                if (tr.tS.size() < 3)
+                    throw std::runtime_error("run " + job.record.name + " (" + job.record.via + ") recorded " +
+                                             std::to_string(tr.tS.size()) + " states: " + job.record.outcome + ", " +
+                                             job.record.reason);
                 MetricsSettings ms;
                 ms.disturbanceTimesS = disturbanceTimes(job.scenario);
                 ms.windowStartS = ms.disturbanceTimesS.empty() ? 0.0 : ms.disturbanceTimesS.front();

@@ -202,8 +202,11 @@ void PlantService::serve(bool once) {
 bool PlantService::waitForPeers(std::size_t stabilizers, std::chrono::seconds timeout) {
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline && !stopRequested()) {
+        // ... and a recorder on plant_record: the record is volatile, so a
+        // recorder this writer has not matched yet would miss the run's
+        // first chunks (discovery matches the two sides at different times).
         if (static_cast<std::size_t>(state_.matchedReaders()) >= stabilizers &&
-            static_cast<std::size_t>(outputs_.matchedWriters()) >= stabilizers)
+            static_cast<std::size_t>(outputs_.matchedWriters()) >= stabilizers && record_.matchedReaders() >= 1)
             return true;
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -246,7 +249,8 @@ void PlantService::runLockstep(const cosim::RunControl& command) {
         return;
     }
     if (!waitForPeers(stabilizerIds.size(), std::chrono::seconds(10))) {
-        publishResult(runId, "aborted", "stabilizers not matched on the step topics", plant.get(), none);
+        publishResult(runId, "aborted", "stabilizers not matched on the step topics, or no recorder on " + topic::kPlantRecord,
+                      plant.get(), none);
         return;
     }
     announce(cosim::SERVICE_BUSY, runId);
