@@ -15,14 +15,19 @@ RingdownFit matrixPencil(const std::vector<double>& y, double dtS, int maxOrder,
     Eigen::MatrixXd hankel(n - l, l + 1);
     for (Eigen::Index i = 0; i < n - l; ++i)
         for (Eigen::Index j = 0; j <= l; ++j) hankel(i, j) = y[static_cast<std::size_t>(i + j)];
-    Eigen::BDCSVD<Eigen::MatrixXd> svd(hankel, Eigen::ComputeThinV);
+    // JacobiSVD and a plain Householder QR below, not BDCSVD and a complete
+    // orthogonal decomposition: for these sizes (a few hundred columns, m <=
+    // maxOrder well-conditioned columns of V) the same answer, and this file
+    // compiled in a third of the time (it was the longest of the build).
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(hankel, Eigen::ComputeThinV);
     const Eigen::VectorXd& sv = svd.singularValues();
     Eigen::Index m = 0;
     while (m < sv.size() && m < maxOrder && sv(m) > svdTolerance * sv(0)) ++m;
     if (m == 0) throw std::invalid_argument("matrixPencil: the signal is zero");
     const Eigen::MatrixXd v = svd.matrixV().leftCols(m);
     const Eigen::MatrixXd v1 = v.topRows(l), v2 = v.bottomRows(l);
-    const Eigen::MatrixXd pencil = v1.completeOrthogonalDecomposition().pseudoInverse() * v2;
+    // Least squares V1 X = V2 (the pencil): V1 is V, orthonormal, less a row.
+    const Eigen::MatrixXd pencil = v1.householderQr().solve(v2);
     const Eigen::VectorXcd z = pencil.eigenvalues();
 
     // Residues by least squares on the Vandermonde system.
