@@ -17,13 +17,10 @@ build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
 	cmake --build $(BUILD) -j$(JOBS)
 
-# The command line only (no tests, no benchmarks): what the demo needs. One
-# compile job more than cores keeps both busy while the other job links or
-# waits on fastddsgen.
-DEMO_JOBS ?= $(shell echo $$(( $$(nproc) + 1 )))
+# The command line only (no tests, no benchmarks): what the demo needs.
 build-app: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
-	cmake --build $(BUILD) -j$(DEMO_JOBS) --target stabnet
+	cmake --build $(BUILD) -j$(JOBS) --target stabnet
 
 build-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTABNET_SANITIZE=ON
