@@ -168,7 +168,8 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
                 // broken plant, and is an error of the run, never a silent
                 // gap in its trace. The final state may repeat the last step
                 // (a run that ended early).
-                if (s.step > nextStep || (s.step + 1 < nextStep) || (s.step + 1 == nextStep && !s.finalStep))
+                const bool inOrder = s.step == nextStep || (s.finalStep && s.step + 1 == nextStep);
+                if (!inOrder)
                     throw std::runtime_error("run " + runId + ": the plant's record jumps from step " +
                                              std::to_string(nextStep) + " to " + std::to_string(s.step));
                 nextStep = s.step + 1;

@@ -20,7 +20,8 @@ StabilizerService::StabilizerService(const dds::ConnectionSettings& settings, co
     : ServiceBase(settings, serviceId, "stabilizer", kind),
       annModel_(std::move(annModel)),
       states_(participant_, topic::kPlantState, settings.lockstepReaderProfile()),
-      outputs_(participant_, topic::kStabilizerOutput, "step_writer") {
+      outputs_(participant_, topic::kStabilizerOutput, "step_writer"),
+      results_(participant_, topic::kRunResult, "state_reader") {
     const auto kinds = stabilizers::availableKinds();
     if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
         throw std::invalid_argument("unknown stabilizer kind '" + kind + "'");
@@ -235,6 +236,9 @@ void StabilizerService::serveRun(const std::string& runId, stabilizers::Stabiliz
     // The handler is in place before READY: the plant publishes step 0 only
     // after it, so every state of this run is answered on the delivering
     // thread (in one process, inside the plant's own write()).
+    cosim::RunResult result;
+    while (results_.take(result)) {  // results of runs before this one
+    }
     states_.setHandler(answer);
     announce(cosim::SERVICE_READY, runId);
     cosim::RunControl command;
@@ -248,6 +252,11 @@ void StabilizerService::serveRun(const std::string& runId, stabilizers::Stabiliz
         if (nextCommand(command, std::chrono::milliseconds(0)) && command.run_id().to_string() == runId &&
             command.command() == cosim::RUN_STOP)
             break;
+        // The final state travels best effort; the run's result is reliable
+        // (and transient-local): if the final state was lost, this ends it.
+        bool ended = false;
+        while (results_.take(result)) ended = ended || result.run_id().to_string() == runId;
+        if (ended) break;
     }
     states_.setHandler({});  // returns once no answer is being computed
 }

@@ -39,6 +39,7 @@ private:
     std::map<std::string, std::string> modelTexts_;  // model id -> its JSON, as received
     dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
     dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
+    dds::Reader<cosim::RunResult, cosim::RunResultPubSubType> results_;
     std::unique_ptr<dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType>> models_;
     std::unique_ptr<dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType>> trained_;
     std::unique_ptr<dds::Reader<cosim::TrainingJob, cosim::TrainingJobPubSubType>> jobs_;

@@ -5,7 +5,6 @@
 // raw DDS pointer leaves this header's types.
 #pragma once
 
-#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -26,7 +25,6 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 namespace stabnet::services::dds {
 
@@ -191,22 +189,6 @@ public:
         while (reader_->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
             if (info.valid_data) return true;
         return false;
-    }
-    // Takes every valid sample there is (up to maxSamples) under one lock of
-    // the reader, appending to `out`; returns how many. A recorder uses it:
-    // one take per sample would contend with the writer at every step.
-    std::size_t takeAll(std::vector<T>& out, std::int32_t maxSamples = 4096) {
-        eprosima::fastdds::dds::LoanableSequence<T> data;
-        eprosima::fastdds::dds::SampleInfoSeq infos;
-        if (reader_->take(data, infos, maxSamples) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return 0;
-        std::size_t n = 0;
-        for (eprosima::fastdds::dds::LoanableCollection::size_type i = 0; i < data.length(); ++i)
-            if (infos[i].valid_data) {
-                out.push_back(data[i]);
-                ++n;
-            }
-        reader_->return_loan(data, infos);
-        return n;
     }
     int matchedWriters() const {
         eprosima::fastdds::dds::SubscriptionMatchedStatus s;

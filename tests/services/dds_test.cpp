@@ -317,7 +317,7 @@ TEST(Lockstep, ALostStateIsSentAgainAndTheTrajectoryIsUnchanged) {
     EXPECT_EQ(r.counters.total(), 0u);  // nothing dropped: every lost state was answered once
 }
 
-TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingAgain) {
+TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingAgainAndEndsOnTheResult) {
     // This test plays the plant: PREPARE to a real cpss service, states 0..5
     // with step 3 sent twice, and the answers compared with the CPSS stepped
     // once per step in process.
@@ -374,13 +374,17 @@ TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingA
             }
             ASSERT_TRUE(got) << "no answer for step " << k;
         }
-        cosim::PlantState fin;
-        fin.run_id("run-repeat");
-        fin.step(6);
-        fin.final_step(true);
-        states.write(fin);
-        states.waitForAcknowledgments(std::chrono::seconds(2));
+        // The final state "is lost" (never sent): the run's result, which is
+        // reliable, ends the service's run all the same, well within the 60 s
+        // it would otherwise wait for a silent plant.
+        services::dds::Writer<cosim::RunResult, cosim::RunResultPubSubType> results(p, topic::kRunResult, "state_writer");
+        cosim::RunResult result;
+        result.run_id("run-repeat");
+        result.outcome("stable");
+        const auto ended = std::chrono::steady_clock::now();
+        results.write(result);
         q.join();
+        EXPECT_LT(std::chrono::steady_clock::now() - ended, std::chrono::seconds(10));
     }
     auto reference = stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS);
     std::vector<double> want;
