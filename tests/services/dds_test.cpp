@@ -313,8 +313,14 @@ TEST(Lockstep, ALostStateIsSentAgainAndTheTrajectoryIsUnchanged) {
     EXPECT_EQ(r.outcome, "stable") << r.reason;
     expectIdentical(states, direct(sc));
     ASSERT_GT(lossy.lost, 10);
-    EXPECT_EQ(r.counters.retransmittedStates, static_cast<std::uint32_t>(lossy.lost));
-    EXPECT_EQ(r.counters.total(), 0u);  // nothing dropped: every lost state was answered once
+    // Every lost state was sent again. A slow answer (over 20 ms on a loaded
+    // machine) is retransmitted too, and its second answer is dropped as a
+    // duplicate or stale: only those extras may be counted, nothing else.
+    const auto lost = static_cast<std::uint32_t>(lossy.lost);
+    ASSERT_GE(r.counters.retransmittedStates, lost);
+    const auto extra = r.counters.retransmittedStates - lost;
+    EXPECT_LE(r.counters.droppedDuplicate + r.counters.droppedStale, extra);
+    EXPECT_EQ(r.counters.droppedOtherRun + r.counters.droppedFuture + r.counters.droppedUnknownSender + r.counters.badValues, 0u);
 }
 
 TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingAgainAndEndsOnTheResult) {
