@@ -13,6 +13,17 @@ option(STABNET_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # Eigen's kernels (network training) run about 2.3x faster with this CPU's
 # vector units (AVX2/FMA) than with the x86-64 baseline (SSE2). Turn off for
 # a binary that must run on other machines.
+# Unity build: each library compiles as a few large translation units instead
+# of one per file. On 2 cores it cuts the build's CPU time by about a quarter
+# (the same Eigen, Fast DDS, JSON and YAML templates are no longer
+# instantiated and optimised once per file; docs/PERFORMANCE.md). The
+# sanitizer build turns it off, so every file is also compiled on its own and
+# must stand alone (its own includes, no reliance on a neighbour's helpers).
+option(STABNET_UNITY "Unity build (batches of 8 files per translation unit)" ON)
+if(STABNET_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 option(STABNET_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 
 find_package(SUNDIALS 6.4 REQUIRED)

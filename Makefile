@@ -8,22 +8,34 @@ DEMO_OUT ?= out/demo
 
 .PHONY: all deps build build-app build-asan demo test bench clean
 
+# Ninja schedules single object files across library boundaries (the Makefile
+# generator waits for each library before starting the next one), which on
+# 2 cores builds the app in about 0.7 of the time (docs/PERFORMANCE.md).
+# A build folder configured earlier with another generator is reconfigured.
+define configure
+	@if [ -f $(1)/CMakeCache.txt ] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$$' $(1)/CMakeCache.txt; then \
+	  echo "$(1): configured with another CMake generator, reconfiguring with Ninja"; \
+	  rm -rf $(1)/CMakeCache.txt $(1)/CMakeFiles; fi
+	cmake -G Ninja -S . -B $(1) $(2)
+endef
+
 all: build
 
 deps:
 	@scripts/install-deps.sh
 
 build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	$(call configure,$(BUILD),-DCMAKE_BUILD_TYPE=Release)
 	cmake --build $(BUILD) -j$(JOBS)
 
 # The command line only (no tests, no benchmarks): what the demo needs.
 build-app: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	$(call configure,$(BUILD),-DCMAKE_BUILD_TYPE=Release)
 	cmake --build $(BUILD) -j$(JOBS) --target stabnet
 
+# Not a unity build: here every file is compiled on its own as well.
 build-asan: deps
-	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTABNET_SANITIZE=ON
+	$(call configure,$(ASAN_BUILD),-DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTABNET_SANITIZE=ON -DSTABNET_UNITY=OFF)
 	cmake --build $(ASAN_BUILD) -j$(JOBS) --target stabnet_unit_tests
 
 demo: build-app

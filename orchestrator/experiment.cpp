@@ -208,11 +208,16 @@ Experiment loadExperiment(const std::string& path) {
             std::vector<OperatingPoint> pts = {OperatingPoint{"", {}}};
             for (auto it = grid->begin(); it != grid->end(); ++it) {
                 const std::string key = it->first.as<std::string>();
-                if (!it->second.IsSequence() || it->second.size() == 0)
-                    s.fail(it->second.Mark(), "sweep.grid." + key, "must be a non-empty list of values");
+                // A named copy: `for (v : it->second)` would bind the range to
+                // a member of the temporary proxy that yaml-cpp's operator->
+                // returns, which dies before the loop runs (GCC 12 warns when
+                // it can see through the inlining, as in a unity build).
+                const YAML::Node values = it->second;
+                if (!values.IsSequence() || values.size() == 0)
+                    s.fail(values.Mark(), "sweep.grid." + key, "must be a non-empty list of values");
                 std::vector<OperatingPoint> next;
                 for (const auto& p : pts)
-                    for (const auto& v : it->second) {
+                    for (const auto& v : values) {
                         OperatingPoint q = p;
                         const double value = v.as<double>();
                         q.set[key] = value;
