@@ -130,8 +130,9 @@ Outcome Simulation::advanceTo(double tTargetS, double upssPu) {
     if (summary_.outcome != Outcome::Running) return summary_.outcome;
     if (upssPu != plant_->externalUpss()) {
         plant_->setExternalUpss(upssPu);  // throws on NaN/Inf before anything is integrated
-        // A step in the input is a discontinuity for the BDF history.
-        integrator_->reinit(time(), integrator_->state());
+        // A step in the input is a discontinuity for the BDF history, not
+        // for df/dx: the last Jacobian may be kept (CvodeIntegrator::Restart).
+        integrator_->reinit(time(), integrator_->state(), solver::CvodeIntegrator::Restart::InputStep);
     }
     // Exchange steps are added up in floating point: a target within 1e-9 s
     // of the end is the end.

@@ -3,6 +3,7 @@ add_executable(stabnet_unit_tests
   control/blocks_test.cpp
   analysis/ringdown_test.cpp
   plant/plant_test.cpp
+  plant/cvode_integrator_test.cpp
   plant/scenario_test.cpp
   services/lockstep_test.cpp
   stabilizers/lead_lag_pss_test.cpp

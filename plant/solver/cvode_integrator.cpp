@@ -7,6 +7,8 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
+#include <cfloat>
+#include <cmath>
 
 namespace stabnet::solver {
 
@@ -28,30 +30,32 @@ T* checkPtr(T* p, const char* call) {
     return p;
 }
 
-int rhsTrampoline(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-    auto* sys = static_cast<OdeSystem*>(user);
-    return sys->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-}
-
-int rootTrampoline(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
-    auto* sys = static_cast<OdeSystem*>(user);
-    return sys->roots(t, N_VGetArrayPointer(y), g);
-}
 }  // namespace
 
 SolverError::SolverError(const std::string& call, int flag)
     : std::runtime_error(flag == 0 ? call : call + " failed: " + flagName(flag)), flag_(flag) {}
 
 struct CvodeIntegrator::Impl {
+    OdeSystem* system = nullptr;
     SUNContext ctx = nullptr;
     N_Vector y = nullptr;
     SUNMatrix a = nullptr;
     SUNLinearSolver ls = nullptr;
     void* mem = nullptr;
+    N_Vector errorWeights = nullptr;
     std::size_t n = 0;
     std::size_t nRoots = 0;
 
+    // The last difference-quotient Jacobian (column-major, as SUNDenseMatrix)
+    // and the solver step (counted across restarts) at which it was computed.
+    std::vector<double> jacobian;
+    long jacobianAtStep = 0;
+    bool reuseJacobianOnce = false;  // set by reinit(.., Restart::InputStep)
+    long stepsBeforeRestarts = 0;    // CVODE's step counter restarts at 0
+    long jacobians = 0, jacobianReuses = 0, rhsForJacobians = 0;
+
     ~Impl() {
+        if (errorWeights) N_VDestroy(errorWeights);
         if (mem) CVodeFree(&mem);
         if (ls) SUNLinSolFree(ls);
         if (a) SUNMatDestroy(a);
@@ -60,9 +64,69 @@ struct CvodeIntegrator::Impl {
     }
 };
 
+namespace {
+int rhsTrampoline(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+    auto* m = static_cast<CvodeIntegrator::Impl*>(user);
+    return m->system->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+}
+
+int rootTrampoline(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
+    auto* m = static_cast<CvodeIntegrator::Impl*>(user);
+    return m->system->roots(t, N_VGetArrayPointer(y), g);
+}
+
+// The dense Jacobian CVODE would compute itself (cvLsDenseDQJac: forward
+// differences, increment max(sqrt(eps)|y_j|, min_inc / w_j)), supplied by us
+// only so that the last one can be kept across an input-step restart.
+int jacobianTrampoline(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jac, void* user, N_Vector tmp1, N_Vector,
+                       N_Vector) {
+    auto* m = static_cast<CvodeIntegrator::Impl*>(user);
+    const auto n = static_cast<sunindextype>(m->n);
+    long stepsNow = 0;
+    if (CVodeGetNumSteps(m->mem, &stepsNow) < 0) return -1;
+    stepsNow += m->stepsBeforeRestarts;
+    const bool reuse = m->reuseJacobianOnce && !m->jacobian.empty() &&
+                       stepsNow - m->jacobianAtStep < CvodeIntegrator::kJacobianMaxAgeSteps;
+    m->reuseJacobianOnce = false;  // a second request (Newton failed with it) computes afresh
+    if (reuse) {
+        std::copy(m->jacobian.begin(), m->jacobian.end(), SUNDenseMatrix_Data(jac));
+        ++m->jacobianReuses;
+        return 0;
+    }
+    if (CVodeGetErrWeights(m->mem, m->errorWeights) < 0) return -1;
+    sunrealtype h = 0;
+    if (CVodeGetCurrentStep(m->mem, &h) < 0) return -1;
+    const double* w = N_VGetArrayPointer(m->errorWeights);
+    double* yData = N_VGetArrayPointer(y);
+    const double* f0 = N_VGetArrayPointer(fy);
+    const double* f1 = N_VGetArrayPointer(tmp1);
+    const double srur = std::sqrt(DBL_EPSILON);
+    const double fnorm = N_VWrmsNorm(fy, m->errorWeights);
+    const double minInc = fnorm != 0.0 ? 1000.0 * std::abs(h) * DBL_EPSILON * static_cast<double>(n) * fnorm : 1.0;
+    for (sunindextype j = 0; j < n; ++j) {
+        const double saved = yData[j];
+        const double inc = std::max(srur * std::abs(saved), minInc / w[j]);
+        yData[j] = saved + inc;
+        const int flag = m->system->rhs(t, yData, N_VGetArrayPointer(tmp1));
+        ++m->rhsForJacobians;
+        yData[j] = saved;
+        if (flag != 0) return flag;
+        double* column = SUNDenseMatrix_Column(jac, j);
+        const double invInc = 1.0 / inc;
+        for (sunindextype i = 0; i < n; ++i) column[i] = invInc * f1[i] - invInc * f0[i];
+    }
+    const double* data = SUNDenseMatrix_Data(jac);
+    m->jacobian.assign(data, data + n * n);
+    m->jacobianAtStep = stepsNow;
+    ++m->jacobians;
+    return 0;
+}
+}  // namespace
+
 CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector<double>& x0, Tolerances tol)
     : impl_(std::make_unique<Impl>()), t_(t0), x_(x0) {
     auto& m = *impl_;
+    m.system = &system;
     m.n = system.numStates();
     m.nRoots = system.numRoots();
     if (x0.size() != m.n) throw SolverError("CvodeIntegrator: initial state has the wrong size", 0);
@@ -71,12 +135,14 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector
     std::copy(x0.begin(), x0.end(), N_VGetArrayPointer(m.y));
     m.mem = checkPtr(CVodeCreate(CV_BDF, m.ctx), "CVodeCreate");
     check(CVodeInit(m.mem, rhsTrampoline, t0, m.y), "CVodeInit");
-    check(CVodeSetUserData(m.mem, &system), "CVodeSetUserData");
+    check(CVodeSetUserData(m.mem, &m), "CVodeSetUserData");
     check(CVodeSStolerances(m.mem, tol.relative, tol.absolute), "CVodeSStolerances");
     m.a = checkPtr(SUNDenseMatrix(static_cast<sunindextype>(m.n), static_cast<sunindextype>(m.n), m.ctx),
                    "SUNDenseMatrix");
     m.ls = checkPtr(SUNLinSol_Dense(m.y, m.a, m.ctx), "SUNLinSol_Dense");
     check(CVodeSetLinearSolver(m.mem, m.ls, m.a), "CVodeSetLinearSolver");
+    m.errorWeights = checkPtr(N_VClone(m.y), "N_VClone");
+    check(CVodeSetJacFn(m.mem, jacobianTrampoline), "CVodeSetJacFn");
     check(CVodeSetMaxNumSteps(m.mem, 200000), "CVodeSetMaxNumSteps");
     if (m.nRoots > 0) {
         check(CVodeRootInit(m.mem, static_cast<int>(m.nRoots), rootTrampoline), "CVodeRootInit");
@@ -87,12 +153,20 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector
 
 CvodeIntegrator::~CvodeIntegrator() = default;
 
-void CvodeIntegrator::reinit(double t, const std::vector<double>& x) {
+void CvodeIntegrator::reinit(double t, const std::vector<double>& x, Restart kind) {
     auto& m = *impl_;
     if (x.size() != m.n) throw SolverError("CvodeIntegrator::reinit: state has the wrong size", 0);
     // CVodeReInit zeroes CVODE's counters: keep what was counted so far.
-    const Statistics before = statistics();
-    accumulated_ = before;
+    long steps = 0, rhs = 0, errFails = 0;
+    check(CVodeGetNumSteps(m.mem, &steps), "CVodeGetNumSteps");
+    check(CVodeGetNumRhsEvals(m.mem, &rhs), "CVodeGetNumRhsEvals");
+    check(CVodeGetNumErrTestFails(m.mem, &errFails), "CVodeGetNumErrTestFails");
+    accumulated_.steps += steps;
+    accumulated_.rhsEvaluations += rhs;
+    accumulated_.errorTestFailures += errFails;
+    m.stepsBeforeRestarts = accumulated_.steps;
+    m.reuseJacobianOnce = kind == Restart::InputStep;
+    if (kind == Restart::Discontinuity) m.jacobian.clear();
     std::copy(x.begin(), x.end(), N_VGetArrayPointer(m.y));
     check(CVodeReInit(m.mem, t, m.y), "CVodeReInit");
     t_ = t;
@@ -119,17 +193,18 @@ std::vector<int> CvodeIntegrator::rootsFound() const {
 }
 
 CvodeIntegrator::Statistics CvodeIntegrator::statistics() const {
-    long steps = 0, rhs = 0, rhsForJacobian = 0, jac = 0, errFails = 0;
+    long steps = 0, rhs = 0, errFails = 0;
     check(CVodeGetNumSteps(impl_->mem, &steps), "CVodeGetNumSteps");
     check(CVodeGetNumRhsEvals(impl_->mem, &rhs), "CVodeGetNumRhsEvals");
-    check(CVodeGetNumLinRhsEvals(impl_->mem, &rhsForJacobian), "CVodeGetNumLinRhsEvals");
-    check(CVodeGetNumJacEvals(impl_->mem, &jac), "CVodeGetNumJacEvals");
     check(CVodeGetNumErrTestFails(impl_->mem, &errFails), "CVodeGetNumErrTestFails");
+    // CVODE's counters restart at 0 with CVodeReInit (what they had counted
+    // is in accumulated_); ours, for the Jacobians, never do.
     Statistics s = accumulated_;
     s.steps += steps;
-    s.rhsEvaluations += rhs + rhsForJacobian;
-    s.jacobianEvaluations += jac;
+    s.rhsEvaluations += rhs + impl_->rhsForJacobians;
     s.errorTestFailures += errFails;
+    s.jacobianEvaluations = impl_->jacobians;
+    s.jacobianReuses = impl_->jacobianReuses;
     s.reinits = reinits_;
     return s;
 }

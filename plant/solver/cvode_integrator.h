@@ -37,8 +37,20 @@ public:
     CvodeIntegrator(const CvodeIntegrator&) = delete;
     CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
+    // What a restart may keep. CVODE rebuilds its Jacobian at the first step
+    // after every CVodeReInit. After a step of a held input (the co-simulation's
+    // UPSS, every exchange step) df/dx is the same as just before, so the
+    // Jacobian last computed may be kept, as CVODE itself keeps one between
+    // steps (it updates it every 51 steps or when Newton fails): kept when it
+    // was computed fewer than kJacobianMaxAgeSteps solver steps before the
+    // restart, and only for the first request after it (if Newton then fails
+    // to converge, CVODE asks again and gets a fresh one). After an event or
+    // a mode switch (Restart::Discontinuity) it is always rebuilt.
+    enum class Restart { Discontinuity, InputStep };
+    static constexpr long kJacobianMaxAgeSteps = 50;  // CVODE's own default (msbj 51)
+
     // Restart from (t, x) after a discontinuity: the BDF history is discarded.
-    void reinit(double t, const std::vector<double>& x);
+    void reinit(double t, const std::vector<double>& x, Restart kind = Restart::Discontinuity);
 
     // Integrate towards tOut without ever stepping past tStop (tStop >= tOut).
     // On return time() and state() hold where it stopped: tOut, or a root.
@@ -53,14 +65,18 @@ public:
     struct Statistics {
         long steps = 0;
         long rhsEvaluations = 0;
-        long jacobianEvaluations = 0;
+        long jacobianEvaluations = 0;  // difference-quotient Jacobians computed
+        long jacobianReuses = 0;       // restarts that kept the last one (Restart::InputStep)
         long errorTestFailures = 0;
         long reinits = 0;
     };
     Statistics statistics() const;
 
-private:
+    // Defined in the .cpp (SUNDIALS stays out of this header); named here so
+    // that the SUNDIALS callbacks there can reach it.
     struct Impl;
+
+private:
     std::unique_ptr<Impl> impl_;
     double t_;
     std::vector<double> x_;
