@@ -10,9 +10,6 @@ endif()
 
 option(STABNET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STABNET_BUILD_BENCH "Build the Google Benchmark programs" ON)
-# Eigen's kernels (network training) run about 2.3x faster with this CPU's
-# vector units (AVX2/FMA) than with the x86-64 baseline (SSE2). Turn off for
-# a binary that must run on other machines.
 # Unity build: each library compiles as a few large translation units instead
 # of one per file. On 2 cores it cuts the build's CPU time by about a quarter
 # (the same Eigen, Fast DDS, JSON and YAML templates are no longer
@@ -24,6 +21,9 @@ if(STABNET_UNITY)
   set(CMAKE_UNITY_BUILD ON)
   set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 endif()
+# Eigen's kernels (network training) run about 2.3x faster with this CPU's
+# vector units (AVX2/FMA) than with the x86-64 baseline (SSE2). Turn off for
+# a binary that must run on other machines.
 option(STABNET_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 
 find_package(SUNDIALS 6.4 REQUIRED)

@@ -30,6 +30,15 @@ T* checkPtr(T* p, const char* call) {
     return p;
 }
 
+// CVODE's own counters since the last CVodeReInit.
+CvodeIntegrator::Statistics cvodeCounters(void* mem) {
+    CvodeIntegrator::Statistics c;
+    check(CVodeGetNumSteps(mem, &c.steps), "CVodeGetNumSteps");
+    check(CVodeGetNumRhsEvals(mem, &c.rhsEvaluations), "CVodeGetNumRhsEvals");
+    check(CVodeGetNumErrTestFails(mem, &c.errorTestFailures), "CVodeGetNumErrTestFails");
+    return c;
+}
+
 }  // namespace
 
 SolverError::SolverError(const std::string& call, int flag)
@@ -157,13 +166,10 @@ void CvodeIntegrator::reinit(double t, const std::vector<double>& x, Restart kin
     auto& m = *impl_;
     if (x.size() != m.n) throw SolverError("CvodeIntegrator::reinit: state has the wrong size", 0);
     // CVodeReInit zeroes CVODE's counters: keep what was counted so far.
-    long steps = 0, rhs = 0, errFails = 0;
-    check(CVodeGetNumSteps(m.mem, &steps), "CVodeGetNumSteps");
-    check(CVodeGetNumRhsEvals(m.mem, &rhs), "CVodeGetNumRhsEvals");
-    check(CVodeGetNumErrTestFails(m.mem, &errFails), "CVodeGetNumErrTestFails");
-    accumulated_.steps += steps;
-    accumulated_.rhsEvaluations += rhs;
-    accumulated_.errorTestFailures += errFails;
+    const Statistics sinceRestart = cvodeCounters(m.mem);
+    accumulated_.steps += sinceRestart.steps;
+    accumulated_.rhsEvaluations += sinceRestart.rhsEvaluations;
+    accumulated_.errorTestFailures += sinceRestart.errorTestFailures;
     m.stepsBeforeRestarts = accumulated_.steps;
     m.reuseJacobianOnce = kind == Restart::InputStep;
     if (kind == Restart::Discontinuity) m.jacobian.clear();
@@ -193,16 +199,13 @@ std::vector<int> CvodeIntegrator::rootsFound() const {
 }
 
 CvodeIntegrator::Statistics CvodeIntegrator::statistics() const {
-    long steps = 0, rhs = 0, errFails = 0;
-    check(CVodeGetNumSteps(impl_->mem, &steps), "CVodeGetNumSteps");
-    check(CVodeGetNumRhsEvals(impl_->mem, &rhs), "CVodeGetNumRhsEvals");
-    check(CVodeGetNumErrTestFails(impl_->mem, &errFails), "CVodeGetNumErrTestFails");
     // CVODE's counters restart at 0 with CVodeReInit (what they had counted
     // is in accumulated_); ours, for the Jacobians, never do.
+    const Statistics sinceRestart = cvodeCounters(impl_->mem);
     Statistics s = accumulated_;
-    s.steps += steps;
-    s.rhsEvaluations += rhs + impl_->rhsForJacobians;
-    s.errorTestFailures += errFails;
+    s.steps += sinceRestart.steps;
+    s.rhsEvaluations += sinceRestart.rhsEvaluations + impl_->rhsForJacobians;
+    s.errorTestFailures += sinceRestart.errorTestFailures;
     s.jacobianEvaluations = impl_->jacobians;
     s.jacobianReuses = impl_->jacobianReuses;
     s.reinits = reinits_;
