@@ -4,6 +4,7 @@ add_executable(stabnet_unit_tests
   analysis/ringdown_test.cpp
   plant/plant_test.cpp
   plant/cvode_integrator_test.cpp
+  plant/dense_lu_test.cpp
   plant/scenario_test.cpp
   services/lockstep_test.cpp
   stabilizers/lead_lag_pss_test.cpp
@@ -12,7 +13,8 @@ add_executable(stabnet_unit_tests
 )
 target_include_directories(stabnet_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_unit_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_lockstep stabnet_stabilizers stabnet_phases stabnet_analysis GTest::gtest_main stabnet_warnings)
+target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_lockstep stabnet_stabilizers stabnet_phases stabnet_analysis GTest::gtest_main stabnet_warnings
+                      SUNDIALS::cvode_shared SUNDIALS::sunmatrixdense_shared)  # dense_lu_test: SUNDIALS's own LU as the reference
 gtest_discover_tests(stabnet_unit_tests DISCOVERY_TIMEOUT 60)
 
 # The command line, end to end on the shipped scenarios.

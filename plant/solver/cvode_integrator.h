@@ -1,5 +1,7 @@
 // The single owner of SUNDIALS in stabnet: CVODE (BDF, Newton iteration,
 // dense direct linear solver) integrating an OdeSystem with root finding.
+// The Newton matrix I - gamma J is formed and LU-factored by our own small
+// dense code (plant/solver/dense_lu.h), bit-identical to SUNDIALS's.
 //
 // Every SUNDIALS call is checked; a failure throws SolverError naming the
 // call and CVODE's own return-flag name.
