@@ -1,5 +1,8 @@
 // Compiled with -ffp-contract=off (plant/CMakeLists.txt): a fused
 // multiply-add would round differently from SUNDIALS's library build.
+// The inner loops are marked `ivdep` (they read one column, or the factors,
+// and write another, or b, which never overlap) so that they vectorise;
+// vectorising changes no element's arithmetic, only how many at a time.
 #include "plant/solver/dense_lu.h"
 
 #include <cmath>
@@ -33,6 +36,7 @@ std::size_t luFactor(double* a, std::size_t n, std::size_t* pivots) {
             double* colJ = a + j * n;
             const double akj = colJ[k];
             if (akj == 0.0) continue;
+#pragma GCC ivdep
             for (std::size_t i = k + 1; i < n; ++i) colJ[i] -= akj * colK[i];
         }
     }
@@ -47,12 +51,16 @@ void luSolve(const double* lu, std::size_t n, const std::size_t* pivots, double*
         if (pivots[k] != k) std::swap(b[k], b[pivots[k]]);
     for (std::size_t k = 0; k + 1 < n; ++k) {
         const double* colK = lu + k * n;
-        for (std::size_t i = k + 1; i < n; ++i) b[i] -= colK[i] * b[k];
+        const double bk = b[k];
+#pragma GCC ivdep
+        for (std::size_t i = k + 1; i < n; ++i) b[i] -= colK[i] * bk;
     }
     for (std::size_t k = n - 1; k > 0; --k) {
         const double* colK = lu + k * n;
         b[k] /= colK[k];
-        for (std::size_t i = 0; i < k; ++i) b[i] -= colK[i] * b[k];
+        const double bk = b[k];
+#pragma GCC ivdep
+        for (std::size_t i = 0; i < k; ++i) b[i] -= colK[i] * bk;
     }
     b[0] /= lu[0];
 }
