@@ -24,19 +24,7 @@ private:
     std::unique_ptr<Stabilizer> base_;
 };
 
-std::unique_ptr<Stabilizer> makeBase(const StabilizerConfig& config, double stepS, const ann::AnnModel* annModel);
-
-}  // namespace
-
-std::unique_ptr<Stabilizer> makeStabilizer(const StabilizerConfig& config, double stepS, const ann::AnnModel* annModel) {
-    auto base = makeBase(config, stepS, annModel);
-    if (!config.excitation) return base;
-    return std::make_unique<ExcitedStabilizer>(
-        ann::makeExcitation(*config.excitation, config.excitationSamples, stepS).values, std::move(base));
-}
-
-namespace {
-
+// The stabilizer itself, before any identification signal is added.
 std::unique_ptr<Stabilizer> makeBase(const StabilizerConfig& config, double stepS, const ann::AnnModel* annModel) {
     if (config.kind == "none") return std::make_unique<NoStabilizer>();
     if (config.kind == "cpss") {
@@ -62,5 +50,12 @@ std::unique_ptr<Stabilizer> makeBase(const StabilizerConfig& config, double step
 }
 
 }  // namespace
+
+std::unique_ptr<Stabilizer> makeStabilizer(const StabilizerConfig& config, double stepS, const ann::AnnModel* annModel) {
+    auto base = makeBase(config, stepS, annModel);
+    if (!config.excitation) return base;
+    return std::make_unique<ExcitedStabilizer>(
+        ann::makeExcitation(*config.excitation, config.excitationSamples, stepS).values, std::move(base));
+}
 
 }  // namespace stabnet::stabilizers
