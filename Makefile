@@ -51,6 +51,7 @@ test: build build-asan
 bench: build
 	./$(BUILD)/stabnet_plant_bench
 	./$(BUILD)/stabnet_ann_bench
+	./$(BUILD)/stabnet bench cosim
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) out

@@ -13,12 +13,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <cstdio>
 #include <iostream>
 #include <thread>
+#include <vector>
 
 #include "services/plant_service.h"
 #include "services/run_controller.h"
@@ -102,6 +105,13 @@ double udpPingPong(int n) {
     return done / s;
 }
 
+// How long either side of the DDS ping-pong waits for the next round trip
+// before it gives up (the step readers are best effort: a lost sample
+// stalls a ping-pong that has no retransmission). The echo's wait also
+// covers the pinging side's discovery (up to 10 s).
+constexpr auto kPingStall = std::chrono::seconds(2);
+constexpr auto kEchoIdle = std::chrono::seconds(15);
+
 // Answers n plant states with stabilizer outputs, from the reader's handler
 // as the stabilizer service does: the transport only.
 void ddsEcho(const services::dds::ConnectionSettings& settings, int n) {
@@ -126,10 +136,18 @@ void ddsEcho(const services::dds::ConnectionSettings& settings, int n) {
         }
     });
     {
+        // Ends when n are answered, or when nothing has come for kEchoIdle
+        // (the pinging side failed, or gave up on a lost sample).
         std::unique_lock<std::mutex> lock(m);
-        const auto deadline = Clock::now() + std::chrono::seconds(120);
-        while (answered < n && Clock::now() < deadline && !services::stopRequested())
+        int seen = -1;
+        auto lastProgress = Clock::now();
+        while (answered < n && Clock::now() - lastProgress < kEchoIdle && !services::stopRequested()) {
             cv.wait_for(lock, std::chrono::milliseconds(100));
+            if (answered != seen) {
+                seen = answered;
+                lastProgress = Clock::now();
+            }
+        }
     }
     in.setHandler({});
 }
@@ -137,15 +155,20 @@ void ddsEcho(const services::dds::ConnectionSettings& settings, int n) {
 // Round trips per second: the next state is written from the handler that
 // takes the answer, as the plant service does (one thread drives at a time;
 // a call re-entered from inside write() only counts the answer).
-double ddsPingPong(const std::string& partition, int n, bool otherProcess) {
+// The other process is this program again (`stabnet bench echo`, hidden),
+// started afresh: a fork of a process that has had Fast DDS participants
+// (an earlier repetition) inherits their state without their threads.
+double ddsPingPong(const std::string& partition, int n, bool otherProcess, const std::string& stabnetExe) {
     const auto settings = benchSettings(partition);
     pid_t child = -1;
     std::thread echoThread;
     if (otherProcess) {
-        child = ::fork();  // before this process creates any DDS entity
+        const std::string count = std::to_string(n);
+        child = ::fork();
         if (child == 0) {
-            ddsEcho(settings, n);
-            ::_exit(0);
+            ::execl(stabnetExe.c_str(), stabnetExe.c_str(), "bench", "echo", "--partition", partition.c_str(),
+                    "--round-trips", count.c_str(), static_cast<char*>(nullptr));
+            ::_exit(127);
         }
     } else {
         echoThread = std::thread([&] { ddsEcho(settings, n); });
@@ -157,8 +180,11 @@ double ddsPingPong(const std::string& partition, int n, bool otherProcess) {
         services::dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> in(
             p, services::topic::kStabilizerOutput, settings.lockstepReaderProfile());
         const auto matchDeadline = Clock::now() + std::chrono::seconds(10);
-        while ((out.matchedReaders() < 1 || in.matchedWriters() < 1) && Clock::now() < matchDeadline)
+        while ((out.matchedReaders() < 1 || in.matchedWriters() < 1) && Clock::now() < matchDeadline &&
+               !services::stopRequested())
             std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        const bool matched = out.matchedReaders() >= 1 && in.matchedWriters() >= 1;
+        if (!matched) std::fprintf(stderr, "stabnet bench cosim: the DDS echo did not match within 10 s\n");
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
         std::mutex m;
         std::condition_variable cv;
@@ -195,14 +221,23 @@ double ddsPingPong(const std::string& partition, int n, bool otherProcess) {
             }
         });
         const auto t0 = Clock::now();
-        {
+        if (matched) {
             std::unique_lock<std::mutex> lock(m);
             driving = true;
             driveLocked(lock);
-            const auto deadline = Clock::now() + std::chrono::seconds(120);
-            while (answered < total && Clock::now() < deadline && !services::stopRequested())
+            std::uint64_t seen = 0;
+            auto lastProgress = Clock::now();
+            while (answered < total && Clock::now() - lastProgress < kPingStall && !services::stopRequested()) {
                 cv.wait_for(lock, std::chrono::milliseconds(100));
-            rate = static_cast<double>(answered) / std::chrono::duration<double>(Clock::now() - t0).count();
+                if (answered != seen) {
+                    seen = answered;
+                    lastProgress = Clock::now();
+                }
+            }
+            // Only a complete ping-pong is a measurement.
+            if (answered == total) rate = static_cast<double>(answered) / std::chrono::duration<double>(Clock::now() - t0).count();
+            else std::fprintf(stderr, "stabnet bench cosim: the DDS ping-pong stalled after %llu of %llu round trips\n",
+                              static_cast<unsigned long long>(answered), static_cast<unsigned long long>(total));
         }
         in.setHandler({});
     }
@@ -246,9 +281,22 @@ double fullLockstep(const plant::Scenario& sc, const std::string& partition, boo
         b = std::thread([&] { stabilizerService->serve(true); });
     }
     services::RunReport r;
-    {
+    try {
         services::RunController controller(s, "bench-controller");
         r = controller.execute(sc, "bench-" + partition, nullptr);
+    } catch (const std::exception& e) {
+        // A failed measurement, not a crash: the embedded services are
+        // stopped and joined (then the stop flag is put back as it was, a
+        // signal's stays), the service processes ended.
+        std::fprintf(stderr, "stabnet bench cosim: lockstep %s: %s\n", otherProcesses ? "process to process" : "embedded",
+                     e.what());
+        const bool signalled = services::stopRequested();
+        services::stopRequested() = true;
+        if (a.joinable()) a.join();
+        if (b.joinable()) b.join();
+        services::stopRequested() = signalled;
+        for (pid_t c : children) reap(c, true);
+        return 0.0;
     }
     if (a.joinable()) a.join();
     if (b.joinable()) b.join();
@@ -265,31 +313,79 @@ double directLockstep(const plant::Scenario& sc) {
 }
 }  // namespace
 
-int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, double tEndS, int n) {
+int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, double tEndS, int n, int repetitions) {
     plant::Scenario sc = plant::loadScenario(scenarioFile);
     // Long enough that the run's start and end (and the recorder's 1 ms
     // polling) are a small part of the measured time.
     sc.simulation.tEndS = tEndS;
     const std::string tag = std::to_string(::getpid());
-    std::printf("stabnet bench cosim: %d round trips per transport measurement, scenario %s (%g steps of %g s)\n", n,
-                sc.name.c_str(), sc.simulation.tEndS / sc.cosim.exchangeStepS, sc.cosim.exchangeStepS);
-    const double udp = udpPingPong(n);
-    const double ddsProc = ddsPingPong("bench-pp-" + tag, n, true);
-    const double ddsThread = ddsPingPong("bench-pt-" + tag, n, false);
-    const double direct = directLockstep(sc);
-    const double lockEmbedded = fullLockstep(sc, "bench-le-" + tag, false, stabnetExe);
-    const double lockProc = fullLockstep(sc, "bench-lp-" + tag, true, stabnetExe);
-    auto us = [](double rate) { return 1e6 / rate; };
-    std::printf("\n%-58s %12s %12s %10s\n", "measurement", "per second", "round trip", "vs UDP");
-    auto row = [&](const char* what, double rate) {
-        std::printf("%-58s %12.0f %9.1f us %9.2fx\n", what, rate, us(rate), us(rate) / us(udp));
+    std::printf("stabnet bench cosim: %d round trips per transport measurement, scenario %s (%g steps of %g s), "
+                "%d repetition%s\n",
+                n, sc.name.c_str(), sc.simulation.tEndS / sc.cosim.exchangeStepS, sc.cosim.exchangeStepS, repetitions,
+                repetitions == 1 ? "" : "s");
+    // The six measurements in turn, repetition after repetition, so that a
+    // slow moment of a shared machine falls on all of them alike; each is
+    // reported as its median over the repetitions, with the range.
+    enum { Udp, DdsProc, DdsThread, Direct, LockEmbedded, LockProc, Count };
+    std::vector<std::vector<double>> rates(Count);
+    for (int rep = 0; rep < repetitions && !services::stopRequested(); ++rep) {
+        const std::string r = tag + "-" + std::to_string(rep);
+        rates[Udp].push_back(udpPingPong(n));
+        rates[DdsProc].push_back(ddsPingPong("bench-pp-" + r, n, true, stabnetExe));
+        rates[DdsThread].push_back(ddsPingPong("bench-pt-" + r, n, false, stabnetExe));
+        rates[Direct].push_back(directLockstep(sc));
+        rates[LockEmbedded].push_back(fullLockstep(sc, "bench-le-" + r, false, stabnetExe));
+        rates[LockProc].push_back(fullLockstep(sc, "bench-lp-" + r, true, stabnetExe));
+        if (repetitions > 1) std::printf("  repetition %d of %d done\n", rep + 1, repetitions);
+    }
+    if (rates[LockProc].empty()) return 1;  // stopped before the first repetition ended
+    static const char* const names[Count] = {"UDP ping-pong", "DDS ping-pong process to process", "DDS ping-pong threads",
+                                             "lockstep in process", "lockstep embedded", "lockstep process to process"};
+    bool failed = false;
+    for (int m = 0; m < Count; ++m)
+        for (double v : rates[m])
+            if (!(v > 0.0) || !std::isfinite(v)) {
+                std::fprintf(stderr, "stabnet bench cosim: a %s measurement failed (no round trip completed)\n", names[m]);
+                failed = true;
+            }
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        const std::size_t k = v.size() / 2;
+        return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
     };
-    row("raw UDP ping-pong, process to process (the floor)", udp);
-    row("DDS step topics ping-pong, process to process", ddsProc);
-    row("DDS step topics ping-pong, threads in one process", ddsThread);
-    row("lockstep with plant + CPSS, in-process (no DDS)", direct);
-    row("lockstep with plant + CPSS, embedded (DDS, threads)", lockEmbedded);
-    row("lockstep with plant + CPSS, process to process (DDS)", lockProc);
+    const double udp = median(rates[Udp]);
+    auto us = [](double rate) { return 1e6 / rate; };
+    std::printf("\n%-56s %11s %11s %8s %19s\n", "measurement (median)", "per second", "round trip", "vs UDP",
+                "range (per second)");
+    auto row = [&](const char* what, int which) {
+        const auto& v = rates[which];
+        const double m = median(v);
+        if (!(m > 0.0) || !(udp > 0.0)) {
+            std::printf("%-56s %11s\n", what, "failed");
+            return;
+        }
+        std::printf("%-56s %11.0f %8.1f us %7.2fx %9.0f-%-9.0f\n", what, m, us(m), us(m) / us(udp),
+                    *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
+    };
+    row("raw UDP ping-pong, process to process (the floor)", Udp);
+    row("DDS step topics ping-pong, process to process", DdsProc);
+    row("DDS step topics ping-pong, threads in one process", DdsThread);
+    row("lockstep with plant + CPSS, in-process (no DDS)", Direct);
+    row("lockstep with plant + CPSS, embedded (DDS, threads)", LockEmbedded);
+    row("lockstep with plant + CPSS, process to process (DDS)", LockProc);
+    // The co-simulation's throughput targets (docs/PERFORMANCE.md), on the medians.
+    const double proc = median(rates[LockProc]), embedded = median(rates[LockEmbedded]);
+    auto verdict = [](bool met) { return met ? "met" : "NOT met"; };
+    const bool ratioKnown = proc > 0.0 && udp > 0.0;
+    std::printf("\ntargets: process to process >= 15000 steps/s: %s; its round trip <= 4x UDP: %s (%.2fx); "
+                "embedded >= 50000 steps/s: %s\n",
+                verdict(proc >= 15000.0), verdict(ratioKnown && us(proc) <= 4.0 * us(udp)),
+                ratioKnown ? us(proc) / us(udp) : 0.0, verdict(embedded >= 50000.0));
+    return failed ? 1 : 0;
+}
+
+int benchEcho(const std::string& partition, int roundTrips) {
+    ddsEcho(benchSettings(partition), roundTrips);
     return 0;
 }
 

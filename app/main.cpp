@@ -201,6 +201,15 @@ int main(int argc, char** argv) {
     benchCosim->add_option("--round-trips", roundTrips, "Round trips per transport measurement")
         ->check(CLI::Range(100, 1000000))
         ->capture_default_str();
+    auto* benchEcho = bench->add_subcommand("echo", "The other process of bench cosim's DDS ping-pong")->group("");
+    std::string echoPartition;
+    int echoRoundTrips = 20000;
+    benchEcho->add_option("--partition", echoPartition)->required();
+    benchEcho->add_option("--round-trips", echoRoundTrips)->check(CLI::Range(100, 1000000));
+    int benchRepetitions = 3;
+    benchCosim->add_option("--repetitions", benchRepetitions, "Every measurement this many times, in turn; medians are reported")
+        ->check(CLI::Range(1, 20))
+        ->capture_default_str();
 
     auto runAnnCommand = app::addAnnCommands(cli);
 
@@ -227,7 +236,8 @@ int main(int argc, char** argv) {
             runOptions.partitionGiven = run->count("--partition") > 0;
             return app::runCommand(runOptions);
         }
-        if (*benchCosim) return app::benchCosim(argv[0], benchScenario, benchTEnd, roundTrips);
+        if (*benchCosim) return app::benchCosim(argv[0], benchScenario, benchTEnd, roundTrips, benchRepetitions);
+        if (*benchEcho) return app::benchEcho(echoPartition, echoRoundTrips);
         if (*plantCmd) return app::plantCommand(dds, serviceId.empty() ? defaultId("plant") : serviceId, once);
         if (*stabCmd) {
             return app::stabilizerCommand(dds, serviceId.empty() ? defaultId("stabilizer-" + kind) : serviceId, kind, modelDir,

@@ -35,6 +35,12 @@ gtest_discover_tests(stabnet_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1
 add_test(NAME multiprocess_lockstep
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multiprocess_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(multiprocess_lockstep PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+# The throughput benchmark runs every measurement to the end (a short run:
+# this checks that it works, not how fast; speed is docs/PERFORMANCE.md's).
+add_test(NAME cli_bench_cosim COMMAND stabnet bench cosim --scenario ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml
+         --t-end 2 --round-trips 200 --repetitions 2)
+set_tests_properties(cli_bench_cosim PROPERTIES PASS_REGULAR_EXPRESSION "process to process \\(DDS\\) +[0-9]+.*targets: "
+                     FAIL_REGULAR_EXPRESSION "measurement failed" TIMEOUT 180 RUN_SERIAL TRUE)
 add_test(NAME cli_run_embedded COMMAND stabnet run ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run)
 set_tests_properties(cli_run_embedded PROPERTIES PASS_REGULAR_EXPRESSION "outcome    stable" TIMEOUT 120)
 
