@@ -122,6 +122,7 @@ int runCommand(const RunOptions& o) {
         if (serviceError) std::rethrow_exception(serviceError);
         outcome = report.outcome;
         reason = report.reason;
+        summary["dds_run_id"] = report.runId;  // the name and this run's own tag
         summary["plant_id"] = report.plantId;
         summary["stabilizer_id"] = report.stabilizerId;
         summary["peak_abs_dw_pu"] = report.peakAbsDwPu;

@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
                     "other processes (stabnet plant / stabnet stabilizer); direct: no DDS, the reference")
         ->check(CLI::IsMember({"embedded", "external", "direct"}))
         ->capture_default_str();
-    run->add_option("--run-id", runOptions.runId, "Run id (default: the scenario name)");
+    run->add_option("--run-id", runOptions.runId, "Run name (default: the scenario name); over DDS the run id is this name, '@' and a tag drawn for the run");
     addDds(run);
     addDds(orch);
 

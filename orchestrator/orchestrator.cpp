@@ -79,11 +79,14 @@ std::mutex& serviceErrorMutex() {
     return m;
 }
 
-// The id under which a trained model travels on the model_parameters topic.
-std::string modelIdOf(const Experiment& x, std::uint64_t seed, const std::string& variant) {
-    std::string id = x.name + "/seed" + std::to_string(seed) + "/" + variant;
-    if (id.size() > 64) id = id.substr(0, 40) + "#" + std::to_string(std::hash<std::string>{}(id));
-    return id.substr(0, 64);
+// The id under which a trained model travels on the model_parameters topic:
+// the experiment, seed and variant, then this session's tag (new models are
+// never confused with an earlier session's, which long-lived services still
+// hold). At most 48 characters, so that episode suffixes fit in the 64.
+std::string modelIdOf(const Experiment& x, std::uint64_t seed, const std::string& variant, const std::string& session) {
+    std::string id = x.name + "/seed" + std::to_string(seed) + "/" + variant + session;
+    if (id.size() > 48) id = id.substr(0, 36) + "#" + std::to_string(std::hash<std::string>{}(id) % 100000000000ull);
+    return id;
 }
 
 // Publishes model directories (identifier + controller JSON together) on the
@@ -175,6 +178,10 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
         if (progress) progress(phase, detail, f);
     };
     OrchestratorResult result;
+    // This session's tag on the ids of training jobs and models (run ids get
+    // their own from the run controller): services that outlive a session
+    // still hold the last one's jobs and models under the old ids.
+    const std::string session = services::uniqueTag();
     const fs::path dir(o.runDir);
     fs::create_directories(dir / "traces");
     std::ofstream(dir / "experiment.yaml") << x.text;
@@ -328,7 +335,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                 // travel in a training job, the identifier comes back on
                 // model_parameters.
                 const std::string service = phaseController->idleStabilizer("ann", std::chrono::seconds(10));
-                std::string jobId = x.name + "/seed" + std::to_string(seed) + "/identifier";
+                std::string jobId = x.name + "/seed" + std::to_string(seed) + "/identifier" + session;
                 if (jobId.size() > 64) jobId = jobId.substr(0, 40) + "#" + std::to_string(std::hash<std::string>{}(jobId) % 100000000000ull);
                 say("identifier", "seed " + std::to_string(seed) + ": training on service " + service + " over DDS");
                 cosim::TrainingJob job;
@@ -446,7 +453,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     ann::NeuralController start(plan.structure, identifier.sampleTimeS(), plan.dwScalePu, plan.upssMinPu,
                                                 plan.upssMaxPu);
                     start.network().initialise(plan.seed);
-                    const std::string base = modelIdOf(x, seed, v.name);
+                    const std::string base = modelIdOf(x, seed, v.name, session);
                     std::string modelIn = episodeModelId(base, 0);
                     publishers.front()->publishDocument(modelIn, {{"identifier", ann::toJson(identifier)},
                                                                   {"controller", ann::toJson(start)}});
@@ -519,7 +526,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     // record; seen in about one run in three before this).
     for (auto& publisher : publishers)
         for (const auto& art : report.seeds)
-            for (const auto& va : art.variants) publisher->publish(modelIdOf(x, art.seed, va.name), va.modelDir);
+            for (const auto& va : art.variants) publisher->publish(modelIdOf(x, art.seed, va.name, session), va.modelDir);
 
     // 4. Closed-loop validation: one job per run.
     struct Job {
@@ -542,7 +549,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                              (x.points.size() > 1 ? "__p" + std::to_string(&point - x.points.data() + 1) : "");
                     if (r.name.size() > 64) r.name = r.name.substr(0, 47) + "_" + std::to_string(std::hash<std::string>{}(r.name) % 10000000000000000ull);
                     r.upssLimitPu = limitOf(st, x.upssLimitPu);
-                    const std::string modelId = seed && o.mode != OrchestratorOptions::Mode::Direct ? modelIdOf(x, seed, st.variant) : "";
+                    const std::string modelId = seed && o.mode != OrchestratorOptions::Mode::Direct ? modelIdOf(x, seed, st.variant, session) : "";
                     jobs.push_back({r, composeScenario(file, point, r.name, &st, modelDir, modelId)});
                 };
                 if (st.kind != "ann") {

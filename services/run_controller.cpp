@@ -1,6 +1,8 @@
 #include "services/run_controller.h"
 
+#include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <thread>
 
 namespace stabnet::services {
@@ -93,10 +95,25 @@ void RunController::send(const plant::Scenario& scenario, const std::string& run
     control_.write(c);
 }
 
-RunReport RunController::execute(const plant::Scenario& scenario, const std::string& runId,
+std::string uniqueTag() {
+    // 32 random bits: a clash between two runs of one name is improbable
+    // enough for the lifetime of a partition.
+    thread_local std::mt19937 rng{std::random_device{}()};
+    char tag[10];
+    std::snprintf(tag, sizeof(tag), "@%08x", static_cast<unsigned>(rng()));
+    return tag;
+}
+
+std::string RunController::runIdFor(const std::string& runName) {
+    checkId(runName, "run name");
+    const std::string tag = uniqueTag();
+    return runName.substr(0, 64 - tag.size()) + tag;
+}
+
+RunReport RunController::execute(const plant::Scenario& scenario, const std::string& runName,
                                  const std::function<void(const StepState&)>& sink,
                                  std::chrono::seconds discoveryTimeout) {
-    checkId(runId, "run id");
+    const std::string runId = runIdFor(runName);
     RunReport report;
     report.runId = runId;
     const std::string kind = scenario.cosim.stabilizer.kind;

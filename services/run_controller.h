@@ -15,7 +15,7 @@
 namespace stabnet::services {
 
 struct RunReport {
-    std::string runId;
+    std::string runId;  // on the wire: the run's name, '@' and a tag of its own (RunController::runIdFor)
     std::string plantId;
     std::string stabilizerId;
     std::string outcome;  // stable, pole_slip, aborted
@@ -34,10 +34,20 @@ public:
     explicit RunController(const dds::ConnectionSettings& settings, std::string controllerId = "stabnet-controller");
 
     // Throws std::runtime_error when no suitable service appears within
-    // discoveryTimeout, naming what is available.
-    RunReport execute(const plant::Scenario& scenario, const std::string& runId,
+    // discoveryTimeout, naming what is available. The run goes out under
+    // runIdFor(runName): running the same name again (the same scenario
+    // twice against long-lived services) is a new run, never the old one.
+    RunReport execute(const plant::Scenario& scenario, const std::string& runName,
                       const std::function<void(const StepState&)>& sink,
                       std::chrono::seconds discoveryTimeout = std::chrono::seconds(15));
+
+    // The run id on the wire for a run called runName (1 to 64 characters):
+    // the name (cut to 55 characters), '@', 8 random hex digits. A run id
+    // must be new for every run: services ignore the commands of runs they
+    // have finished (run control is transient-local, so old commands come
+    // back to late joiners), the plant's result of an old run is still
+    // readable (transient-local), and the lockstep drops samples by run id.
+    static std::string runIdFor(const std::string& runName);
 
     // Waits up to `timeout` until a plant and a stabilizer of every kind in
     // `kinds` are online (any state but offline) and run this stabnet

@@ -61,4 +61,4 @@ add_test(NAME cli_run_default_experiment COMMAND stabnet run --out ${CMAKE_CURRE
 set_tests_properties(cli_run_default_experiment PROPERTIES PASS_REGULAR_EXPRESSION "report +[^\n]*report.html" TIMEOUT 300)
 add_test(NAME orchestrator_external_services
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/external_services_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
-set_tests_properties(orchestrator_external_services PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(orchestrator_external_services PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

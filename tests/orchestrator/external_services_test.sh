@@ -3,7 +3,8 @@
 # none, cpss and ann stabilizers are started as separate `stabnet` processes
 # (the ann one without a model: the trained models reach it over DDS), then
 # `stabnet orchestrate --mode external` runs a shortened study through them.
-# Its traces must equal the in-process (direct) run byte for byte.
+# Its traces must equal the in-process (direct) run byte for byte, and a
+# second session on the same services must give the same again.
 # Shared memory and 127.0.0.1 only (--local); every process is bounded by
 # `timeout` and killed on exit.
 set -euo pipefail
@@ -43,10 +44,10 @@ validation:
 seeds: [5]
 YAML
 
-timeout 240 "$STABNET" plant "${DDS[@]}" --id ext-plant > "$WORK/plant.log" 2>&1 &
+timeout 420 "$STABNET" plant "${DDS[@]}" --id ext-plant > "$WORK/plant.log" 2>&1 &
 pids+=($!)
 for kind in none cpss ann; do
-  timeout 240 "$STABNET" stabilizer --kind $kind "${DDS[@]}" --id ext-$kind > "$WORK/stabilizer-$kind.log" 2>&1 &
+  timeout 420 "$STABNET" stabilizer --kind $kind "${DDS[@]}" --id ext-$kind > "$WORK/stabilizer-$kind.log" 2>&1 &
   pids+=($!)
 done
 timeout 200 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/ext" --no-figures > "$WORK/orchestrate.log"
@@ -77,6 +78,15 @@ for f in "$WORK"/ext/traces/*.csv; do
 done
 [ $n -eq 8 ] || { echo "expected 8 traces, got $n"; exit 1; }
 echo "orchestrator over external service processes: $n runs, traces identical to the in-process runs"
+
+# The same experiment again, a second session on the same long-lived
+# services: its runs, training job and models get ids of their own (the
+# services still hold the first session's commands, results and models,
+# transient-local), so it runs as a new session, with the same results.
+timeout 200 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/ext2" --no-figures > "$WORK/orchestrate2.log"
+for f in identification.csv n1/controller.json n10/controller.json; do cmp "$WORK/ext/seed_5/$f" "$WORK/ext2/seed_5/$f"; done
+for f in "$WORK"/ext/traces/*.csv; do cmp "$f" "$WORK/ext2/traces/$(basename "$f")"; done
+echo "a second session on the same services: same dataset, models and traces"
 
 # Without an ann stabilizer service the experiment fails fast, saying what is missing and what is there.
 kill -TERM "${pids[3]}"
