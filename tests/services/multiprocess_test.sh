@@ -38,6 +38,24 @@ for p in "${pids[@]}"; do
 done
 pids=()
 
+# Long-lived services: the same scenario run twice (the same run name) is
+# two runs, each with its own run id on the wire; both equal the reference.
+timeout 60 "$STABNET" plant --local --domain $DOMAIN --partition "$PARTITION-again" --id again-plant > "$WORK/plant-again.log" 2>&1 &
+pids+=($!)
+timeout 60 "$STABNET" stabilizer --kind cpss --local --domain $DOMAIN --partition "$PARTITION-again" --id again-cpss > "$WORK/stabilizer-again.log" 2>&1 &
+pids+=($!)
+for i in 1 2; do
+  timeout 60 "$STABNET" run "$SCENARIO" --mode external --local --domain $DOMAIN --partition "$PARTITION-again" --out "$WORK/again$i" > "$WORK/again$i.log"
+  cmp "$WORK/again$i/$name.csv" "$WORK/direct/$name.csv"
+done
+id1=$(grep -o '"dds_run_id": "[^"]*"' "$WORK/again1/${name}_summary.json")
+id2=$(grep -o '"dds_run_id": "[^"]*"' "$WORK/again2/${name}_summary.json")
+if [ -z "$id1" ] || [ "$id1" = "$id2" ]; then echo "the two runs did not get run ids of their own: $id1 / $id2"; exit 1; fi
+echo "the same scenario twice on long-lived services: two runs ($id1, $id2), both identical to the reference"
+for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+wait 2>/dev/null || true
+pids=()
+
 # SIGTERM: an idle service exits 0 within a few seconds.
 timeout 30 "$STABNET" plant --local --domain $DOMAIN --partition "$PARTITION-term" --id term-plant > "$WORK/term.log" 2>&1 &
 term=$!
