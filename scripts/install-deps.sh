@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs stabnet's build and run dependencies from Debian 12's archive.
+# Installs stabnet's build and run dependencies from Debian 12's archive
+# (Cyclone DDS only for the test in which another DDS implementation takes
+# the stabilizer role, tests/interop/).
 # Idempotent: packages already present are not touched, and apt is not
 # called at all when everything is installed.
 set -euo pipefail
@@ -10,6 +12,7 @@ PACKAGES=(
   libsundials-dev libeigen3-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2
 )
 

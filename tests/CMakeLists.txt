@@ -62,3 +62,6 @@ set_tests_properties(cli_run_default_experiment PROPERTIES PASS_REGULAR_EXPRESSI
 add_test(NAME orchestrator_external_services
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/external_services_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
 set_tests_properties(orchestrator_external_services PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# Another DDS implementation (Cyclone DDS) as a third-party stabilizer.
+add_subdirectory(interop)

@@ -10,19 +10,10 @@
 set -euo pipefail
 STABNET=$1
 SRC=$2
-WORK=$(mktemp -d)
+source "$(dirname "$0")/../processes.sh"  # WORK, pids, the exit trap
 PARTITION="orch-ext-$$"
 DOMAIN=26
 DDS=(--local --domain $DOMAIN --partition "$PARTITION")
-pids=()
-cleanup() {
-  rc=$?
-  if [ $rc -ne 0 ]; then for f in "$WORK"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -20 "$f"; }; done; fi
-  for p in "${pids[@]:-}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
 
 S="$SRC/scenarios"
 cat > "$WORK/short.yaml" <<YAML
