@@ -5,13 +5,28 @@
 enable_language(C)
 find_package(CycloneDDS REQUIRED)
 idlc_generate(TARGET stabnet_cyclone_types FILES ${PROJECT_SOURCE_DIR}/idl/stabnet.idl DEFAULT_EXTENSIBILITY final)
-add_executable(stabnet_cyclone_stabilizer cyclone_stabilizer.c)
+add_executable(stabnet_cyclone_stabilizer cyclone_stabilizer.c cyclone_common.c)
 set_target_properties(stabnet_cyclone_stabilizer PROPERTIES UNITY_BUILD OFF C_STANDARD 11 C_STANDARD_REQUIRED ON)
 # Warnings are errors in our file; the generated one is Cyclone's.
-set_source_files_properties(cyclone_stabilizer.c PROPERTIES COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Werror")
+set_source_files_properties(cyclone_stabilizer.c cyclone_common.c PROPERTIES COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Werror")
 target_link_libraries(stabnet_cyclone_stabilizer PRIVATE stabnet_cyclone_types CycloneDDS::ddsc m)
 
 add_test(NAME interop_cyclone_stabilizer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_stabilizer_test.sh $<TARGET_FILE:stabnet>
                  $<TARGET_FILE:stabnet_cyclone_stabilizer> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(interop_cyclone_stabilizer PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
+# ... and as a third-party plant and controller driving stabnet's CPSS
+# stabilizer service; its answers are replayed through the CPSS in process.
+add_executable(stabnet_cyclone_plant cyclone_plant.c cyclone_common.c)
+set_target_properties(stabnet_cyclone_plant PROPERTIES UNITY_BUILD OFF C_STANDARD 11 C_STANDARD_REQUIRED ON)
+set_source_files_properties(cyclone_plant.c PROPERTIES COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Werror")
+target_link_libraries(stabnet_cyclone_plant PRIVATE stabnet_cyclone_types CycloneDDS::ddsc m)
+add_executable(stabnet_cpss_replay cpss_replay.cpp)
+target_link_libraries(stabnet_cpss_replay PRIVATE stabnet_plant stabnet_stabilizers stabnet_warnings)
+
+add_test(NAME interop_cyclone_plant
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_plant_test.sh $<TARGET_FILE:stabnet>
+                 $<TARGET_FILE:stabnet_cyclone_plant> $<TARGET_FILE:stabnet_cpss_replay>
+                 ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(interop_cyclone_plant PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)

@@ -5,7 +5,7 @@
  * announce on stabnet/service_status, take a PREPARE addressed to it on
  * stabnet/run_control, announce READY, answer every stabnet/plant_state of
  * the run with a stabnet/stabilizer_output (the same answer again for a
- * repeated state), end on the final state.
+ * repeated state), end on the final state or the run's result.
  *
  * Its output: u(k) = amplitude * sin(0.05 k) (amplitude 0: the "none"
  * stabilizer). Every u(k) it sends is written to the answers file as
@@ -18,17 +18,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dds/dds.h"
-#include "stabnet.h"
+#include "cyclone_common.h"
 
-#define CHECK(x)                                                               \
-  do {                                                                         \
-    if ((x) < 0) {                                                             \
-      fprintf(stderr, "cyclone_stabilizer: %s failed: %s\n", #x,              \
-              dds_strretcode(-(x)));                                           \
-      exit(2);                                                                 \
-    }                                                                          \
-  } while (0)
+const char *program_name = "cyclone_stabilizer";
 
 static dds_entity_t status_writer;
 static char service_id[65], kind[33];
@@ -46,20 +38,12 @@ static void announce(stabnet_cosim_ServiceState state, const char *run_id, const
   CHECK(dds_write(status_writer, &s));
 }
 
-/* The QoS of docs/PROTOCOL.md's table. */
-static dds_qos_t *state_qos(void) { /* run control, status: reliable, transient-local, keep last 1 */
-  dds_qos_t *q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
-  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  return q;
-}
-
 int main(int argc, char **argv) {
   if (argc != 7) {
     fprintf(stderr, "usage: cyclone_stabilizer DOMAIN PARTITION SERVICE_ID KIND AMPLITUDE ANSWERS_FILE\n");
     return 2;
   }
+  setvbuf(stdout, NULL, _IONBF, 0); /* progress lines reach the log even if the test kills us */
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const char *partition = argv[2];
   snprintf(service_id, sizeof service_id, "%s", argv[3]);
@@ -71,50 +55,14 @@ int main(int argc, char **argv) {
     return 2;
   }
 
-  const dds_entity_t participant = dds_create_participant(domain, NULL, NULL);
-  CHECK(participant);
-  dds_qos_t *pq = dds_create_qos();
-  dds_qset_partition1(pq, partition);
-  const dds_entity_t publisher = dds_create_publisher(participant, pq, NULL);
-  const dds_entity_t subscriber = dds_create_subscriber(participant, pq, NULL);
-  CHECK(publisher);
-  CHECK(subscriber);
-  dds_delete_qos(pq);
-
-  const dds_entity_t status_topic =
-      dds_create_topic(participant, &stabnet_cosim_ServiceStatus_desc, "stabnet/service_status", NULL, NULL);
-  const dds_entity_t control_topic =
-      dds_create_topic(participant, &stabnet_cosim_RunControl_desc, "stabnet/run_control", NULL, NULL);
-  const dds_entity_t state_topic =
-      dds_create_topic(participant, &stabnet_cosim_PlantState_desc, "stabnet/plant_state", NULL, NULL);
-  const dds_entity_t output_topic =
-      dds_create_topic(participant, &stabnet_cosim_StabilizerOutput_desc, "stabnet/stabilizer_output", NULL, NULL);
-  CHECK(status_topic);
-  CHECK(control_topic);
-  CHECK(state_topic);
-  CHECK(output_topic);
-
-  dds_qos_t *sq = state_qos();
-  status_writer = dds_create_writer(publisher, status_topic, sq, NULL);
-  const dds_entity_t control_reader = dds_create_reader(subscriber, control_topic, sq, NULL);
-  dds_delete_qos(sq);
-  CHECK(status_writer);
-  CHECK(control_reader);
-
+  const stabnet_dds d = stabnet_dds_open(domain, partition);
+  status_writer = stabnet_writer(d.publisher, d.status_topic, stabnet_state_qos());
+  const dds_entity_t control_reader = stabnet_reader(d.subscriber, d.control_topic, stabnet_state_qos());
+  const dds_entity_t result_reader = stabnet_reader(d.subscriber, d.result_topic, stabnet_state_qos());
   /* Per-step topics: the plant's state read best effort (the protocol is
      its own reliability), the output written reliable, volatile. */
-  dds_qos_t *rq = dds_create_qos();
-  dds_qset_reliability(rq, DDS_RELIABILITY_BEST_EFFORT, 0);
-  dds_qset_history(rq, DDS_HISTORY_KEEP_ALL, 0);
-  const dds_entity_t state_reader = dds_create_reader(subscriber, state_topic, rq, NULL);
-  dds_delete_qos(rq);
-  dds_qos_t *wq = dds_create_qos();
-  dds_qset_reliability(wq, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
-  dds_qset_history(wq, DDS_HISTORY_KEEP_ALL, 0);
-  const dds_entity_t output_writer = dds_create_writer(publisher, output_topic, wq, NULL);
-  dds_delete_qos(wq);
-  CHECK(state_reader);
-  CHECK(output_writer);
+  const dds_entity_t state_reader = stabnet_reader(d.subscriber, d.state_topic, stabnet_step_reader_qos());
+  const dds_entity_t output_writer = stabnet_writer(d.publisher, d.output_topic, stabnet_step_writer_qos());
 
   announce(stabnet_cosim_SERVICE_IDLE, "", "");
   const dds_time_t deadline = dds_time() + DDS_SECS(60);
@@ -190,11 +138,19 @@ int main(int argc, char **argv) {
     }
     if (n > 0) dds_return_loan(state_reader, samples, n);
     else dds_sleepfor(DDS_USECS(200));
+    /* The final state travels best effort; the run's result is reliable. */
+    void *results[4] = {NULL};
+    dds_sample_info_t rinfo[4];
+    const dds_return_t nr = dds_take(result_reader, results, rinfo, 4, 4);
+    CHECK(nr);
+    for (int i = 0; i < nr; ++i)
+      if (rinfo[i].valid_data && strcmp(((const stabnet_cosim_RunResult *)results[i])->run_id, run_id) == 0) done = 1;
+    if (nr > 0) dds_return_loan(result_reader, results, nr);
   }
   fclose(answers);
   announce(stabnet_cosim_SERVICE_IDLE, run_id, "events 0");
   printf("cyclone_stabilizer %s: run %s ended, %lu steps answered, %lu repeated\n", service_id, run_id, steps, repeats);
   dds_sleepfor(DDS_MSECS(500)); /* let the last status and output reach the others */
-  dds_delete(participant);
+  dds_delete(d.participant);
   return 0;
 }

@@ -1,0 +1,53 @@
+// Replays a record written by cyclone_plant (k, time, dw, pe, vt, u(k) per
+// line, %.17g) through the scenario's stabilizer called in process
+// (stabilizers::makeStabilizer, as stabnet's plant service's direct mode
+// does) and checks that every u(k) the stabilizer service answered over DDS
+// is the same to the last bit. Exit 0: all equal; 1: a difference or a bad
+// record (named by its line).
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "plant/config/scenario.h"
+#include "stabilizers/registry.h"
+
+int main(int argc, char** argv) {
+    if (argc != 3) {
+        std::cerr << "usage: stabnet_cpss_replay SCENARIO RECORD\n";
+        return 2;
+    }
+    const stabnet::plant::Scenario sc = stabnet::plant::loadScenario(argv[1]);
+    auto stabilizer = stabnet::stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS);
+    std::ifstream in(argv[2]);
+    std::string line;
+    long n = 0, lineNo = 0;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        std::istringstream fields(line);
+        unsigned long long k = 0;
+        std::string t, dw, pe, vt, u;
+        if (!(fields >> k >> t >> dw >> pe >> vt >> u) || k != static_cast<unsigned long long>(n)) {
+            std::cerr << argv[2] << ":" << lineNo << ": expected step " << n << " and five numbers\n";
+            return 1;
+        }
+        const stabnet::stabilizers::StabilizerInput input{k, std::strtod(t.c_str(), nullptr), std::strtod(dw.c_str(), nullptr),
+                                                          std::strtod(pe.c_str(), nullptr), std::strtod(vt.c_str(), nullptr)};
+        const double expected = stabilizer->step(input);
+        const double got = std::strtod(u.c_str(), nullptr);
+        if (std::memcmp(&expected, &got, sizeof got) != 0) {
+            std::fprintf(stderr, "%s:%ld: step %llu: the service answered %.17g, in process %.17g\n", argv[2], lineNo, k, got,
+                         expected);
+            return 1;
+        }
+        ++n;
+    }
+    if (n == 0) {
+        std::cerr << argv[2] << ": no steps\n";
+        return 1;
+    }
+    std::printf("all %ld answers of the stabilizer service equal the in-process stabilizer's, bit for bit\n", n);
+    return 0;
+}
