@@ -10,10 +10,16 @@ set_target_properties(stabnet_cyclone_stabilizer PROPERTIES UNITY_BUILD OFF C_ST
 # Warnings are errors in our file; the generated one is Cyclone's.
 set_source_files_properties(cyclone_stabilizer.c cyclone_common.c PROPERTIES COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Werror")
 target_link_libraries(stabnet_cyclone_stabilizer PRIVATE stabnet_cyclone_types CycloneDDS::ddsc m)
+# ... and a recorder of stabnet/plant_record beside stabnet's own controller.
+add_executable(stabnet_cyclone_recorder cyclone_recorder.c cyclone_common.c)
+set_target_properties(stabnet_cyclone_recorder PROPERTIES UNITY_BUILD OFF C_STANDARD 11 C_STANDARD_REQUIRED ON)
+set_source_files_properties(cyclone_recorder.c PROPERTIES COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Werror")
+target_link_libraries(stabnet_cyclone_recorder PRIVATE stabnet_cyclone_types CycloneDDS::ddsc)
 
 add_test(NAME interop_cyclone_stabilizer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_stabilizer_test.sh $<TARGET_FILE:stabnet>
-                 $<TARGET_FILE:stabnet_cyclone_stabilizer> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+                 $<TARGET_FILE:stabnet_cyclone_stabilizer> $<TARGET_FILE:stabnet_cyclone_recorder>
+                 ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(interop_cyclone_stabilizer PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 
 # ... and as a third-party plant and controller driving stabnet's CPSS
