@@ -22,14 +22,12 @@ namespace {
 // One thread drives at a time; a call that finds another driving (or itself,
 // re-entered from inside its write) only hands its samples to the gate.
 // The step readers are best effort: the protocol is its own reliability. A
-// state whose answers are missing after kRetransmitAfter is published again
+// state whose answers are missing after cosim.retransmit_after (default
+// 20 ms) is published again
 // (a stabilizer answers a repeated state with the same u(k), without
 // stepping its model), until the run's stabilizer timeout ends the run.
 class LockstepDriver {
 public:
-    // An answer missing this long after the state was sent: send it again.
-    // Loopback answers take tens of microseconds; a lost sample is rare.
-    static constexpr Clock::duration kRetransmitAfter = std::chrono::milliseconds(20);
 
     using StateWriter = dds::Writer<cosim::PlantState, cosim::PlantStatePubSubType>;
     using OutputReader = dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType>;
@@ -42,7 +40,9 @@ public:
                    OutputReader& outputs, RecordWriter& record)
         : runId_(runId), plant_(plant), gate_(gate), states_(states), outputs_(outputs), record_(record),
           timeout_(std::chrono::duration_cast<Clock::duration>(
-              std::chrono::duration<double>(plant.scenario().cosim.stabilizerTimeoutS))) {
+              std::chrono::duration<double>(plant.scenario().cosim.stabilizerTimeoutS))),
+          retransmitAfter_(std::chrono::duration_cast<Clock::duration>(
+              std::chrono::duration<double>(plant.scenario().cosim.retransmitAfterS))) {
         chunk_.run_id(runId_.c_str());
         chunk_.rows().reserve(kRecordRows);
     }
@@ -65,7 +65,7 @@ public:
             if (done_ || driving_) continue;  // a driver busy integrating is not a silent stabilizer
             const bool stop = stopRequested();
             const auto now = Clock::now();
-            if (!stop && now - lastSent_ < kRetransmitAfter) continue;
+            if (!stop && now - lastSent_ < retransmitAfter_) continue;
             if (!stop && now - stepStarted_ <= timeout_) {
                 // Take whatever is there even if no handler ran (a missed
                 // notification), then, if an answer is still missing, publish
@@ -167,6 +167,10 @@ private:
     OutputReader& outputs_;
     RecordWriter& record_;
     const Clock::duration timeout_;
+    // An answer missing this long after the state was sent: send it again.
+    // Loopback answers take tens of microseconds; a lost sample is rare.
+    // Checked every 5 ms (the service thread's wait).
+    const Clock::duration retransmitAfter_;
     std::mutex m_;
     std::condition_variable cv_;
     bool driving_ = false;

@@ -262,6 +262,11 @@ void readCosim(MapReader& r, Scenario& sc) {
     else r.failAt("bad_value_policy", "must be hold_zero or hold_last, got '" + policy + "'");
     c.stabilizerTimeoutS = r.number("timeout", 10.0);
     if (!(c.stabilizerTimeoutS > 0.0)) r.failAt("timeout", "must be > 0 s");
+    // 20 ms suits one host or a LAN; across a slow link a longer wait saves
+    // states sent again only because the answer was still on its way.
+    c.retransmitAfterS = r.number("retransmit_after", 0.02);
+    if (!(c.retransmitAfterS >= 0.001 && c.retransmitAfterS < c.stabilizerTimeoutS))
+        r.failAt("retransmit_after", "must lie in [0.001 s, timeout), got " + fmtValue(c.retransmitAfterS));
     if (auto node = r.optionalChild("stabilizer")) {
         MapReader st(*node, r.field("stabilizer"), r.file());
         c.stabilizer.kind = lower(st.text("kind"));

@@ -42,6 +42,7 @@ struct CosimSettings {
     double outputLimitPu = 1.0;          // |u| above this is out of range
     enum class BadValuePolicy { HoldZero, HoldLast } badValuePolicy = BadValuePolicy::HoldZero;
     double stabilizerTimeoutS = 10.0;    // no answer for this long aborts the run
+    double retransmitAfterS = 0.02;      // an answer missing this long: the plant sends its state again
     stabilizers::StabilizerConfig stabilizer;
 };
 

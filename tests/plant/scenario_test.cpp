@@ -144,3 +144,12 @@ TEST(ScenarioFile, CosimExchangeStepOutOfRangeIsAnError) {
     const std::string y = t.str() + "cosim: {exchange_step: 0.5}\n";
     expectError(y, "cosim.exchange_step", "must lie in [1e-4, 0.1]", lineOf(y, "cosim:"));
 }
+
+TEST(ScenarioFile, CosimRetransmitAfterIsReadAndMustBeShorterThanTheTimeout) {
+    ScenarioText t;
+    t.pss = "{model: none}";
+    EXPECT_DOUBLE_EQ(parseScenario(t.str() + "cosim: {retransmit_after: 0.25}\n", "ok.yaml").cosim.retransmitAfterS, 0.25);
+    EXPECT_DOUBLE_EQ(parseScenario(t.str() + "cosim: {exchange_step: 0.01}\n", "ok.yaml").cosim.retransmitAfterS, 0.02);
+    const std::string y = t.str() + "cosim: {timeout: 1, retransmit_after: 2}\n";
+    expectError(y, "cosim.retransmit_after", "must lie in [0.001 s, timeout)", lineOf(y, "cosim:"));
+}
