@@ -7,21 +7,9 @@
 set -euo pipefail
 STABNET=$1
 SCENARIO=$2
-WORK=$(mktemp -d)
+source "$(dirname "$0")/../processes.sh"  # WORK, pids, the exit trap
 PARTITION="mp-test-$$"
 DOMAIN=23
-pids=()
-cleanup() {
-  rc=$?
-  if [ $rc -ne 0 ]; then
-    for f in "$WORK"/*.log; do echo "== $f"; cat "$f"; done
-    [ -f "$WORK/external/cosim_cpss_a_summary.json" ] && cat "$WORK/external/cosim_cpss_a_summary.json"
-  fi
-  for p in "${pids[@]:-}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
 
 timeout 60 "$STABNET" plant --once --local --domain $DOMAIN --partition "$PARTITION" --id mp-plant > "$WORK/plant.log" 2>&1 &
 pids+=($!)

@@ -7,18 +7,9 @@
 set -euo pipefail
 STABNET=$1
 SRC=$2
-WORK=$(mktemp -d)
+source "$(dirname "$0")/../processes.sh"  # WORK, pids, the exit trap
 PARTITION="ann-test-$$"
 DOMAIN=24
-pids=()
-cleanup() {
-  rc=$?
-  if [ $rc -ne 0 ]; then for f in "$WORK"/*.log; do [ -f "$f" ] && { echo "== $f"; cat "$f"; }; done; fi
-  for p in "${pids[@]:-}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
 
 timeout 60 "$STABNET" identify "$SRC/scenarios/kharrazi2015_identification.yaml" --out "$WORK/id.csv" > "$WORK/identify.log"
 timeout 60 "$STABNET" train-identifier --data "$WORK/id.csv" --out "$WORK/model/identifier.json" --max-epochs 40 --quiet \
