@@ -336,7 +336,10 @@ int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, d
         rates[Direct].push_back(directLockstep(sc));
         rates[LockEmbedded].push_back(fullLockstep(sc, "bench-le-" + r, false, stabnetExe));
         rates[LockProc].push_back(fullLockstep(sc, "bench-lp-" + r, true, stabnetExe));
-        if (repetitions > 1) std::printf("  repetition %d of %d done\n", rep + 1, repetitions);
+        std::printf("  repetition %d of %d: UDP %.0f, DDS %.0f / %.0f, lockstep in process %.0f, embedded %.0f, "
+                    "process to process %.0f per second\n",
+                    rep + 1, repetitions, rates[Udp].back(), rates[DdsProc].back(), rates[DdsThread].back(),
+                    rates[Direct].back(), rates[LockEmbedded].back(), rates[LockProc].back());
     }
     if (rates[LockProc].empty()) return 1;  // stopped before the first repetition ended
     static const char* const names[Count] = {"UDP ping-pong", "DDS ping-pong process to process", "DDS ping-pong threads",
