@@ -112,6 +112,23 @@ double udpPingPong(int n) {
 constexpr auto kPingStall = std::chrono::seconds(2);
 constexpr auto kEchoIdle = std::chrono::seconds(15);
 
+// Waits on cv (lock held) until count reaches target, or count has not moved
+// for `idle`, or a stop is requested. The handlers notify only at the end,
+// so progress is looked at every 100 ms.
+template <class Count>
+void waitWhileProgressing(std::unique_lock<std::mutex>& lock, std::condition_variable& cv, const Count& count,
+                          Count target, Clock::duration idle) {
+    Count seen = count;
+    auto lastProgress = Clock::now();
+    while (count < target && Clock::now() - lastProgress < idle && !services::stopRequested()) {
+        cv.wait_for(lock, std::chrono::milliseconds(100));
+        if (count != seen) {
+            seen = count;
+            lastProgress = Clock::now();
+        }
+    }
+}
+
 // Answers n plant states with stabilizer outputs, from the reader's handler
 // as the stabilizer service does: the transport only.
 void ddsEcho(const services::dds::ConnectionSettings& settings, int n) {
@@ -139,15 +156,7 @@ void ddsEcho(const services::dds::ConnectionSettings& settings, int n) {
         // Ends when n are answered, or when nothing has come for kEchoIdle
         // (the pinging side failed, or gave up on a lost sample).
         std::unique_lock<std::mutex> lock(m);
-        int seen = -1;
-        auto lastProgress = Clock::now();
-        while (answered < n && Clock::now() - lastProgress < kEchoIdle && !services::stopRequested()) {
-            cv.wait_for(lock, std::chrono::milliseconds(100));
-            if (answered != seen) {
-                seen = answered;
-                lastProgress = Clock::now();
-            }
-        }
+        waitWhileProgressing(lock, cv, answered, n, kEchoIdle);
     }
     in.setHandler({});
 }
@@ -225,15 +234,7 @@ double ddsPingPong(const std::string& partition, int n, bool otherProcess, const
             std::unique_lock<std::mutex> lock(m);
             driving = true;
             driveLocked(lock);
-            std::uint64_t seen = 0;
-            auto lastProgress = Clock::now();
-            while (answered < total && Clock::now() - lastProgress < kPingStall && !services::stopRequested()) {
-                cv.wait_for(lock, std::chrono::milliseconds(100));
-                if (answered != seen) {
-                    seen = answered;
-                    lastProgress = Clock::now();
-                }
-            }
+            waitWhileProgressing(lock, cv, answered, total, kPingStall);
             // Only a complete ping-pong is a measurement.
             if (answered == total) rate = static_cast<double>(answered) / std::chrono::duration<double>(Clock::now() - t0).count();
             else std::fprintf(stderr, "stabnet bench cosim: the DDS ping-pong stalled after %llu of %llu round trips\n",

@@ -79,14 +79,20 @@ std::mutex& serviceErrorMutex() {
     return m;
 }
 
+// An id of at most maxSize characters: a longer one is cut and ends with a
+// hash of the whole (up to 12 characters, '#' included), so that ids which
+// differ only at the end stay apart.
+std::string boundedId(const std::string& id, std::size_t maxSize) {
+    if (id.size() <= maxSize) return id;
+    return id.substr(0, maxSize - 12) + "#" + std::to_string(std::hash<std::string>{}(id) % 100000000000ull);
+}
+
 // The id under which a trained model travels on the model_parameters topic:
 // the experiment, seed and variant, then this session's tag (new models are
 // never confused with an earlier session's, which long-lived services still
 // hold). At most 48 characters, so that episode suffixes fit in the 64.
 std::string modelIdOf(const Experiment& x, std::uint64_t seed, const std::string& variant, const std::string& session) {
-    std::string id = x.name + "/seed" + std::to_string(seed) + "/" + variant + session;
-    if (id.size() > 48) id = id.substr(0, 36) + "#" + std::to_string(std::hash<std::string>{}(id) % 100000000000ull);
-    return id;
+    return boundedId(x.name + "/seed" + std::to_string(seed) + "/" + variant + session, 48);
 }
 
 // Publishes model directories (identifier + controller JSON together) on the
@@ -335,8 +341,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                 // travel in a training job, the identifier comes back on
                 // model_parameters.
                 const std::string service = phaseController->idleStabilizer("ann", std::chrono::seconds(10));
-                std::string jobId = x.name + "/seed" + std::to_string(seed) + "/identifier" + session;
-                if (jobId.size() > 64) jobId = jobId.substr(0, 40) + "#" + std::to_string(std::hash<std::string>{}(jobId) % 100000000000ull);
+                const std::string jobId = boundedId(x.name + "/seed" + std::to_string(seed) + "/identifier" + session, 64);
                 say("identifier", "seed " + std::to_string(seed) + ": training on service " + service + " over DDS");
                 cosim::TrainingJob job;
                 job.job_id(jobId.c_str());

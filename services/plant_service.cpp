@@ -23,12 +23,15 @@ namespace {
 // re-entered from inside its write) only hands its samples to the gate.
 // The step readers are best effort: the protocol is its own reliability. A
 // state whose answers are missing after cosim.retransmit_after (default
-// 20 ms) is published again
-// (a stabilizer answers a repeated state with the same u(k), without
-// stepping its model), until the run's stabilizer timeout ends the run.
+// 20 ms) is published again (a stabilizer answers a repeated state with the
+// same u(k), without stepping its model), until the run's stabilizer
+// timeout ends the run.
+Clock::duration clockDuration(double seconds) {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
+
 class LockstepDriver {
 public:
-
     using StateWriter = dds::Writer<cosim::PlantState, cosim::PlantStatePubSubType>;
     using OutputReader = dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType>;
     using RecordWriter = dds::Writer<cosim::PlantRecord, cosim::PlantRecordPubSubType>;
@@ -39,10 +42,8 @@ public:
     LockstepDriver(const std::string& runId, LockstepPlant& plant, OutputGate& gate, StateWriter& states,
                    OutputReader& outputs, RecordWriter& record)
         : runId_(runId), plant_(plant), gate_(gate), states_(states), outputs_(outputs), record_(record),
-          timeout_(std::chrono::duration_cast<Clock::duration>(
-              std::chrono::duration<double>(plant.scenario().cosim.stabilizerTimeoutS))),
-          retransmitAfter_(std::chrono::duration_cast<Clock::duration>(
-              std::chrono::duration<double>(plant.scenario().cosim.retransmitAfterS))) {
+          timeout_(clockDuration(plant.scenario().cosim.stabilizerTimeoutS)),
+          retransmitAfter_(clockDuration(plant.scenario().cosim.retransmitAfterS)) {
         chunk_.run_id(runId_.c_str());
         chunk_.rows().reserve(kRecordRows);
     }

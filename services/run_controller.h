@@ -29,6 +29,14 @@ struct RunReport {
     std::string stabilizerEventSummary;  // their text (truncated to the status message's 255 characters)
 };
 
+// '@' and 8 random hex digits: appended to the ids of runs, training jobs
+// and models, it makes them new for every run and every experiment session.
+// Commands, results and models are transient-local, so a service that lives
+// across sessions still holds the last session's samples under the old ids;
+// a reused id would bring those back (docs/PROTOCOL.md). Drawn per thread
+// (controllers run in parallel in the orchestrator).
+std::string uniqueTag();
+
 class RunController {
 public:
     explicit RunController(const dds::ConnectionSettings& settings, std::string controllerId = "stabnet-controller");

@@ -27,14 +27,6 @@ inline const std::string kTrainingJob = "stabnet/training_job";
 
 inline const std::string kStabnetVersion = "0.1.0";
 
-// '@' and 8 random hex digits: appended to the ids of runs, training jobs
-// and models, it makes them new for every run and every experiment session.
-// Commands, results and models are transient-local, so a service that lives
-// across sessions still holds the last session's samples under the old ids;
-// a reused id would bring those back (docs/PROTOCOL.md). Drawn per thread
-// (controllers run in parallel in the orchestrator).
-std::string uniqueTag();
-
 // Ids travel as bounded strings: refuse what would be truncated.
 inline void checkId(const std::string& id, const char* what) {
     if (id.empty() || id.size() > 64) throw std::invalid_argument(std::string(what) + " must be 1 to 64 characters: '" + id + "'");

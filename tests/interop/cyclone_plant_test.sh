@@ -14,7 +14,7 @@ SCENARIO=$4
 source "$(dirname "$0")/../processes.sh"  # WORK, pids, the exit trap
 DOMAIN=28
 PARTITION="interop-plant-$$"
-export CYCLONEDDS_URI='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100</MaxAutoParticipantIndex><SPDPInterval>1s</SPDPInterval><Peers><Peer Address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+source "$(dirname "$0")/cyclone_loopback.sh"  # CYCLONEDDS_URI: 127.0.0.1 only
 
 timeout 60 "$STABNET" stabilizer --kind cpss --once --local --domain $DOMAIN --partition "$PARTITION" --id interop-cpss > "$WORK/stabilizer.log" 2>&1 &
 service=$!

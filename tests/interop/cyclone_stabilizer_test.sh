@@ -18,7 +18,7 @@ CYCLONE_RECORDER=$3
 SCENARIO=$4
 source "$(dirname "$0")/../processes.sh"  # WORK, pids, the exit trap
 DOMAIN=27
-export CYCLONEDDS_URI='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100</MaxAutoParticipantIndex><SPDPInterval>1s</SPDPInterval><Peers><Peer Address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+source "$(dirname "$0")/cyclone_loopback.sh"  # CYCLONEDDS_URI: 127.0.0.1 only
 
 # The scenario with the "none" stabilizer: the kind the Cyclone program announces.
 sed 's/^  stabilizer: {kind: [a-z]*.*/  stabilizer: {kind: none}/; s/^name: .*/name: interop_none/' "$SCENARIO" > "$WORK/none.yaml"
