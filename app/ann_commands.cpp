@@ -47,7 +47,7 @@ json errorJson(const ann::PredictionError& e) {
 }
 
 int identify(const IdentifyOptions& o) {
-    const plant::Scenario sc = plant::loadScenario(o.scenario);
+    const config::Scenario sc = config::loadScenario(o.scenario);
     orchestrator::IdentificationSignal spec = o.spec;
     spec.kind = o.signal == "prbs" ? orchestrator::IdentificationSignal::Kind::Prbs
                                    : orchestrator::IdentificationSignal::Kind::Multisine;
@@ -105,7 +105,7 @@ int trainIdentifier(const TrainIdOptions& o) {
     }
     if (!o.validate.empty()) {
         // The validation disturbance, with the stabilizer its cosim section names driving UPSS.
-        const plant::Scenario sc = plant::loadScenario(o.validate);
+        const config::Scenario sc = config::loadScenario(o.validate);
         auto stabilizer = stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS);
         const ann::Dataset v = orchestrator::recordRun(sc, *stabilizer);
         const auto oneStep = id.oneStepError(v);
@@ -124,7 +124,7 @@ int trainIdentifier(const TrainIdOptions& o) {
 int trainController(const TrainNcOptions& o) {
     const ann::NarxIdentifier id = ann::loadIdentifier(o.identifier);
     orchestrator::ControllerTrainingPlan plan = o.plan;
-    for (const auto& f : o.scenarios) plan.disturbances.push_back(plant::loadScenario(f));
+    for (const auto& f : o.scenarios) plan.disturbances.push_back(config::loadScenario(f));
     std::vector<orchestrator::EpisodeResult> episodes;
     std::vector<orchestrator::TrainingLogRow> log;
     const ann::NeuralController nc = orchestrator::trainController(id, plan, episodes, &log, [](const orchestrator::EpisodeResult& r) {

@@ -252,7 +252,7 @@ double ddsPingPong(const std::string& partition, int n, bool otherProcess, const
 
 // Full lockstep steps per second (plant integration + CPSS), from the
 // first state to the last as the controller sees them.
-double fullLockstep(const plant::Scenario& sc, const std::string& partition, bool otherProcesses,
+double fullLockstep(const config::Scenario& sc, const std::string& partition, bool otherProcesses,
                     const std::string& stabnetExe) {
     const auto s = benchSettings(partition);
     std::vector<pid_t> children;
@@ -305,7 +305,7 @@ double fullLockstep(const plant::Scenario& sc, const std::string& partition, boo
     return static_cast<double>(r.steps) / r.lockstepWallS;
 }
 
-double directLockstep(const plant::Scenario& sc) {
+double directLockstep(const config::Scenario& sc) {
     const auto t0 = Clock::now();
     const auto r = services::runDirect(sc, nullptr);
     (void)r;
@@ -315,7 +315,7 @@ double directLockstep(const plant::Scenario& sc) {
 }  // namespace
 
 int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, double tEndS, int n, int repetitions) {
-    plant::Scenario sc = plant::loadScenario(scenarioFile);
+    config::Scenario sc = config::loadScenario(scenarioFile);
     // Long enough that the run's start and end (and the recorder's 1 ms
     // polling) are a small part of the measured time.
     sc.simulation.tEndS = tEndS;

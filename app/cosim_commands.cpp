@@ -49,7 +49,7 @@ void installSignalHandlers() {
 }
 
 int runCommand(const RunOptions& o) {
-    const plant::Scenario sc = plant::loadScenario(o.scenarioFile);
+    const config::Scenario sc = config::loadScenario(o.scenarioFile);
     fs::create_directories(o.outDir);
     const std::string csvPath = (fs::path(o.outDir) / (sc.name + ".csv")).string();
     plant::TraceCsv csv(csvPath);

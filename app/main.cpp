@@ -12,10 +12,10 @@
 #include "app/ann_commands.h"
 #include "app/bench_cosim.h"
 #include "app/orchestrate_command.h"
-#include "orchestrator/experiment.h"
+#include "config/experiment.h"
 #include "app/cosim_commands.h"
 #include "plant/trace_csv.h"
-#include "plant/config/scenario.h"
+#include "config/scenario.h"
 #include "plant/modal.h"
 
 namespace fs = std::filesystem;
@@ -31,8 +31,8 @@ json outputsJson(const plant::PlantOutputs& o) {
 }
 
 int simulate(const std::string& file, const std::string& outDir) {
-    const plant::Scenario sc = plant::loadScenario(file);
-    auto sim = plant::buildSimulation(sc);
+    const config::Scenario sc = config::loadScenario(file);
+    auto sim = config::buildSimulation(sc);
     fs::create_directories(outDir);
     const std::string csvPath = (fs::path(outDir) / (sc.name + ".csv")).string();
     plant::TraceCsv csv(csvPath);
@@ -71,8 +71,8 @@ int simulate(const std::string& file, const std::string& outDir) {
 }
 
 int modal(const std::string& file, bool asJson) {
-    const plant::Scenario sc = plant::loadScenario(file);
-    auto p = plant::buildPlant(sc);
+    const config::Scenario sc = config::loadScenario(file);
+    auto p = config::buildPlant(sc);
     const plant::ModalResult m = plant::analyseModes(*p, p->initialState(), p->stateNames());
     auto topParticipants = [&](const plant::Mode& mode, std::size_t count) {
         std::vector<std::pair<double, std::string>> list;
@@ -225,7 +225,7 @@ int main(int argc, char** argv) {
         if (*sim) return simulate(simFile, outDir);
         if (*mod) return modal(modFile, asJson);
         if (*orch) return app::orchestrateCommand(experimentFile, orchOut, jobs, !noFigures, orchMode, dds);
-        if (*run && (runOptions.scenarioFile.empty() || orchestrator::isExperimentFile(runOptions.scenarioFile))) {
+        if (*run && (runOptions.scenarioFile.empty() || config::isExperimentFile(runOptions.scenarioFile))) {
             const std::string file = runOptions.scenarioFile.empty() ? app::defaultExperimentFile() : runOptions.scenarioFile;
             return app::orchestrateCommand(file, run->count("--out") ? runOptions.outDir : "", jobs, !noFigures, mode, dds);
         }

@@ -20,7 +20,7 @@ std::string defaultExperimentFile() {
 int orchestrateCommand(const std::string& file, const std::string& outDir, int jobs, bool figures, const std::string& mode,
                        const services::dds::ConnectionSettings& dds) {
     const auto t0 = std::chrono::steady_clock::now();
-    const orchestrator::Experiment x = orchestrator::loadExperiment(file);
+    const config::Experiment x = config::loadExperiment(file);
     orchestrator::OrchestratorOptions o;
     o.runDir = outDir.empty() ? "out/" + x.name : outDir;
     o.jobs = jobs;

@@ -1,7 +1,7 @@
 add_executable(stabnet_plant_bench plant_bench.cpp)
 target_include_directories(stabnet_plant_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_plant_bench PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(stabnet_plant_bench PRIVATE stabnet_plant benchmark::benchmark stabnet_warnings)
+target_link_libraries(stabnet_plant_bench PRIVATE stabnet_config benchmark::benchmark stabnet_warnings)
 set_target_properties(stabnet_plant_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 add_executable(stabnet_ann_bench ann_bench.cpp)

@@ -17,7 +17,7 @@ namespace {
 
 const Dataset& smibRecord() {
     static const Dataset d = [] {
-        const plant::Scenario sc = plant::loadScenario(STABNET_SOURCE_DIR "/scenarios/kharrazi2015_identification.yaml");
+        const config::Scenario sc = config::loadScenario(STABNET_SOURCE_DIR "/scenarios/kharrazi2015_identification.yaml");
         return orchestrator::runIdentification(sc, orchestrator::IdentificationSignal{});
     }();
     return d;

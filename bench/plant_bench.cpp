@@ -3,9 +3,10 @@
 // time on one core (docs/PERFORMANCE.md).
 #include <benchmark/benchmark.h>
 
-#include "plant/config/scenario.h"
+#include "config/scenario.h"
 
 using namespace stabnet::plant;
+using namespace stabnet::config;
 
 namespace {
 Scenario scenarioA() {

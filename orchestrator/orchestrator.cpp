@@ -15,6 +15,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "orchestrator/phases.h"
 #include "orchestrator/report.h"
 #include "plant/trace_csv.h"
 #include "services/lockstep.h"
@@ -61,14 +62,14 @@ std::string fmt(double v) {
     return s.str();
 }
 
-std::vector<double> disturbanceTimes(const plant::Scenario& sc) {
+std::vector<double> disturbanceTimes(const config::Scenario& sc) {
     std::vector<double> t;
     for (const auto& e : sc.events)
         if (e.type != plant::Event::Type::ClearFault && (t.empty() || e.tS > t.back() + 1e-9)) t.push_back(e.tS);
     return t;
 }
 
-double limitOf(const StabilizerEntry& e, double annLimit) {
+double limitOf(const config::StabilizerEntry& e, double annLimit) {
     if (e.kind == "cpss") return std::max(std::abs(e.leadLag->vsMaxPu), std::abs(e.leadLag->vsMinPu));
     if (e.kind == "ann") return annLimit;
     return 0.0;
@@ -91,7 +92,7 @@ std::string boundedId(const std::string& id, std::size_t maxSize) {
 // the experiment, seed and variant, then this session's tag (new models are
 // never confused with an earlier session's, which long-lived services still
 // hold). At most 48 characters, so that episode suffixes fit in the 64.
-std::string modelIdOf(const Experiment& x, std::uint64_t seed, const std::string& variant, const std::string& session) {
+std::string modelIdOf(const config::Experiment& x, std::uint64_t seed, const std::string& variant, const std::string& session) {
     return boundedId(x.name + "/seed" + std::to_string(seed) + "/" + variant + session, 48);
 }
 
@@ -161,25 +162,16 @@ std::string episodeModelId(const std::string& base, int n) {
 
 // A training episode's scenario: the neural stabilizer learns online and
 // publishes what it learnt as `publishId`.
-plant::Scenario withTraining(const plant::Scenario& sc, const ann::ControllerTrainingSettings& t, const std::string& publishId) {
-    YAML::Node root = YAML::Load(sc.text);
-    YAML::Node n;
-    n["horizon"] = t.horizon;
-    n["learning_rate"] = t.learningRate;
-    n["effort_weight"] = t.effortWeight;
-    n["omega_ref"] = t.omegaRefPu;
-    n["gradient_clip"] = t.gradientClip;
-    n["publish_model_id"] = publishId;
-    root["cosim"]["stabilizer"]["training"] = n;
-    YAML::Emitter out;
-    out.SetDoublePrecision(17);
-    out << root;
-    return plant::parseScenario(out.c_str(), sc.sourceFile + " (training episode)");
+config::Scenario withTraining(const config::Scenario& sc, const ann::ControllerTrainingSettings& t, const std::string& publishId) {
+    stabilizers::StabilizerConfig learner = sc.cosim.stabilizer;
+    learner.onlineTraining = t;
+    learner.publishModelId = publishId;
+    return config::withStabilizer(sc, learner, "(training episode)");
 }
 
 }  // namespace
 
-OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o, const ProgressSink& progress) {
+OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOptions& o, const ProgressSink& progress) {
     auto say = [&](const std::string& phase, const std::string& detail, double f = -1.0) {
         if (progress) progress(phase, detail, f);
     };
@@ -199,7 +191,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     // stabilizers, so two workers never pick the same idle service), and in
     // embedded mode the services started here. Phases 1-3 run on worker 0's
     // partition, phase 4 on all.
-    const plant::Scenario identificationBase = plant::loadScenario(x.identificationScenario);
+    const config::Scenario identificationBase = config::loadScenario(x.identificationScenario);
     std::vector<std::string> kinds{identificationBase.cosim.stabilizer.kind};
     if (!x.variants.empty() && kinds.front() != "ann") kinds.push_back("ann");  // the training episodes
     for (const auto& st : x.stabilizers)
@@ -301,7 +293,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
             if (overDds) {
                 // The plant service runs it, the stabilizer service plays the
                 // signal (it travels in the scenario); the record streams back.
-                const plant::Scenario sc = withExcitation(identificationBase, signal);
+                const config::Scenario sc = withExcitation(identificationBase, signal);
                 std::vector<services::StepState> states;
                 const auto r = phaseController->execute(sc, "identification-seed" + std::to_string(seed),
                                                         [&](const services::StepState& st) { states.push_back(st); });
@@ -371,10 +363,10 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
             }
             // Validation on the first validation scenario, its UPSS from the CPSS when the
             // experiment has one (the study's interface), else none.
-            StabilizerEntry driver{"none", "none", std::nullopt, "", {}};
+            config::StabilizerEntry driver{"none", "none", std::nullopt, "", {}};
             for (const auto& e : x.stabilizers)
                 if (e.kind == "cpss") driver = e;
-            const plant::Scenario vsc = composeScenario(x.validationScenarios.front(), OperatingPoint{}, "ni_validation", &driver);
+            const config::Scenario vsc = config::composeScenario(x.validationScenarios.front(), config::SweepPoint{}, "ni_validation", &driver);
             ann::Dataset v;
             if (overDds) {
                 std::vector<services::StepState> states;
@@ -429,9 +421,9 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                 va.training = ann::readModel((vd / "controller.json").string())["training"];
             } else {
                 ControllerTrainingPlan plan;
-                StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+                config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
                 for (const auto& f : x.trainingScenarios)
-                    plan.disturbances.push_back(composeScenario(f, OperatingPoint{}, fs::path(f).stem().string(), &none));
+                    plan.disturbances.push_back(config::composeScenario(f, config::SweepPoint{}, fs::path(f).stem().string(), &none));
                 plan.episodes = x.episodes;
                 plan.training = v.training;
                 plan.upssMinPu = -x.upssLimitPu;
@@ -462,7 +454,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     std::string modelIn = episodeModelId(base, 0);
                     publishers.front()->publishDocument(modelIn, {{"identifier", ann::toJson(identifier)},
                                                                   {"controller", ann::toJson(start)}});
-                    StabilizerEntry learner{"ann", "ann", std::nullopt, "", {}};
+                    config::StabilizerEntry learner{"ann", "ann", std::nullopt, "", {}};
                     learner.assurance.supervisorEnabled = false;  // it learns unsupervised and unlimited, as in process
                     learner.assurance.rateLimitPuPerS = 0.0;
                     int n = 0;
@@ -471,8 +463,8 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                         for (const auto& f : x.trainingScenarios) {
                             const std::string modelOut = episodeModelId(base, ++n);
                             const std::string runName = "train-" + std::to_string(seed) + "-" + v.name + "-" + std::to_string(n);
-                            const plant::Scenario sc = withTraining(
-                                composeScenario(f, OperatingPoint{}, fs::path(f).stem().string(), &learner, "", modelIn),
+                            const config::Scenario sc = withTraining(
+                                config::composeScenario(f, config::SweepPoint{}, fs::path(f).stem().string(), &learner, "", modelIn),
                                 v.training, modelOut);
                             EpisodeResult r;
                             r.episode = ep;
@@ -536,7 +528,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     // 4. Closed-loop validation: one job per run.
     struct Job {
         RunRecord record;
-        plant::Scenario scenario;
+        config::Scenario scenario;
     };
     std::vector<Job> jobs;
     for (const auto& point : x.points)
@@ -555,7 +547,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     if (r.name.size() > 64) r.name = r.name.substr(0, 47) + "_" + std::to_string(std::hash<std::string>{}(r.name) % 10000000000000000ull);
                     r.upssLimitPu = limitOf(st, x.upssLimitPu);
                     const std::string modelId = seed && o.mode != OrchestratorOptions::Mode::Direct ? modelIdOf(x, seed, st.variant, session) : "";
-                    jobs.push_back({r, composeScenario(file, point, r.name, &st, modelDir, modelId)});
+                    jobs.push_back({r, config::composeScenario(file, point, r.name, &st, modelDir, modelId)});
                 };
                 if (st.kind != "ann") {
                     add(0, "");

@@ -22,7 +22,7 @@
 #include <functional>
 #include <string>
 
-#include "orchestrator/experiment.h"
+#include "config/experiment.h"
 #include "services/dds/participant.h"
 
 namespace stabnet::orchestrator {
@@ -51,6 +51,6 @@ struct OrchestratorResult {
 // Progress: one line per event; `fraction` in [0, 1] of the current phase, or < 0.
 using ProgressSink = std::function<void(const std::string& phase, const std::string& detail, double fraction)>;
 
-OrchestratorResult orchestrate(const Experiment& experiment, const OrchestratorOptions& options, const ProgressSink& progress);
+OrchestratorResult orchestrate(const config::Experiment& experiment, const OrchestratorOptions& options, const ProgressSink& progress);
 
 }  // namespace stabnet::orchestrator

@@ -3,9 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <yaml-cpp/yaml.h>
-
-#include "plant/config/map_reader.h"
 #include "services/lockstep.h"
 #include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/registry.h"
@@ -28,7 +25,7 @@ ann::Dataset datasetFromTrace(const std::vector<services::StepState>& states, do
     return d;
 }
 
-ann::Dataset recordRun(const plant::Scenario& scenario, stabilizers::Stabilizer& stabilizer, plant::RunSummary* summary) {
+ann::Dataset recordRun(const config::Scenario& scenario, stabilizers::Stabilizer& stabilizer, plant::RunSummary* summary) {
     std::vector<services::StepState> states;
     const auto r = services::runDirect(scenario, stabilizer, [&](const services::StepState& s) { states.push_back(s); });
     if (summary) *summary = r.summary;
@@ -37,24 +34,18 @@ ann::Dataset recordRun(const plant::Scenario& scenario, stabilizers::Stabilizer&
     return datasetFromTrace(states, scenario.cosim.exchangeStepS);
 }
 
-plant::Scenario withExcitation(const plant::Scenario& scenario, const IdentificationSignal& signal) {
+config::Scenario withExcitation(const config::Scenario& scenario, const IdentificationSignal& signal) {
     if (scenario.hasEmbeddedPss())
         throw std::invalid_argument(scenario.sourceFile + ": pss: the identification run needs pss.model: none "
                                     "(the excitation signal takes the PSS's place)");
-    // Through the text, which is what travels to the services.
-    YAML::Node root = YAML::Load(scenario.text);
-    if (!root["cosim"]) root["cosim"] = YAML::Node(YAML::NodeType::Map);
-    if (!root["cosim"]["stabilizer"]) root["cosim"]["stabilizer"]["kind"] = "none";
-    root["cosim"]["stabilizer"]["excitation"] = plant::excitationYaml(signal);
-    YAML::Emitter out;
-    out.SetDoublePrecision(17);
-    out << root;
-    return plant::parseScenario(out.c_str(), scenario.sourceFile + " with its identification signal");
+    stabilizers::StabilizerConfig stabilizer = scenario.cosim.stabilizer;
+    stabilizer.excitation = signal;
+    return config::withStabilizer(scenario, stabilizer, "with its identification signal");
 }
 
-ann::Dataset runIdentification(const plant::Scenario& scenario, const IdentificationSignal& signal,
+ann::Dataset runIdentification(const config::Scenario& scenario, const IdentificationSignal& signal,
                                std::vector<double>* linesHz, plant::RunSummary* summary) {
-    const plant::Scenario sc = withExcitation(scenario, signal);
+    const config::Scenario sc = withExcitation(scenario, signal);
     const double h = sc.cosim.exchangeStepS;
     if (linesHz) *linesHz = ann::makeExcitation(signal, sc.cosim.stabilizer.excitationSamples, h).frequenciesHz;
     auto stabilizer = stabilizers::makeStabilizer(sc.cosim.stabilizer, h);

@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "plant/config/scenario.h"
+#include "config/experiment.h"
+#include "config/scenario.h"
 #include "services/lockstep.h"
 #include "stabilizers/ann/excitation.h"
 #include "stabilizers/ann/narx_identifier.h"
@@ -19,7 +20,7 @@
 
 namespace stabnet::orchestrator {
 
-using IdentificationSignal = stabilizers::ann::ExcitationSignal;
+using config::IdentificationSignal;
 
 // The identifier's dataset from a run's states (time, speed, and the UPSS
 // applied over each step: after the computation delay and the bad-value
@@ -29,10 +30,10 @@ stabilizers::ann::Dataset datasetFromTrace(const std::vector<services::StepState
 // The identification scenario: `scenario` with the signal added to its
 // cosim.stabilizer's output (the excitation travels with the scenario, so a
 // stabilizer service on another host plays the same samples).
-plant::Scenario withExcitation(const plant::Scenario& scenario, const IdentificationSignal& signal);
+config::Scenario withExcitation(const config::Scenario& scenario, const IdentificationSignal& signal);
 
 // The plant's record (time, applied UPSS, speed) under a stabilizer.
-stabilizers::ann::Dataset recordRun(const plant::Scenario& scenario, stabilizers::Stabilizer& stabilizer,
+stabilizers::ann::Dataset recordRun(const config::Scenario& scenario, stabilizers::Stabilizer& stabilizer,
                                     plant::RunSummary* summary = nullptr);
 
 // The identification run: the scenario's plant (its events included) with
@@ -41,11 +42,11 @@ stabilizers::ann::Dataset recordRun(const plant::Scenario& scenario, stabilizers
 // signal is added to its output (closed-loop identification: a plant that
 // is unstable without a PSS, like the study's high-gain AVR case, cannot be
 // identified open loop; the record holds the total UPSS).
-stabilizers::ann::Dataset runIdentification(const plant::Scenario& scenario, const IdentificationSignal& signal,
+stabilizers::ann::Dataset runIdentification(const config::Scenario& scenario, const IdentificationSignal& signal,
                                             std::vector<double>* linesHz = nullptr, plant::RunSummary* summary = nullptr);
 
 struct ControllerTrainingPlan {
-    std::vector<plant::Scenario> disturbances;  // one episode = each of these once
+    std::vector<config::Scenario> disturbances;  // one episode = each of these once
     int episodes = 3;
     stabilizers::ann::ControllerStructure structure;
     stabilizers::ann::ControllerTrainingSettings training;

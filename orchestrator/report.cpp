@@ -127,7 +127,7 @@ json metricsJson(const RunMetrics& m) {
 
 void writeReport(const ReportData& d, bool figures, std::string& metricsPath, std::string& markdownPath,
                  std::string& htmlPath) {
-    const Experiment& x = *d.experiment;
+    const config::Experiment& x = *d.experiment;
     const fs::path dir(d.runDir);
     const fs::path figDir = dir / "figures";
     fs::create_directories(figDir);
@@ -286,7 +286,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
             figure("speed_" + sc + (x.points.size() > 1 ? "_p" + std::to_string(&point - x.points.data() + 1) : ""),
                    "Speed deviation, " + sc + ", all stabilizers (study Fig. 14-16)", plotBody);
             // The study's claim: does the neural PSS settle faster than the CPSS?
-            const StabilizerEntry* cpss = nullptr;
+            const config::StabilizerEntry* cpss = nullptr;
             for (const auto& st : x.stabilizers)
                 if (st.kind == "cpss") cpss = &st;
             for (const auto& st : x.stabilizers) {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "orchestrator/experiment.h"
+#include "config/experiment.h"
 #include "orchestrator/metrics.h"
 #include "services/lockstep.h"
 
@@ -39,7 +39,7 @@ struct RunRecord {
 };
 
 struct ReportData {
-    const Experiment* experiment = nullptr;
+    const config::Experiment* experiment = nullptr;
     std::string runDir;
     std::vector<SeedArtifacts> seeds;
     std::vector<RunRecord> runs;

@@ -1,4 +1,5 @@
-# The SMIB plant: models, network, SUNDIALS integration, scenarios. No DDS.
+# The SMIB plant: models, network, SUNDIALS integration. No DDS, no files
+# (config/ reads scenarios into plant::PlantConfig).
 add_library(stabnet_plant
   solver/cvode_integrator.cpp
   solver/dense_lu.cpp
@@ -14,7 +15,7 @@ add_library(stabnet_plant
   smib.cpp
   simulation.cpp
   modal.cpp
-  config/scenario.cpp
+  plant_config.cpp
   trace_csv.cpp
 )
 # SUNDIALS's library is built without fused multiply-add; our LU must round
@@ -24,4 +25,4 @@ set_source_files_properties(solver/dense_lu.cpp PROPERTIES COMPILE_OPTIONS -ffp-
 target_include_directories(stabnet_plant PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stabnet_plant
   PUBLIC stabnet_control Eigen3::Eigen
-  PRIVATE stabnet_warnings SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared yaml-cpp)
+  PRIVATE stabnet_warnings SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared)

@@ -2,7 +2,7 @@
 # service and the in-process reference mode.
 add_library(stabnet_lockstep lockstep.cpp)
 target_include_directories(stabnet_lockstep PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(stabnet_lockstep PUBLIC stabnet_plant stabnet_stabilizers PRIVATE stabnet_warnings)
+target_link_libraries(stabnet_lockstep PUBLIC stabnet_config PRIVATE stabnet_warnings)
 
 # The DDS services.
 add_library(stabnet_services

@@ -7,7 +7,7 @@
 
 namespace stabnet::services {
 
-OutputGate::OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const plant::CosimSettings& settings)
+OutputGate::OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const config::CosimSettings& settings)
     : runId_(std::move(runId)),
       ids_(std::move(stabilizerIds)),
       settings_(settings),
@@ -57,7 +57,7 @@ OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view s
     if (!std::isfinite(upssPu) || std::abs(upssPu) > settings_.outputLimitPu) {
         // Never integrated: the run's policy decides what the plant holds instead.
         ++counters_.badValues;
-        applied_[index] = settings_.badValuePolicy == plant::CosimSettings::BadValuePolicy::HoldLast ? lastGood_[index] : 0.0;
+        applied_[index] = settings_.badValuePolicy == config::CosimSettings::BadValuePolicy::HoldLast ? lastGood_[index] : 0.0;
         return Verdict::AcceptedReplaced;
     }
     lastGood_[index] = upssPu;
@@ -65,10 +65,10 @@ OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view s
     return Verdict::Accepted;
 }
 
-LockstepPlant::LockstepPlant(const plant::Scenario& scenario) : scenario_(scenario) {
+LockstepPlant::LockstepPlant(const config::Scenario& scenario) : scenario_(scenario) {
     if (scenario_.hasEmbeddedPss() && scenario_.cosim.stabilizer.kind != "none")
-        throw plant::ScenarioError(scenario_.sourceFile + ": pss: an embedded PSS and an external stabilizer together");
-    sim_ = plant::buildSimulation(scenario_);
+        throw config::ScenarioError(scenario_.sourceFile + ": pss: an embedded PSS and an external stabilizer together");
+    sim_ = config::buildSimulation(scenario_);
     numSteps_ = static_cast<std::uint64_t>(std::llround(scenario_.simulation.tEndS / scenario_.cosim.exchangeStepS));
     pending_.assign(scenario_.cosim.computationDelaySteps, 0.0);
 }
@@ -101,12 +101,12 @@ void LockstepPlant::advance(double upssK) {
 
 void LockstepPlant::abort(const std::string& reason) { abortReason_ = reason; }
 
-DirectRunResult runDirect(const plant::Scenario& scenario, const std::function<void(const StepState&)>& sink) {
+DirectRunResult runDirect(const config::Scenario& scenario, const std::function<void(const StepState&)>& sink) {
     auto stabilizer = stabilizers::makeStabilizer(scenario.cosim.stabilizer, scenario.cosim.exchangeStepS);
     return runDirect(scenario, *stabilizer, sink);
 }
 
-DirectRunResult runDirect(const plant::Scenario& scenario, stabilizers::Stabilizer& stabilizerRef,
+DirectRunResult runDirect(const config::Scenario& scenario, stabilizers::Stabilizer& stabilizerRef,
                           const std::function<void(const StepState&)>& sink) {
     stabilizers::Stabilizer* stabilizer = &stabilizerRef;
     LockstepPlant plant(scenario);

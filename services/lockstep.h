@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "plant/config/scenario.h"
+#include "config/scenario.h"
 #include "stabilizers/stabilizer.h"
 
 namespace stabnet::services {
@@ -42,7 +42,7 @@ class OutputGate {
 public:
     enum class Verdict { Accepted, AcceptedReplaced, OtherRun, Stale, Future, Duplicate, UnknownSender };
 
-    OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const plant::CosimSettings& settings);
+    OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const config::CosimSettings& settings);
     void beginStep(std::uint64_t k);
     // Views, not strings: the plant offers straight from the received sample
     // at every step, without allocating.
@@ -59,7 +59,7 @@ public:
 private:
     std::string runId_;
     std::vector<std::string> ids_;
-    plant::CosimSettings settings_;
+    config::CosimSettings settings_;
     std::uint64_t step_ = 0;
     std::vector<bool> answered_;  // per stabilizer, this step
     std::size_t answeredCount_ = 0;
@@ -72,7 +72,7 @@ private:
 // u(k - d) over [k h, (k+1) h), advances.
 class LockstepPlant {
 public:
-    explicit LockstepPlant(const plant::Scenario& scenario);
+    explicit LockstepPlant(const config::Scenario& scenario);
 
     std::uint64_t numSteps() const { return numSteps_; }
     bool finished() const;
@@ -80,13 +80,13 @@ public:
     // u(k) for the current step; applies the (possibly delayed) value and advances.
     void advance(double upssK);
     const plant::RunSummary& summary() const { return sim_->summary(); }
-    const plant::Scenario& scenario() const { return scenario_; }
+    const config::Scenario& scenario() const { return scenario_; }
     // Ends the run early (a silent stabilizer, a stop command).
     void abort(const std::string& reason);
     const std::string& abortReason() const { return abortReason_; }
 
 private:
-    plant::Scenario scenario_;
+    config::Scenario scenario_;
     std::unique_ptr<plant::Simulation> sim_;
     std::uint64_t k_ = 0;
     std::uint64_t numSteps_ = 0;
@@ -100,10 +100,10 @@ struct DirectRunResult {
     SampleCounters counters;
     std::vector<std::string> stabilizerEvents;
 };
-DirectRunResult runDirect(const plant::Scenario& scenario, const std::function<void(const StepState&)>& sink);
+DirectRunResult runDirect(const config::Scenario& scenario, const std::function<void(const StepState&)>& sink);
 // The same with a stabilizer the caller owns (identification signals,
 // controller training episodes).
-DirectRunResult runDirect(const plant::Scenario& scenario, stabilizers::Stabilizer& stabilizer,
+DirectRunResult runDirect(const config::Scenario& scenario, stabilizers::Stabilizer& stabilizer,
                           const std::function<void(const StepState&)>& sink);
 
 }  // namespace stabnet::services

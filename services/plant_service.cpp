@@ -228,7 +228,7 @@ void PlantService::runLockstep(const cosim::RunControl& command) {
     // configure + initialise: a bad scenario is a result, not a crash.
     std::unique_ptr<LockstepPlant> plant;
     try {
-        plant::Scenario sc = plant::parseScenario(scenarioText(command), "run " + runId + " scenario");
+        config::Scenario sc = config::parseScenario(scenarioText(command), "run " + runId + " scenario");
         sc.cosim.exchangeStepS = command.exchange_step_s();
         sc.cosim.computationDelaySteps = command.computation_delay_steps();
         plant = std::make_unique<LockstepPlant>(sc);

@@ -81,7 +81,7 @@ std::string RunController::describeServices() const {
     return text;
 }
 
-void RunController::send(const plant::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
+void RunController::send(const config::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
                          const std::string& plantId, const std::string& stabilizerId) {
     cosim::RunControl c;
     c.run_id(runId.c_str());
@@ -110,7 +110,7 @@ std::string RunController::runIdFor(const std::string& runName) {
     return runName.substr(0, 64 - tag.size()) + tag;
 }
 
-RunReport RunController::execute(const plant::Scenario& scenario, const std::string& runName,
+RunReport RunController::execute(const config::Scenario& scenario, const std::string& runName,
                                  const std::function<void(const StepState&)>& sink,
                                  std::chrono::seconds discoveryTimeout) {
     const std::string runId = runIdFor(runName);

@@ -45,7 +45,7 @@ public:
     // discoveryTimeout, naming what is available. The run goes out under
     // runIdFor(runName): running the same name again (the same scenario
     // twice against long-lived services) is a new run, never the old one.
-    RunReport execute(const plant::Scenario& scenario, const std::string& runName,
+    RunReport execute(const config::Scenario& scenario, const std::string& runName,
                       const std::function<void(const StepState&)>& sink,
                       std::chrono::seconds discoveryTimeout = std::chrono::seconds(15));
 
@@ -72,7 +72,7 @@ private:
     void refreshStatuses();
     std::optional<std::string> findIdle(const std::string& role, const std::string& kind) const;
     std::string describeServices() const;
-    void send(const plant::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
+    void send(const config::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
               const std::string& plantId, const std::string& stabilizerId);
 
     dds::Participant participant_;

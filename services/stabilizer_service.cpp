@@ -55,7 +55,7 @@ void StabilizerService::serve(bool once) {
         std::unique_ptr<stabilizers::Stabilizer> model;
         stabilizers::StabilizerConfig runConfig;
         try {
-            const plant::Scenario sc = plant::parseScenario(scenarioText(command), "run " + runId + " scenario");
+            const config::Scenario sc = config::parseScenario(scenarioText(command), "run " + runId + " scenario");
             if (sc.cosim.stabilizer.kind != kind_)
                 throw std::invalid_argument("the run asks for stabilizer kind '" + sc.cosim.stabilizer.kind +
                                             "', this service is '" + kind_ + "'");

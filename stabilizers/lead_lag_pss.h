@@ -10,9 +10,13 @@
 #include <stdexcept>
 
 #include "control/blocks.h"
-#include "stabilizers/lead_lag_pss_params.h"
+#include "control/lead_lag_pss_params.h"
 
 namespace stabnet::stabilizers {
+
+// The stabilizer's parameters are the lead-lag chain's (control/).
+using control::LeadLagPssParams;
+using control::validated;
 
 class LeadLagPss {
 public:

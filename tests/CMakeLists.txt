@@ -5,7 +5,7 @@ add_executable(stabnet_unit_tests
   plant/plant_test.cpp
   plant/cvode_integrator_test.cpp
   plant/dense_lu_test.cpp
-  plant/scenario_test.cpp
+  config/scenario_test.cpp
   services/lockstep_test.cpp
   stabilizers/lead_lag_pss_test.cpp
   stabilizers/ann_network_test.cpp
@@ -13,7 +13,7 @@ add_executable(stabnet_unit_tests
 )
 target_include_directories(stabnet_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_unit_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(stabnet_unit_tests PRIVATE stabnet_plant stabnet_lockstep stabnet_stabilizers stabnet_phases stabnet_analysis GTest::gtest_main stabnet_warnings
+target_link_libraries(stabnet_unit_tests PRIVATE stabnet_config stabnet_plant stabnet_lockstep stabnet_stabilizers stabnet_phases stabnet_analysis GTest::gtest_main stabnet_warnings
                       SUNDIALS::cvode_shared SUNDIALS::sunmatrixdense_shared)  # dense_lu_test: SUNDIALS's own LU as the reference
 gtest_discover_tests(stabnet_unit_tests DISCOVERY_TIMEOUT 60)
 
@@ -65,3 +65,8 @@ set_tests_properties(orchestrator_external_services PROPERTIES TIMEOUT 600 RUN_S
 
 # Another DDS implementation (Cyclone DDS) as a third-party stabilizer.
 add_subdirectory(interop)
+
+# The layers: no folder includes a folder that includes it back
+# (scripts/include-graph.sh prints the graph; docs/ARCHITECTURE.md).
+add_test(NAME include_graph_has_no_cycle COMMAND ${PROJECT_SOURCE_DIR}/scripts/include-graph.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(include_graph_has_no_cycle PROPERTIES PASS_REGULAR_EXPRESSION "no include cycle between folders")

@@ -12,7 +12,7 @@
 
 #include "control/blocks.h"
 #include "plant/exciter/exciter.h"
-#include "plant/param_error.h"
+#include "common/param_error.h"
 
 namespace stabnet::plant {
 

@@ -7,7 +7,7 @@
 
 #include "control/blocks.h"
 #include "plant/governor/governor.h"
-#include "plant/param_error.h"
+#include "common/param_error.h"
 
 namespace stabnet::plant {
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "plant/param_error.h"
+#include "common/param_error.h"
 
 namespace stabnet::plant {
 

@@ -11,7 +11,7 @@
 
 #include <cmath>
 
-#include "plant/param_error.h"
+#include "common/param_error.h"
 
 namespace stabnet::plant {
 

@@ -5,14 +5,14 @@
 
 #include "control/blocks.h"
 #include "plant/control_component.h"
-#include "stabilizers/lead_lag_pss_params.h"
+#include "control/lead_lag_pss_params.h"
 
 namespace stabnet::plant {
 
 class EmbeddedCpss : public ControlComponent {
 public:
-    explicit EmbeddedCpss(const stabilizers::LeadLagPssParams& p)
-        : p_(stabilizers::validated(p)),
+    explicit EmbeddedCpss(const control::LeadLagPssParams& p)
+        : p_(control::validated(p)),
           washout_(p.tWashoutS, "Tw"),
           stage1_(p.t1S, p.t2S, "T1/T2"),
           stage2_(p.t3S, p.t4S, "T3/T4"),
@@ -55,7 +55,7 @@ private:
         return stage2_.output(iStage2_ >= 0 ? x[iStage2_] : 0.0, y2);
     }
 
-    stabilizers::LeadLagPssParams p_;
+    control::LeadLagPssParams p_;
     control::Washout washout_;
     control::LeadLag stage1_, stage2_;
     control::Limiter limit_;

@@ -29,7 +29,7 @@ set_target_properties(stabnet_cyclone_plant PROPERTIES UNITY_BUILD OFF C_STANDAR
 set_source_files_properties(cyclone_plant.c PROPERTIES COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Werror")
 target_link_libraries(stabnet_cyclone_plant PRIVATE stabnet_cyclone_types CycloneDDS::ddsc m)
 add_executable(stabnet_cpss_replay cpss_replay.cpp)
-target_link_libraries(stabnet_cpss_replay PRIVATE stabnet_plant stabnet_stabilizers stabnet_warnings)
+target_link_libraries(stabnet_cpss_replay PRIVATE stabnet_config stabnet_warnings)
 
 add_test(NAME interop_cyclone_plant
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_plant_test.sh $<TARGET_FILE:stabnet>

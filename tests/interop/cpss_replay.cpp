@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "plant/config/scenario.h"
+#include "config/scenario.h"
 #include "stabilizers/registry.h"
 
 int main(int argc, char** argv) {
@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
         std::cerr << "usage: stabnet_cpss_replay SCENARIO RECORD\n";
         return 2;
     }
-    const stabnet::plant::Scenario sc = stabnet::plant::loadScenario(argv[1]);
+    const stabnet::config::Scenario sc = stabnet::config::loadScenario(argv[1]);
     auto stabilizer = stabnet::stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS);
     std::ifstream in(argv[2]);
     std::string line;

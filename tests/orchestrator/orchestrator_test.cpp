@@ -16,6 +16,7 @@
 
 using namespace stabnet;
 using namespace stabnet::orchestrator;
+using namespace stabnet::config;
 namespace fs = std::filesystem;
 
 namespace {
@@ -163,7 +164,7 @@ TEST(Experiment, AnUnknownStabilizerKindFailsFastListingWhatIsAvailable) {
     try {
         loadExperiment(f);
         ADD_FAILURE();
-    } catch (const plant::ScenarioError& e) {
+    } catch (const config::ScenarioError& e) {
         const std::string w = e.what();
         EXPECT_NE(w.find("short.yaml:"), std::string::npos) << w;
         EXPECT_NE(w.find("validation.stabilizers[5].kind"), std::string::npos) << w;
@@ -178,7 +179,7 @@ TEST(Experiment, ASweepPathThatDoesNotExistFailsBeforeAnyRun) {
     try {
         loadExperiment(f);
         ADD_FAILURE();
-    } catch (const plant::ScenarioError& e) {
+    } catch (const config::ScenarioError& e) {
         EXPECT_NE(std::string(e.what()).find("exciter.KB"), std::string::npos) << e.what();
     }
     // A grid over real keys makes the Cartesian product of points.

@@ -7,12 +7,13 @@
 #include <sstream>
 
 #include "analysis/ringdown.h"
-#include "plant/config/scenario.h"
+#include "config/scenario.h"
 #include "plant/modal.h"
-#include "tests/plant/scenario_text.h"
+#include "tests/config/scenario_text.h"
 
 using namespace stabnet;
 using namespace stabnet::plant;
+using namespace stabnet::config;
 using stabnet::testing::ScenarioText;
 
 namespace {

@@ -31,9 +31,9 @@ services::dds::ConnectionSettings local(const std::string& partition) {
 }
 
 // The scenario travels as text, so variants are made by editing the text.
-plant::Scenario shortScenario(double tEnd = 3.0, double exchangeStep = 0.01, const char* faultX = nullptr,
+config::Scenario shortScenario(double tEnd = 3.0, double exchangeStep = 0.01, const char* faultX = nullptr,
                               const char* timeout = nullptr) {
-    const plant::Scenario base = plant::loadScenario(STABNET_SOURCE_DIR "/scenarios/cosim_cpss_a.yaml");
+    const config::Scenario base = config::loadScenario(STABNET_SOURCE_DIR "/scenarios/cosim_cpss_a.yaml");
     YAML::Node y = YAML::Load(base.text);
     y["simulation"]["t_end"] = tEnd;
     y["cosim"]["exchange_step"] = exchangeStep;
@@ -41,10 +41,10 @@ plant::Scenario shortScenario(double tEnd = 3.0, double exchangeStep = 0.01, con
     if (timeout) y["cosim"]["timeout"] = timeout;
     YAML::Emitter out;
     out << y;
-    return plant::parseScenario(out.c_str(), "variant of cosim_cpss_a.yaml");
+    return config::parseScenario(out.c_str(), "variant of cosim_cpss_a.yaml");
 }
 
-std::vector<StepState> direct(const plant::Scenario& sc) {
+std::vector<StepState> direct(const config::Scenario& sc) {
     std::vector<StepState> states;
     runDirect(sc, [&](const StepState& s) { states.push_back(s); });
     return states;
@@ -69,7 +69,7 @@ struct DdsRun {
 };
 
 // A plant and a stabilizer service in threads, driven by a controller.
-DdsRun runOverDds(const plant::Scenario& sc, const std::string& partition, const std::string& tag) {
+DdsRun runOverDds(const config::Scenario& sc, const std::string& partition, const std::string& tag) {
     const auto s = local(partition);
     PlantService plantService(s, "plant-" + tag);
     StabilizerService stabilizerService(s, "stabilizer-" + tag, sc.cosim.stabilizer.kind);
@@ -93,7 +93,7 @@ DdsRun runOverDds(const plant::Scenario& sc, const std::string& partition, const
 }  // namespace
 
 TEST(Lockstep, OverDdsIsBitIdenticalToTheInProcessReference) {
-    const plant::Scenario sc = shortScenario();
+    const config::Scenario sc = shortScenario();
     const DdsRun run = runOverDds(sc, "t-identical", "a");
     EXPECT_EQ(run.report.outcome, "stable");
     EXPECT_EQ(run.report.steps, 300u);
@@ -102,15 +102,15 @@ TEST(Lockstep, OverDdsIsBitIdenticalToTheInProcessReference) {
 }
 
 TEST(Lockstep, OneMillisecondExchangeStepWorks) {
-    const plant::Scenario sc = shortScenario(0.5, 0.001);
+    const config::Scenario sc = shortScenario(0.5, 0.001);
     const DdsRun run = runOverDds(sc, "t-1ms", "ms");
     EXPECT_EQ(run.report.steps, 500u);
     expectIdentical(run.states, direct(sc));
 }
 
 TEST(Lockstep, TwoRunsAtOnceAreIsolatedAndEachMatchesItsOwnReference) {
-    const plant::Scenario a = shortScenario();
-    const plant::Scenario b = shortScenario(3.0, 0.01, "0.8");  // a milder fault: a different trajectory
+    const config::Scenario a = shortScenario();
+    const config::Scenario b = shortScenario(3.0, 0.01, "0.8");  // a milder fault: a different trajectory
     DdsRun runA, runB;
     std::string errA, errB;
     auto guarded = [](auto f, std::string& err) {
@@ -132,7 +132,7 @@ TEST(Lockstep, TwoRunsAtOnceAreIsolatedAndEachMatchesItsOwnReference) {
 }
 
 TEST(Lockstep, GarbageOnTheOutputTopicIsDroppedAndCountedAndChangesNothing) {
-    const plant::Scenario sc = shortScenario();
+    const config::Scenario sc = shortScenario();
     const std::string partition = "t-garbage";
     std::atomic<bool> done{false};
     std::atomic<int> injected{0};
@@ -208,7 +208,7 @@ private:
 }  // namespace
 
 TEST(Lockstep, ASilentStabilizerEndsTheRunWithAReason) {
-    const plant::Scenario sc = shortScenario(3.0, 0.01, nullptr, "0.5");
+    const config::Scenario sc = shortScenario(3.0, 0.01, nullptr, "0.5");
     const auto s = local("t-silent");
     PlantService plantService(s, "plant-silent");
     SilentStabilizer silent(s, "stabilizer-silent");
@@ -261,7 +261,7 @@ public:
                                                               c.command() == cosim::RUN_PREPARE && addressedToMe(c))) {
         }
         const std::string runId = c.run_id().to_string();
-        const plant::Scenario sc = plant::parseScenario(scenarioText(c), "lossy run");
+        const config::Scenario sc = config::parseScenario(scenarioText(c), "lossy run");
         auto model = stabilizers::makeStabilizer(sc.cosim.stabilizer, c.exchange_step_s());
         announce(cosim::SERVICE_READY, runId);
         cosim::PlantState st;
@@ -300,7 +300,7 @@ private:
 }  // namespace
 
 TEST(Lockstep, ALostStateIsSentAgainAndTheTrajectoryIsUnchanged) {
-    const plant::Scenario sc = shortScenario(1.0);
+    const config::Scenario sc = shortScenario(1.0);
     const auto s = local("t-lossy");
     PlantService plantService(s, "plant-lossy");
     LossyStabilizer lossy(s, "stabilizer-lossy");
@@ -327,7 +327,7 @@ TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingA
     // This test plays the plant: PREPARE to a real cpss service, states 0..5
     // with step 3 sent twice, and the answers compared with the CPSS stepped
     // once per step in process.
-    const plant::Scenario sc = shortScenario(1.0);
+    const config::Scenario sc = shortScenario(1.0);
     const auto s = local("t-repeat");
     StabilizerService service(s, "stabilizer-repeat", "cpss");
     std::thread q([&] { service.serve(true); });

@@ -11,11 +11,11 @@ using namespace stabnet::services;
 using Verdict = OutputGate::Verdict;
 
 namespace {
-plant::Scenario cosimScenario() { return plant::loadScenario(STABNET_SOURCE_DIR "/scenarios/cosim_cpss_a.yaml"); }
+config::Scenario cosimScenario() { return config::loadScenario(STABNET_SOURCE_DIR "/scenarios/cosim_cpss_a.yaml"); }
 }  // namespace
 
 TEST(OutputGate, DropsAndCountsEverySampleThatIsNotThisStepsAnswer) {
-    plant::CosimSettings settings;
+    config::CosimSettings settings;
     OutputGate gate("run-1", {"pss-a"}, settings);
     gate.beginStep(5);
     EXPECT_EQ(gate.offer("run-2", "pss-a", 5, 0.01), Verdict::OtherRun);
@@ -37,7 +37,7 @@ TEST(OutputGate, DropsAndCountsEverySampleThatIsNotThisStepsAnswer) {
 }
 
 TEST(OutputGate, NonFiniteOrOutOfRangeValuesAreReplacedByThePolicyNeverPassedOn) {
-    plant::CosimSettings settings;
+    config::CosimSettings settings;
     settings.outputLimitPu = 0.5;
     OutputGate holdZero("r", {"s"}, settings);
     holdZero.beginStep(0);
@@ -50,7 +50,7 @@ TEST(OutputGate, NonFiniteOrOutOfRangeValuesAreReplacedByThePolicyNeverPassedOn)
     EXPECT_EQ(holdZero.combined(), 0.0);
     EXPECT_EQ(holdZero.counters().badValues, 2u);
 
-    settings.badValuePolicy = plant::CosimSettings::BadValuePolicy::HoldLast;
+    settings.badValuePolicy = config::CosimSettings::BadValuePolicy::HoldLast;
     OutputGate holdLast("r", {"s"}, settings);
     holdLast.beginStep(0);
     holdLast.offer("r", "s", 0, 0.1);
@@ -60,7 +60,7 @@ TEST(OutputGate, NonFiniteOrOutOfRangeValuesAreReplacedByThePolicyNeverPassedOn)
 }
 
 TEST(OutputGate, WaitsForEveryStabilizerOfTheRunAndSumsThem) {
-    OutputGate gate("r", {"a", "b"}, plant::CosimSettings{});
+    OutputGate gate("r", {"a", "b"}, config::CosimSettings{});
     gate.beginStep(0);
     gate.offer("r", "a", 0, 0.01);
     EXPECT_FALSE(gate.complete());
@@ -70,7 +70,7 @@ TEST(OutputGate, WaitsForEveryStabilizerOfTheRunAndSumsThem) {
 }
 
 TEST(Lockstep, ComputationDelayAppliesTheOutputOfDStepsBefore) {
-    plant::Scenario sc = cosimScenario();
+    config::Scenario sc = cosimScenario();
     sc.simulation.tEndS = 2.0;
     sc.cosim.computationDelaySteps = 2;
     std::vector<StepState> states;
@@ -87,15 +87,15 @@ TEST(Lockstep, ComputationDelayAppliesTheOutputOfDStepsBefore) {
 }
 
 TEST(Lockstep, SampledCpssConvergesOnTheContinuousCpss) {
-    const plant::Scenario continuous = plant::loadScenario(STABNET_SOURCE_DIR "/scenarios/kharrazi2015_a.yaml");
-    auto reference = plant::buildSimulation(continuous);
+    const config::Scenario continuous = config::loadScenario(STABNET_SOURCE_DIR "/scenarios/kharrazi2015_a.yaml");
+    auto reference = config::buildSimulation(continuous);
     std::vector<double> dwRef;  // on a 1 ms grid
     for (int k = 1; k <= 15000; ++k) {
         reference->advanceTo(k * 1e-3, 0.0);
         dwRef.push_back(reference->outputs().dwPu);
     }
     auto maxDifference = [&](double h) {
-        plant::Scenario sc = cosimScenario();
+        config::Scenario sc = cosimScenario();
         sc.cosim.exchangeStepS = h;
         const long every = std::lround(h / 1e-3);
         double worst = 0.0;

@@ -1,5 +1,7 @@
-// A scenario: one SMIB plant, its operating point, the disturbances and the
-// simulation settings, as read from a YAML file (docs/SCENARIOS.md).
+// A scenario: one SMIB plant, its operating point, the disturbances, the
+// simulation settings and the co-simulation settings (the external
+// stabilizer), as read from a YAML file (docs/SCENARIOS.md). This layer sits
+// above plant/ and stabilizers/: it knows both, they know nothing of it.
 #pragma once
 
 #include <memory>
@@ -9,31 +11,18 @@
 #include <variant>
 #include <vector>
 
-#include "plant/events.h"
-#include "plant/exciter/sexs.h"
-#include "plant/exciter/static_exciter.h"
-#include "plant/governor/tgov1.h"
-#include "plant/machine/field_circuit.h"
-#include "plant/machine/gencls.h"
-#include "plant/machine/genrou.h"
-#include "plant/machine/two_axis.h"
-#include "plant/network/network.h"
-#include "plant/simulation.h"
-#include "plant/smib.h"
-#include "stabilizers/lead_lag_pss_params.h"
+#include <yaml-cpp/yaml.h>
+
+#include "plant/plant_config.h"
 #include "stabilizers/stabilizer.h"
 
-namespace stabnet::plant {
+namespace stabnet::config {
 
 // Bad scenario input. what() reads "FILE:LINE:COLUMN: FIELD: why".
 class ScenarioError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
 };
-
-struct NoExciter {};
-struct ConstantGovernor {};
-struct NoPss {};
 
 // How the plant exchanges with external (sampled) stabilizers.
 struct CosimSettings {
@@ -46,34 +35,33 @@ struct CosimSettings {
     stabilizers::StabilizerConfig stabilizer;
 };
 
-struct Scenario {
+// A scenario file: the plant (plant::PlantConfig), how it exchanges with
+// an external stabilizer (cosim), and where it came from.
+struct Scenario : plant::PlantConfig {
     std::string sourceFile;
     std::string name;
     std::string description;
-    double frequencyHz = 60.0;
     double baseMva = 0.0;  // informational
     double baseKv = 0.0;   // informational
-    OperatingPoint operatingPoint;
-    std::variant<GenclsParams, FieldCircuitParams, TwoAxisParams, GenrouParams> machine;
-    std::variant<NoExciter, StaticExciterParams, SexsParams> exciter;
-    std::variant<ConstantGovernor, Tgov1Params> governor;
-    std::variant<NoPss, stabilizers::LeadLagPssParams> pss;
-    NetworkParams network;
-    std::vector<Event> events;
-    SimulationSettings simulation;
     CosimSettings cosim;
     std::string text;  // the file as read, so it can travel to other services
-
-    std::string machineModelName() const;
-    bool hasEmbeddedPss() const { return std::holds_alternative<stabilizers::LeadLagPssParams>(pss); }
 };
+
+// YAML text of a configuration tree, doubles with 17 significant digits.
+std::string emitYaml(const YAML::Node& root);
 
 // Reads and validates a scenario. Throws ScenarioError naming file, line and field.
 Scenario loadScenario(const std::string& path);
 Scenario parseScenario(const std::string& yamlText, const std::string& nameForErrors);
 
-// Builds the plant for a scenario and initialises it at its operating point.
-std::unique_ptr<SmibPlant> buildPlant(const Scenario& s);
-std::unique_ptr<Simulation> buildSimulation(const Scenario& s);
+// The scenario with its cosim.stabilizer section replaced by `stabilizer`
+// (written by config/stabilizer_yaml.h's writer and read back); `why` goes
+// into its source name for errors ("with its identification signal").
+Scenario withStabilizer(const Scenario& s, const stabilizers::StabilizerConfig& stabilizer, const std::string& why);
 
-}  // namespace stabnet::plant
+// Builds the plant for a scenario and initialises it at its operating point;
+// an operating point the plant cannot reach is a ScenarioError naming the file.
+std::unique_ptr<plant::SmibPlant> buildPlant(const Scenario& s);
+std::unique_ptr<plant::Simulation> buildSimulation(const Scenario& s);
+
+}  // namespace stabnet::config

@@ -1,8 +1,9 @@
-#include "plant/config/scenario.h"
+#include "config/scenario.h"
 
 #include <yaml-cpp/yaml.h>
 
-#include "plant/config/map_reader.h"
+#include "config/map_reader.h"
+#include "config/stabilizer_yaml.h"
 
 #include <cmath>
 #include <filesystem>
@@ -11,30 +12,11 @@
 #include <set>
 #include <sstream>
 
-namespace stabnet::plant {
+namespace stabnet::config {
+
+using namespace stabnet::plant;  // the plant's parameter types, read here
 
 namespace {
-
-std::string lower(std::string s) {
-    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
-// Runs a params validate() and turns its ParamError into a ScenarioError at
-// the line of the offending key (or of the section if the key is absent).
-template <class F>
-void validateAt(const MapReader& r, F&& validate) {
-    try {
-        validate();
-    } catch (const ParamError& e) {
-        // The field may be nested ("saturation.Asat"): point at the top key.
-        const std::string top = e.field().substr(0, e.field().find('.'));
-        if (r.has(top)) r.failAt(top, e.field() == top ? e.why() : e.field().substr(top.size() + 1) + ": " + e.why());
-        r.fail(r.mark(), r.field(e.field()), e.why());
-    } catch (const control::BlockParameterError& e) {
-        r.fail(r.mark(), r.path(), e.what());
-    }
-}
 
 // Closes a model section: no unknown keys, the parameters' own rules, then store.
 template <class Params, class Slot>
@@ -62,7 +44,7 @@ SaturationParams readSaturation(MapReader& parent, bool* frozen) {
     s.bSat = r.number("Bsat");
     s.psiT1 = r.number("psiT1");
     if (frozen) {
-        const std::string mode = lower(r.text("mode", "frozen"));
+        const std::string mode = lowerCase(r.text("mode", "frozen"));
         if (mode != "frozen" && mode != "dynamic") r.failAt("mode", "must be 'frozen' or 'dynamic', got '" + mode + "'");
         *frozen = mode == "frozen";
     }
@@ -72,7 +54,7 @@ SaturationParams readSaturation(MapReader& parent, bool* frozen) {
 }
 
 void readMachine(MapReader& r, Scenario& sc) {
-    const std::string model = lower(r.text("model"));
+    const std::string model = lowerCase(r.text("model"));
     sc.baseMva = r.number("MVA", 0.0);
     sc.baseKv = r.number("kV", 0.0);
     const MechanicalParams mech = readMechanical(r, sc.frequencyHz);
@@ -127,7 +109,7 @@ void readMachine(MapReader& r, Scenario& sc) {
 }
 
 void readExciter(MapReader& r, Scenario& sc) {
-    const std::string model = lower(r.text("model"));
+    const std::string model = lowerCase(r.text("model"));
     if (model == "none") {
         r.finish();
         sc.exciter = NoExciter{};
@@ -155,7 +137,7 @@ void readExciter(MapReader& r, Scenario& sc) {
 }
 
 void readGovernor(MapReader& r, Scenario& sc) {
-    const std::string model = lower(r.text("model"));
+    const std::string model = lowerCase(r.text("model"));
     if (model == "constant") {
         r.finish();
         sc.governor = ConstantGovernor{};
@@ -176,7 +158,7 @@ void readGovernor(MapReader& r, Scenario& sc) {
 
 
 void readPss(MapReader& r, Scenario& sc) {
-    const std::string model = lower(r.text("model"));
+    const std::string model = lowerCase(r.text("model"));
     if (model == "none") {
         r.finish();
         sc.pss = NoPss{};
@@ -184,64 +166,6 @@ void readPss(MapReader& r, Scenario& sc) {
         acceptSection(r, readLeadLagPss(r), sc.pss);
     } else {
         r.failAt("model", "unknown PSS model '" + model + "' (none, CPSS)");
-    }
-}
-
-// kind: ann. model: a directory relative to the scenario file; fallback:
-// the CPSS that takes over (lead-lag keys); assurance: the supervisor.
-void readAnnStabilizer(MapReader& st, stabilizers::StabilizerConfig& config) {
-    if (st.has("model")) {
-        const std::filesystem::path model(st.text("model"));
-        config.annModelDir = model.is_absolute() ? model.string()
-                                                 : (std::filesystem::path(st.file()).parent_path() / model).string();
-    }
-    config.annModelId = st.text("model_id", "");
-    if (config.annModelId.size() > 64) st.failAt("model_id", "must be at most 64 characters");
-    if (auto node = st.optionalChild("fallback")) {
-        MapReader f(*node, st.field("fallback"), st.file());
-        config.leadLag = readLeadLagPss(f);
-        f.finish();
-        validateAt(f, [&] { config.leadLag->validate(); });
-    }
-    if (auto node = st.optionalChild("training")) {
-        // A controller training episode: online learning through the
-        // identifier, the result published as publish_model_id.
-        MapReader t(*node, st.field("training"), st.file());
-        stabilizers::ann::ControllerTrainingSettings s;
-        s.horizon = static_cast<int>(t.number("horizon", s.horizon));
-        if (s.horizon < 1) t.failAt("horizon", "must be >= 1");
-        s.learningRate = t.number("learning_rate", s.learningRate);
-        if (!(s.learningRate > 0.0)) t.failAt("learning_rate", "must be > 0");
-        s.effortWeight = t.number("effort_weight", s.effortWeight);
-        if (!(s.effortWeight >= 0.0)) t.failAt("effort_weight", "must be >= 0");
-        s.omegaRefPu = t.number("omega_ref", s.omegaRefPu);
-        s.gradientClip = t.number("gradient_clip", s.gradientClip);
-        if (!(s.gradientClip >= 0.0)) t.failAt("gradient_clip", "must be >= 0 (0: no clip)");
-        config.publishModelId = t.text("publish_model_id");
-        if (config.publishModelId.empty() || config.publishModelId.size() > 64)
-            t.failAt("publish_model_id", "must be 1 to 64 characters");
-        t.finish();
-        config.onlineTraining = s;
-    }
-    if (auto node = st.optionalChild("assurance")) {
-        MapReader a(*node, st.field("assurance"), st.file());
-        auto& s = config.assurance;
-        s.rateLimitPuPerS = a.number("rate_limit", s.rateLimitPuPerS);
-        s.supervisorEnabled = a.flag("supervisor", s.supervisorEnabled);
-        s.residualSigmas = a.number("residual_sigmas", s.residualSigmas);
-        s.residualHoldS = a.number("residual_hold", s.residualHoldS);
-        s.envelopeMargin = a.number("envelope_margin", s.envelopeMargin);
-        s.envelopeHoldS = a.number("envelope_hold", s.envelopeHoldS);
-        s.saturationHoldS = a.number("saturation_hold", s.saturationHoldS);
-        s.transferTimeS = a.number("transfer_time", s.transferTimeS);
-        a.finish();
-        try {
-            s.validate();
-        } catch (const std::invalid_argument& e) {
-            const std::string what = e.what();
-            const std::string key = what.substr(0, what.find(':'));
-            a.failAt(key, what.substr(what.find(':') + 2));
-        }
     }
 }
 
@@ -256,7 +180,7 @@ void readCosim(MapReader& r, Scenario& sc) {
     c.computationDelaySteps = static_cast<unsigned>(delay);
     c.outputLimitPu = r.number("output_limit", 1.0);
     if (!(c.outputLimitPu > 0.0)) r.failAt("output_limit", "must be > 0 pu, got " + fmtValue(c.outputLimitPu));
-    const std::string policy = lower(r.text("bad_value_policy", "hold_zero"));
+    const std::string policy = lowerCase(r.text("bad_value_policy", "hold_zero"));
     if (policy == "hold_zero") c.badValuePolicy = CosimSettings::BadValuePolicy::HoldZero;
     else if (policy == "hold_last") c.badValuePolicy = CosimSettings::BadValuePolicy::HoldLast;
     else r.failAt("bad_value_policy", "must be hold_zero or hold_last, got '" + policy + "'");
@@ -269,25 +193,7 @@ void readCosim(MapReader& r, Scenario& sc) {
         r.failAt("retransmit_after", "must lie in [0.001 s, timeout), got " + fmtValue(c.retransmitAfterS));
     if (auto node = r.optionalChild("stabilizer")) {
         MapReader st(*node, r.field("stabilizer"), r.file());
-        c.stabilizer.kind = lower(st.text("kind"));
-        if (c.stabilizer.kind == "cpss") {
-            c.stabilizer.leadLag = readLeadLagPss(st);
-            validateAt(st, [&] { c.stabilizer.leadLag->validate(); });
-        } else if (c.stabilizer.kind == "ann") {
-            readAnnStabilizer(st, c.stabilizer);
-        } else if (c.stabilizer.kind != "none") {
-            std::string kinds;
-            for (const auto& k : stabilizers::availableKinds()) kinds += (kinds.empty() ? "" : ", ") + k;
-            st.failAt("kind", "unknown stabilizer kind '" + c.stabilizer.kind + "' (available: " + kinds + ")");
-        }
-        if (auto signal = st.optionalChild("excitation")) {
-            // The identification run: a signal added to this stabilizer's output.
-            MapReader e(*signal, st.field("excitation"), st.file());
-            c.stabilizer.excitation = readExcitationSignal(e, true);
-            e.finish();
-            c.stabilizer.excitationSamples =
-                static_cast<std::size_t>(std::llround(sc.simulation.tEndS / c.exchangeStepS)) + 1;
-        }
+        c.stabilizer = readStabilizerConfig(st, static_cast<std::size_t>(std::llround(sc.simulation.tEndS / c.exchangeStepS)) + 1);
         st.finish();
     }
     r.finish();
@@ -341,10 +247,10 @@ Event readEvent(MapReader& e, const Scenario& sc) {
     Event ev;
     ev.tS = e.number("t");
     if (!(ev.tS >= 0.0)) e.failAt("t", "must be >= 0 s, got " + fmtValue(ev.tS));
-    const std::string type = lower(e.text("type"));
+    const std::string type = lowerCase(e.text("type"));
     if (type == "fault") {
         ev.type = Event::Type::Fault;
-        const std::string where = lower(e.text("location"));
+        const std::string where = lowerCase(e.text("location"));
         if (where == "terminal_bus") {
             ev.fault.location.kind = FaultLocation::Kind::TerminalBus;
         } else if (where == "hv_bus") {
@@ -433,18 +339,6 @@ void readSimulation(MapReader& r, Scenario& sc) {
 
 }  // namespace
 
-std::string Scenario::machineModelName() const {
-    return std::visit(
-        [](const auto& p) -> std::string {
-            using T = std::decay_t<decltype(p)>;
-            if constexpr (std::is_same_v<T, GenclsParams>) return "GENCLS";
-            if constexpr (std::is_same_v<T, FieldCircuitParams>) return "FIELD_CIRCUIT";
-            if constexpr (std::is_same_v<T, TwoAxisParams>) return "TWO_AXIS";
-            return "GENROU";
-        },
-        machine);
-}
-
 Scenario parseScenario(const std::string& yamlText, const std::string& file) {
     YAML::Node root;
     try {
@@ -525,39 +419,27 @@ Scenario loadScenario(const std::string& path) {
     return parseScenario(buf.str(), path);
 }
 
+Scenario withStabilizer(const Scenario& s, const stabilizers::StabilizerConfig& stabilizer, const std::string& why) {
+    // Through the text, which is what travels to the services; parsed again
+    // so that what travels is what was checked.
+    YAML::Node root = YAML::Load(s.text);
+    if (!root["cosim"]) root["cosim"] = YAML::Node(YAML::NodeType::Map);
+    root["cosim"]["stabilizer"] = toYaml(stabilizer);
+    return parseScenario(emitYaml(root), s.sourceFile + " " + why);
+}
+
+std::string emitYaml(const YAML::Node& root) {
+    YAML::Emitter out;
+    out.SetDoublePrecision(17);  // every double back bit for bit
+    out << root;
+    return out.c_str();
+}
+
 std::unique_ptr<SmibPlant> buildPlant(const Scenario& s) {
-    std::unique_ptr<MachineModel> machine = std::visit(
-        [](const auto& p) -> std::unique_ptr<MachineModel> {
-            using T = std::decay_t<decltype(p)>;
-            if constexpr (std::is_same_v<T, GenclsParams>) return std::make_unique<Gencls>(p);
-            if constexpr (std::is_same_v<T, FieldCircuitParams>) return std::make_unique<FieldCircuit>(p);
-            if constexpr (std::is_same_v<T, TwoAxisParams>) return std::make_unique<TwoAxis>(p);
-            if constexpr (std::is_same_v<T, GenrouParams>) return std::make_unique<Genrou>(p);
-        },
-        s.machine);
-    std::unique_ptr<Exciter> exciter = std::visit(
-        [](const auto& p) -> std::unique_ptr<Exciter> {
-            using T = std::decay_t<decltype(p)>;
-            if constexpr (std::is_same_v<T, NoExciter>) return std::make_unique<ConstantFieldVoltage>();
-            if constexpr (std::is_same_v<T, StaticExciterParams>) return std::make_unique<StaticExciter>(p);
-            if constexpr (std::is_same_v<T, SexsParams>) return std::make_unique<Sexs>(p);
-        },
-        s.exciter);
-    std::unique_ptr<Governor> governor = std::visit(
-        [](const auto& p) -> std::unique_ptr<Governor> {
-            using T = std::decay_t<decltype(p)>;
-            if constexpr (std::is_same_v<T, ConstantGovernor>) return std::make_unique<ConstantMechanicalPower>();
-            if constexpr (std::is_same_v<T, Tgov1Params>) return std::make_unique<Tgov1>(p);
-        },
-        s.governor);
-    std::unique_ptr<EmbeddedCpss> pss;
-    if (const auto* p = std::get_if<stabilizers::LeadLagPssParams>(&s.pss)) pss = std::make_unique<EmbeddedCpss>(*p);
     try {
-        return std::make_unique<SmibPlant>(std::move(machine), std::move(exciter), std::move(governor), std::move(pss),
-                                           Network(s.network), s.operatingPoint,
-                                           s.simulation.poleSlipAngleDeg * M_PI / 180.0);
-    } catch (const std::exception& e) {
-        throw ScenarioError(s.sourceFile + ": operating_point: cannot initialise the plant: " + e.what());
+        return plant::buildPlant(s, s.sourceFile);
+    } catch (const PlantInitialisationError& e) {
+        throw ScenarioError(e.what());
     }
 }
 
@@ -565,4 +447,4 @@ std::unique_ptr<Simulation> buildSimulation(const Scenario& s) {
     return std::make_unique<Simulation>(buildPlant(s), s.events, s.simulation);
 }
 
-}  // namespace stabnet::plant
+}  // namespace stabnet::config

@@ -12,9 +12,11 @@
 #include <sstream>
 #include <string>
 
-#include "plant/config/scenario.h"  // ScenarioError
+#include "common/param_error.h"
+#include "config/scenario.h"  // ScenarioError
+#include "control/blocks.h"
 
-namespace stabnet::plant {
+namespace stabnet::config {
 
 // Reads one YAML mapping, remembers which keys were used, and reports unknown
 // or missing keys and wrong types with the file, line and field path.
@@ -113,56 +115,27 @@ private:
 };
 
 
-// The lead-lag PSS keys (K, Tw, T1..T4, VSmax, VSmin) of a CPSS section.
-inline stabilizers::LeadLagPssParams readLeadLagPss(MapReader& r) {
-    stabilizers::LeadLagPssParams p;
-    p.gain = r.number("K");
-    p.tWashoutS = r.number("Tw");
-    p.t1S = r.number("T1");
-    p.t2S = r.number("T2");
-    p.t3S = r.number("T3", 0.0);
-    p.t4S = r.number("T4", 0.0);
-    p.vsMaxPu = r.number("VSmax");
-    p.vsMinPu = r.number("VSmin");
-    return p;
+// Model names and choices are read case-insensitively ("GENROU", "genrou").
+inline std::string lowerCase(std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
 }
 
-// An identification signal: an experiment's identification.signal or a
-// scenario's cosim.stabilizer.excitation (same keys; `seed` only in the
-// scenario, where the experiment's seeds have put it).
-inline stabilizers::ann::ExcitationSignal readExcitationSignal(MapReader& s, bool seedAllowed) {
-    stabilizers::ann::ExcitationSignal x;
-    const std::string kind = s.text("kind", "multisine");
-    if (kind == "prbs") x.kind = stabilizers::ann::ExcitationSignal::Kind::Prbs;
-    else if (kind != "multisine") s.failAt("kind", "must be multisine or prbs");
-    x.bandLowHz = s.number("band_low_Hz", x.bandLowHz);
-    x.bandHighHz = s.number("band_high_Hz", x.bandHighHz);
-    x.multisine.levelMinPu = x.prbs.levelMinPu = s.number("min", -0.05);
-    x.multisine.levelMaxPu = x.prbs.levelMaxPu = s.number("max", 0.05);
-    x.multisine.sinusoids = static_cast<int>(s.number("sinusoids", 30));
-    x.multisine.trials = static_cast<int>(s.number("trials", 10));
-    if (seedAllowed) {
-        const double seed = s.number("seed", 1.0);
-        if (!(seed >= 0.0) || seed != std::floor(seed)) s.failAt("seed", "must be a whole number >= 0");
-        x.multisine.seed = static_cast<std::uint64_t>(seed);
-    } else if (s.has("seed")) {
-        s.failAt("seed", "is set per run from the experiment's seeds");
+// Runs a parameter struct's validate() and turns its ParamError into a
+// ScenarioError at the line of the offending key (or of the section if the
+// key is absent).
+template <class F>
+void validateAt(const MapReader& r, F&& validate) {
+    try {
+        validate();
+    } catch (const ParamError& e) {
+        // The field may be nested ("saturation.Asat"): point at the top key.
+        const std::string top = e.field().substr(0, e.field().find('.'));
+        if (r.has(top)) r.failAt(top, e.field() == top ? e.why() : e.field().substr(top.size() + 1) + ": " + e.why());
+        r.fail(r.mark(), r.field(e.field()), e.why());
+    } catch (const control::BlockParameterError& e) {
+        r.fail(r.mark(), r.path(), e.what());
     }
-    return x;
 }
 
-// The same, as YAML, for a scenario's text.
-inline YAML::Node excitationYaml(const stabilizers::ann::ExcitationSignal& x) {
-    YAML::Node n;
-    n["kind"] = x.kind == stabilizers::ann::ExcitationSignal::Kind::Prbs ? "prbs" : "multisine";
-    n["band_low_Hz"] = x.bandLowHz;
-    n["band_high_Hz"] = x.bandHighHz;
-    n["min"] = x.multisine.levelMinPu;
-    n["max"] = x.multisine.levelMaxPu;
-    n["sinusoids"] = x.multisine.sinusoids;
-    n["trials"] = x.multisine.trials;
-    n["seed"] = x.multisine.seed;
-    return n;
-}
-
-}  // namespace stabnet::plant
+}  // namespace stabnet::config

@@ -3,10 +3,11 @@
 
 #include <algorithm>
 
-#include "plant/config/scenario.h"
-#include "tests/plant/scenario_text.h"
+#include "config/scenario.h"
+#include "tests/config/scenario_text.h"
 
 using namespace stabnet::plant;
+using namespace stabnet::config;
 using stabnet::testing::ScenarioText;
 
 namespace {

@@ -1,4 +1,4 @@
-#include "orchestrator/experiment.h"
+#include "config/experiment.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -6,13 +6,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "plant/config/map_reader.h"
+#include "config/map_reader.h"
+#include "config/stabilizer_yaml.h"
 
-namespace stabnet::orchestrator {
+namespace stabnet::config {
 
 namespace fs = std::filesystem;
-using plant::MapReader;
-using plant::ScenarioError;
 
 namespace {
 
@@ -32,16 +31,6 @@ std::vector<std::string> fileList(MapReader& r, const std::string& key, const st
         out.push_back(p);
     }
     return out;
-}
-
-stabilizers::LeadLagPssParams readLeadLag(MapReader& r) {
-    const stabilizers::LeadLagPssParams p = plant::readLeadLagPss(r);
-    try {
-        p.validate();
-    } catch (const std::exception& e) {
-        r.fail(r.mark(), r.path(), e.what());
-    }
-    return p;
 }
 
 // Walks a dotted path ("network.circuits.1.X") to the node it names.
@@ -72,6 +61,19 @@ YAML::Node walk(YAML::Node root, const std::string& path, const std::string& whe
 }
 
 }  // namespace
+
+stabilizers::StabilizerConfig StabilizerEntry::stabilizerConfig(const std::string& annModelDir,
+                                                               const std::string& annModelId) const {
+    stabilizers::StabilizerConfig c;
+    c.kind = kind;
+    if (kind == "cpss" || kind == "ann") c.leadLag = leadLag;
+    if (kind == "ann") {
+        c.annModelId = annModelId;
+        if (annModelId.empty()) c.annModelDir = annModelDir;
+        c.assurance = assurance;
+    }
+    return c;
+}
 
 bool isExperimentFile(const std::string& path) {
     try {
@@ -153,7 +155,7 @@ Experiment loadExperiment(const std::string& path) {
             e.kind = s.text("kind");
             e.name = s.text("name", e.kind);
             if (e.kind == "cpss") {
-                e.leadLag = readLeadLag(s);
+                e.leadLag = readLeadLagPss(s);
             } else if (e.kind == "ann") {
                 e.variant = s.text("variant");
                 bool known = false;
@@ -161,7 +163,7 @@ Experiment loadExperiment(const std::string& path) {
                 if (!known) s.failAt("variant", "no controller variant named '" + e.variant + "' in controller.variants");
                 if (auto fb = s.optionalChild("fallback")) {
                     MapReader f(*fb, s.field("fallback"), path);
-                    e.leadLag = readLeadLag(f);
+                    e.leadLag = readLeadLagPss(f);
                     f.finish();
                 }
                 if (s.has("supervisor")) e.assurance.supervisorEnabled = s.flag("supervisor", true);
@@ -195,7 +197,7 @@ Experiment loadExperiment(const std::string& path) {
         if (auto pts = s.optionalChild("points")) {
             for (std::size_t i = 0; i < pts->size(); ++i) {
                 MapReader p((*pts)[i], "sweep.points[" + std::to_string(i + 1) + "]", path);
-                OperatingPoint op;
+                SweepPoint op;
                 op.label = p.text("label");
                 if (auto set = p.optionalChild("set"))
                     for (auto it = set->begin(); it != set->end(); ++it) op.set[it->first.as<std::string>()] = it->second.as<double>();
@@ -205,7 +207,7 @@ Experiment loadExperiment(const std::string& path) {
         }
         if (auto grid = s.optionalChild("grid")) {
             // Cartesian product of the listed values.
-            std::vector<OperatingPoint> pts = {OperatingPoint{"", {}}};
+            std::vector<SweepPoint> pts = {SweepPoint{"", {}}};
             for (auto it = grid->begin(); it != grid->end(); ++it) {
                 const std::string key = it->first.as<std::string>();
                 // A named copy: `for (v : it->second)` would bind the range to
@@ -215,10 +217,10 @@ Experiment loadExperiment(const std::string& path) {
                 const YAML::Node values = it->second;
                 if (!values.IsSequence() || values.size() == 0)
                     s.fail(values.Mark(), "sweep.grid." + key, "must be a non-empty list of values");
-                std::vector<OperatingPoint> next;
+                std::vector<SweepPoint> next;
                 for (const auto& p : pts)
                     for (const auto& v : values) {
-                        OperatingPoint q = p;
+                        SweepPoint q = p;
                         const double value = v.as<double>();
                         q.set[key] = value;
                         std::ostringstream l;
@@ -240,7 +242,7 @@ Experiment loadExperiment(const std::string& path) {
     return x;
 }
 
-plant::Scenario composeScenario(const std::string& file, const OperatingPoint& point, const std::string& runName,
+Scenario composeScenario(const std::string& file, const SweepPoint& point, const std::string& runName,
                                 const StabilizerEntry* st, const std::string& annModelDir, const std::string& annModelId) {
     YAML::Node root = YAML::LoadFile(file);
     const std::string where = file + " (operating point " + point.label + ")";
@@ -253,41 +255,13 @@ plant::Scenario composeScenario(const std::string& file, const OperatingPoint& p
     }
     root["name"] = runName;
     if (st) {
-        YAML::Node s;
-        s["kind"] = st->kind;
-        auto putLeadLag = [](YAML::Node n, const stabilizers::LeadLagPssParams& p) {
-            n["K"] = p.gain;
-            n["Tw"] = p.tWashoutS;
-            n["T1"] = p.t1S;
-            n["T2"] = p.t2S;
-            n["T3"] = p.t3S;
-            n["T4"] = p.t4S;
-            n["VSmax"] = p.vsMaxPu;
-            n["VSmin"] = p.vsMinPu;
-        };
-        if (st->kind == "cpss") putLeadLag(s, *st->leadLag);
-        if (st->kind == "ann") {
-            if (!annModelId.empty()) s["model_id"] = annModelId;
-            else s["model"] = fs::absolute(annModelDir).string();
-            if (st->leadLag) {
-                YAML::Node f;
-                putLeadLag(f, *st->leadLag);
-                s["fallback"] = f;
-            }
-            YAML::Node a;
-            a["supervisor"] = st->assurance.supervisorEnabled;
-            a["rate_limit"] = st->assurance.rateLimitPuPerS;
-            s["assurance"] = a;
-        }
+        // The stabilizer replaces the embedded PSS.
         if (!root["cosim"]) root["cosim"] = YAML::Node(YAML::NodeType::Map);
-        root["cosim"]["stabilizer"] = s;
+        root["cosim"]["stabilizer"] = toYaml(st->stabilizerConfig(annModelDir, annModelId));
         root["pss"] = YAML::Node(YAML::NodeType::Map);
         root["pss"]["model"] = "none";
     }
-    YAML::Emitter out;
-    out.SetDoublePrecision(17);
-    out << root;
-    return plant::parseScenario(out.c_str(), file + " as run " + runName);
+    return parseScenario(emitYaml(root), file + " as run " + runName);
 }
 
-}  // namespace stabnet::orchestrator
+}  // namespace stabnet::config

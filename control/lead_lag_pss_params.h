@@ -1,14 +1,15 @@
 // Parameters of the conventional lead-lag PSS (CPSS), shared by the
-// continuous form embedded in the plant's ODE and the sampled stabilizer:
+// continuous form embedded in the plant's ODE (plant/pss/) and the sampled
+// stabilizer (stabilizers/), so they live with the blocks both are built of:
 //
 //   UPSS = clamp( K * sTw/(1+sTw) * (1+sT1)/(1+sT2) * (1+sT3)/(1+sT4) * dw , VSmin, VSmax )
 //
 // Input: rotor speed deviation dw, pu. A stage with T1 = T2 = 0 is unity.
 #pragma once
 
-#include "plant/param_error.h"
+#include "common/param_error.h"
 
-namespace stabnet::stabilizers {
+namespace stabnet::control {
 
 struct LeadLagPssParams {
     double gain = 9.5;       // K (Kundur's KSTAB), pu/pu
@@ -21,16 +22,15 @@ struct LeadLagPssParams {
     double vsMinPu = -0.1;   // VSmin, pu
 
     void validate() const {
-        using plant::ParamError;
-        plant::requireNonNegative("K", gain);
-        plant::requirePositive("Tw", tWashoutS);
-        plant::requireNonNegative("T1", t1S);
-        plant::requireNonNegative("T2", t2S);
-        plant::requireNonNegative("T3", t3S);
-        plant::requireNonNegative("T4", t4S);
+        requireNonNegative("K", gain);
+        requirePositive("Tw", tWashoutS);
+        requireNonNegative("T1", t1S);
+        requireNonNegative("T2", t2S);
+        requireNonNegative("T3", t3S);
+        requireNonNegative("T4", t4S);
         if (t2S == 0.0 && t1S != 0.0) throw ParamError("T2", "must be > 0 when T1 is given");
         if (t4S == 0.0 && t3S != 0.0) throw ParamError("T4", "must be > 0 when T3 is given");
-        plant::requireLess("VSmin", vsMinPu, "VSmax", vsMaxPu);
+        requireLess("VSmin", vsMinPu, "VSmax", vsMaxPu);
     }
 };
 
@@ -40,4 +40,4 @@ inline const LeadLagPssParams& validated(const LeadLagPssParams& p) {
     return p;
 }
 
-}  // namespace stabnet::stabilizers
+}  // namespace stabnet::control

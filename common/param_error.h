@@ -1,12 +1,14 @@
 // A parameter that breaks a rule. Carries the field name so that the
-// scenario loader can add the file and line where the value came from.
+// configuration reader (config/) can add the file and line where the value
+// came from. Shared by the plant, the control blocks' users and the
+// stabilizers, which is why it lives below all of them.
 #pragma once
 
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
-namespace stabnet::plant {
+namespace stabnet {
 
 class ParamError : public std::invalid_argument {
 public:
@@ -42,4 +44,4 @@ inline void requireLess(const char* smallField, double small, const char* bigFie
                                          fmtValue(small));
 }
 
-}  // namespace stabnet::plant
+}  // namespace stabnet

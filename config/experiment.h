@@ -9,11 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "orchestrator/phases.h"
-#include "plant/config/scenario.h"
+#include "config/scenario.h"
+#include "stabilizers/ann/excitation.h"
 #include "stabilizers/ann/identifier_training.h"
 
-namespace stabnet::orchestrator {
+namespace stabnet::config {
+
+using IdentificationSignal = stabilizers::ann::ExcitationSignal;
 
 // A neural controller trained one way (the published 1-step, an N-step).
 struct ControllerVariant {
@@ -25,14 +27,19 @@ struct ControllerVariant {
 struct StabilizerEntry {
     std::string name;   // column in the report
     std::string kind;   // none, cpss, ann
-    std::optional<stabilizers::LeadLagPssParams> leadLag;  // cpss; the fallback for ann
+    std::optional<control::LeadLagPssParams> leadLag;  // cpss; the fallback for ann
     std::string variant;  // ann: which controller variant
     stabilizers::ann::AssuranceSettings assurance;
+
+    // This entry as a scenario's cosim.stabilizer: an ann's model from a
+    // directory, or (over DDS) a model published under annModelId.
+    stabilizers::StabilizerConfig stabilizerConfig(const std::string& annModelDir = "",
+                                                   const std::string& annModelId = "") const;
 };
 
 // Values set in every scenario of one operating point, by dotted path
 // ("operating_point.P", "exciter.KA", "network.circuits.1.X").
-struct OperatingPoint {
+struct SweepPoint {
     std::string label = "nominal";
     std::map<std::string, double> set;
 };
@@ -50,11 +57,11 @@ struct Experiment {
     std::vector<std::string> validationScenarios;
     std::vector<StabilizerEntry> stabilizers;
     std::vector<std::uint64_t> seeds = {1, 2, 3};
-    std::vector<OperatingPoint> points = {OperatingPoint{}};
+    std::vector<SweepPoint> points = {SweepPoint{}};
     std::string text;  // the file as read
 };
 
-// Throws plant::ScenarioError naming file, line and field.
+// Throws ScenarioError naming file, line and field.
 Experiment loadExperiment(const std::string& path);
 // Whether a YAML file is an experiment (has a top-level `experiment` key).
 bool isExperimentFile(const std::string& path);
@@ -64,8 +71,8 @@ bool isExperimentFile(const std::string& path);
 // annModelDir). `runName` becomes the scenario's name.
 // For DDS runs an ann stabilizer gets annModelId (a model published on the
 // model_parameters topic) instead of a directory.
-plant::Scenario composeScenario(const std::string& file, const OperatingPoint& point, const std::string& runName,
+Scenario composeScenario(const std::string& file, const SweepPoint& point, const std::string& runName,
                                 const StabilizerEntry* stabilizer = nullptr, const std::string& annModelDir = "",
                                 const std::string& annModelId = "");
 
-}  // namespace stabnet::orchestrator
+}  // namespace stabnet::config

@@ -1,0 +1,203 @@
+#include "config/stabilizer_yaml.h"
+
+#include <cmath>
+#include <filesystem>
+
+namespace stabnet::config {
+
+namespace ann = stabilizers::ann;
+
+control::LeadLagPssParams readLeadLagPss(MapReader& r) {
+    control::LeadLagPssParams p;
+    p.gain = r.number("K");
+    p.tWashoutS = r.number("Tw");
+    p.t1S = r.number("T1");
+    p.t2S = r.number("T2");
+    p.t3S = r.number("T3", 0.0);
+    p.t4S = r.number("T4", 0.0);
+    p.vsMaxPu = r.number("VSmax");
+    p.vsMinPu = r.number("VSmin");
+    validateAt(r, [&] { p.validate(); });
+    return p;
+}
+
+void writeLeadLagPss(YAML::Node n, const control::LeadLagPssParams& p) {
+    n["K"] = p.gain;
+    n["Tw"] = p.tWashoutS;
+    n["T1"] = p.t1S;
+    n["T2"] = p.t2S;
+    n["T3"] = p.t3S;
+    n["T4"] = p.t4S;
+    n["VSmax"] = p.vsMaxPu;
+    n["VSmin"] = p.vsMinPu;
+}
+
+ann::ExcitationSignal readExcitationSignal(MapReader& s, bool seedAllowed) {
+    ann::ExcitationSignal x;
+    const std::string kind = s.text("kind", "multisine");
+    if (kind == "prbs") x.kind = ann::ExcitationSignal::Kind::Prbs;
+    else if (kind != "multisine") s.failAt("kind", "must be multisine or prbs");
+    x.bandLowHz = s.number("band_low_Hz", x.bandLowHz);
+    x.bandHighHz = s.number("band_high_Hz", x.bandHighHz);
+    x.multisine.levelMinPu = x.prbs.levelMinPu = s.number("min", -0.05);
+    x.multisine.levelMaxPu = x.prbs.levelMaxPu = s.number("max", 0.05);
+    x.multisine.sinusoids = static_cast<int>(s.number("sinusoids", 30));
+    x.multisine.trials = static_cast<int>(s.number("trials", 10));
+    if (seedAllowed) {
+        const double seed = s.number("seed", 1.0);
+        if (!(seed >= 0.0) || seed != std::floor(seed)) s.failAt("seed", "must be a whole number >= 0");
+        x.multisine.seed = static_cast<std::uint64_t>(seed);
+    } else if (s.has("seed")) {
+        s.failAt("seed", "is set per run from the experiment's seeds");
+    }
+    return x;
+}
+
+YAML::Node toYaml(const ann::ExcitationSignal& x) {
+    YAML::Node n;
+    n["kind"] = x.kind == ann::ExcitationSignal::Kind::Prbs ? "prbs" : "multisine";
+    n["band_low_Hz"] = x.bandLowHz;
+    n["band_high_Hz"] = x.bandHighHz;
+    n["min"] = x.multisine.levelMinPu;
+    n["max"] = x.multisine.levelMaxPu;
+    n["sinusoids"] = x.multisine.sinusoids;
+    n["trials"] = x.multisine.trials;
+    n["seed"] = x.multisine.seed;
+    return n;
+}
+
+ann::ControllerTrainingSettings readControllerTraining(MapReader& t) {
+    ann::ControllerTrainingSettings s;
+    s.horizon = static_cast<int>(t.number("horizon", s.horizon));
+    if (s.horizon < 1) t.failAt("horizon", "must be >= 1");
+    s.learningRate = t.number("learning_rate", s.learningRate);
+    if (!(s.learningRate > 0.0)) t.failAt("learning_rate", "must be > 0");
+    s.effortWeight = t.number("effort_weight", s.effortWeight);
+    if (!(s.effortWeight >= 0.0)) t.failAt("effort_weight", "must be >= 0");
+    s.omegaRefPu = t.number("omega_ref", s.omegaRefPu);
+    s.gradientClip = t.number("gradient_clip", s.gradientClip);
+    if (!(s.gradientClip >= 0.0)) t.failAt("gradient_clip", "must be >= 0 (0: no clip)");
+    return s;
+}
+
+YAML::Node toYaml(const ann::ControllerTrainingSettings& s) {
+    YAML::Node n;
+    n["horizon"] = s.horizon;
+    n["learning_rate"] = s.learningRate;
+    n["effort_weight"] = s.effortWeight;
+    n["omega_ref"] = s.omegaRefPu;
+    n["gradient_clip"] = s.gradientClip;
+    return n;
+}
+
+ann::AssuranceSettings readAssurance(MapReader& a) {
+    ann::AssuranceSettings s;
+    s.rateLimitPuPerS = a.number("rate_limit", s.rateLimitPuPerS);
+    s.supervisorEnabled = a.flag("supervisor", s.supervisorEnabled);
+    s.residualSigmas = a.number("residual_sigmas", s.residualSigmas);
+    s.residualHoldS = a.number("residual_hold", s.residualHoldS);
+    s.envelopeMargin = a.number("envelope_margin", s.envelopeMargin);
+    s.envelopeHoldS = a.number("envelope_hold", s.envelopeHoldS);
+    s.saturationHoldS = a.number("saturation_hold", s.saturationHoldS);
+    s.transferTimeS = a.number("transfer_time", s.transferTimeS);
+    try {
+        s.validate();
+    } catch (const std::invalid_argument& e) {
+        // validate() says "key: rule"
+        const std::string what = e.what();
+        const std::string key = what.substr(0, what.find(':'));
+        a.failAt(key, what.substr(what.find(':') + 2));
+    }
+    return s;
+}
+
+YAML::Node toYaml(const ann::AssuranceSettings& s) {
+    YAML::Node n;
+    n["rate_limit"] = s.rateLimitPuPerS;
+    n["supervisor"] = s.supervisorEnabled;
+    n["residual_sigmas"] = s.residualSigmas;
+    n["residual_hold"] = s.residualHoldS;
+    n["envelope_margin"] = s.envelopeMargin;
+    n["envelope_hold"] = s.envelopeHoldS;
+    n["saturation_hold"] = s.saturationHoldS;
+    n["transfer_time"] = s.transferTimeS;
+    return n;
+}
+
+namespace {
+
+// kind: ann. model: a directory relative to the scenario file; fallback:
+// the CPSS that takes over (lead-lag keys); assurance: the supervisor;
+// training: learn online and publish the result (a training episode).
+void readAnnStabilizer(MapReader& st, stabilizers::StabilizerConfig& config) {
+    if (st.has("model")) {
+        const std::filesystem::path model(st.text("model"));
+        config.annModelDir = model.is_absolute() ? model.string()
+                                                 : (std::filesystem::path(st.file()).parent_path() / model).string();
+    }
+    config.annModelId = st.text("model_id", "");
+    if (config.annModelId.size() > 64) st.failAt("model_id", "must be at most 64 characters");
+    if (auto node = st.optionalChild("fallback")) {
+        MapReader f(*node, st.field("fallback"), st.file());
+        config.leadLag = readLeadLagPss(f);
+        f.finish();
+    }
+    if (auto node = st.optionalChild("training")) {
+        MapReader t(*node, st.field("training"), st.file());
+        config.onlineTraining = readControllerTraining(t);
+        config.publishModelId = t.text("publish_model_id");
+        if (config.publishModelId.empty() || config.publishModelId.size() > 64)
+            t.failAt("publish_model_id", "must be 1 to 64 characters");
+        t.finish();
+    }
+    if (auto node = st.optionalChild("assurance")) {
+        MapReader a(*node, st.field("assurance"), st.file());
+        config.assurance = readAssurance(a);
+        a.finish();
+    }
+}
+
+}  // namespace
+
+stabilizers::StabilizerConfig readStabilizerConfig(MapReader& st, std::size_t runLengthSteps) {
+    stabilizers::StabilizerConfig c;
+    c.kind = lowerCase(st.text("kind"));
+    if (c.kind == "cpss") {
+        c.leadLag = readLeadLagPss(st);
+    } else if (c.kind == "ann") {
+        readAnnStabilizer(st, c);
+    } else if (c.kind != "none") {
+        std::string kinds;
+        for (const auto& k : stabilizers::availableKinds()) kinds += (kinds.empty() ? "" : ", ") + k;
+        st.failAt("kind", "unknown stabilizer kind '" + c.kind + "' (available: " + kinds + ")");
+    }
+    if (auto signal = st.optionalChild("excitation")) {
+        // The identification run: a signal added to this stabilizer's output.
+        MapReader e(*signal, st.field("excitation"), st.file());
+        c.excitation = readExcitationSignal(e, true);
+        e.finish();
+        c.excitationSamples = runLengthSteps;
+    }
+    return c;
+}
+
+YAML::Node toYaml(const stabilizers::StabilizerConfig& c) {
+    YAML::Node n;
+    n["kind"] = c.kind;
+    if (c.kind == "cpss" && c.leadLag) writeLeadLagPss(n, *c.leadLag);
+    if (c.kind == "ann") {
+        if (!c.annModelId.empty()) n["model_id"] = c.annModelId;
+        else if (!c.annModelDir.empty()) n["model"] = std::filesystem::absolute(c.annModelDir).string();
+        if (c.leadLag) writeLeadLagPss(n["fallback"], *c.leadLag);
+        if (c.onlineTraining) {
+            YAML::Node t = toYaml(*c.onlineTraining);
+            t["publish_model_id"] = c.publishModelId;
+            n["training"] = t;
+        }
+        n["assurance"] = toYaml(c.assurance);
+    }
+    if (c.excitation) n["excitation"] = toYaml(*c.excitation);
+    return n;
+}
+
+}  // namespace stabnet::config
