@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 
+#include "orchestrator/direct_transport.h"
 #include "orchestrator/phases.h"
 #include "stabilizers/ann/dataset_csv.h"
 #include "stabilizers/ann/identifier_training.h"
@@ -54,15 +55,16 @@ int identify(const IdentifyOptions& o) {
     spec.prbs.levelMinPu = spec.multisine.levelMinPu;
     spec.prbs.levelMaxPu = spec.multisine.levelMaxPu;
     std::vector<double> lines;
-    plant::RunSummary summary;
-    const ann::Dataset d = orchestrator::runIdentification(sc, spec, &lines, &summary);
+    orchestrator::RunOutcome outcome;
+    orchestrator::DirectTransport inProcess;
+    const ann::Dataset d = orchestrator::runIdentification(inProcess, sc, spec, "identify", &lines, &outcome);
     if (fs::path(o.out).has_parent_path()) fs::create_directories(fs::path(o.out).parent_path());
     ann::writeDatasetCsv(o.out, d);
     std::cout << "identification " << sc.name << ": " << d.size() << " samples at " << d.sampleTimeS << " s, "
               << o.signal;
     if (!lines.empty()) std::cout << " with " << lines.size() << " lines " << lines.front() << "-" << lines.back() << " Hz";
     std::cout << ", UPSS in [" << spec.multisine.levelMinPu << ", " << spec.multisine.levelMaxPu << "] pu\n"
-              << "outcome  " << plant::toString(summary.outcome) << ", peak |dw| " << summary.peakAbsDwPu << " pu\n"
+              << "outcome  " << outcome.outcome << ", peak |dw| " << outcome.peakAbsDwPu << " pu\n"
               << "data CSV " << o.out << "\n";
     return 0;
 }
@@ -106,8 +108,8 @@ int trainIdentifier(const TrainIdOptions& o) {
     if (!o.validate.empty()) {
         // The validation disturbance, with the stabilizer its cosim section names driving UPSS.
         const config::Scenario sc = config::loadScenario(o.validate);
-        auto stabilizer = stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS);
-        const ann::Dataset v = orchestrator::recordRun(sc, *stabilizer);
+        orchestrator::DirectTransport inProcess;
+        const ann::Dataset v = orchestrator::recordRun(inProcess, sc, "validate", "the validation run");
         const auto oneStep = id.oneStepError(v);
         const auto freeRun = id.freeRunError(v);
         training["validation_run"] = {{"scenario", o.validate}, {"stabilizer", sc.cosim.stabilizer.kind},
@@ -127,15 +129,12 @@ int trainController(const TrainNcOptions& o) {
     for (const auto& f : o.scenarios) plan.disturbances.push_back(config::loadScenario(f));
     std::vector<orchestrator::EpisodeResult> episodes;
     std::vector<orchestrator::TrainingLogRow> log;
-    const ann::NeuralController nc = orchestrator::trainController(id, plan, episodes, &log, [](const orchestrator::EpisodeResult& r) {
+    orchestrator::DirectTransport inProcess;
+    const ann::NeuralController nc = orchestrator::trainController(inProcess, id, plan, episodes, &log, [](const orchestrator::EpisodeResult& r) {
         std::printf("  episode %d %-28s mean J %.4e  ITAE %.4e  peak |dw| %.4e  %s\n", r.episode, r.scenario.c_str(), r.meanCost,
                     r.itae, r.peakAbsDwPu, r.outcome.c_str());
     });
     fs::create_directories(o.out);
-    json eps = json::array();
-    for (const auto& r : episodes)
-        eps.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"mean_cost", r.meanCost}, {"itae", r.itae},
-                       {"peak_abs_dw_pu", r.peakAbsDwPu}, {"outcome", r.outcome}});
     json training = {{"algorithm", plan.training.horizon == 1 ? "online gradient descent through the NI, 1-step (published)"
                                                               : "online gradient descent through the NI, N-step BPTT"},
                      {"identifier", o.identifier},
@@ -145,19 +144,13 @@ int trainController(const TrainNcOptions& o) {
                      {"omega_ref_pu", plan.training.omegaRefPu},
                      {"gradient_clip", plan.training.gradientClip},
                      {"seed", plan.seed},
-                     {"episodes", eps}};
+                     {"episodes", orchestrator::episodesJson(episodes)}};
     const std::string ncPath = (fs::path(o.out) / "controller.json").string();
     ann::saveModel(ncPath, ann::toJson(nc, training));
     const std::string idPath = (fs::path(o.out) / "identifier.json").string();
     if (fs::absolute(idPath) != fs::absolute(o.identifier)) ann::saveModel(idPath, ann::readModel(o.identifier));
     const std::string logPath = (fs::path(o.out) / "controller_training.csv").string();
-    std::FILE* f = std::fopen(logPath.c_str(), "w");
-    if (!f) throw std::runtime_error(logPath + ": cannot write");
-    std::fprintf(f, "episode,time_s,upss_pu,predicted_omega_pu,error_pu,backpropagated_error,cost\n");
-    for (const auto& r : log)
-        std::fprintf(f, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.episode, r.tS, r.step.upssPu, r.step.predictedOmegaPu,
-                     r.step.errorPu, r.step.backpropagatedError, r.step.cost);
-    std::fclose(f);
+    orchestrator::writeTrainingLogCsv(logPath, log);
     std::cout << "model dir " << o.out << " (identifier.json, controller.json)\n"
               << "training  " << logPath << "\n";
     return 0;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "orchestrator/direct_transport.h"
 #include "orchestrator/phases.h"
 #include "stabilizers/ann/excitation.h"
 #include "stabilizers/ann/identifier_training.h"
@@ -18,7 +19,8 @@ namespace {
 const Dataset& smibRecord() {
     static const Dataset d = [] {
         const config::Scenario sc = config::loadScenario(STABNET_SOURCE_DIR "/scenarios/kharrazi2015_identification.yaml");
-        return orchestrator::runIdentification(sc, orchestrator::IdentificationSignal{});
+        orchestrator::DirectTransport inProcess;
+        return orchestrator::runIdentification(inProcess, sc, orchestrator::IdentificationSignal{}, "bench");
     }();
     return d;
 }

@@ -1,11 +1,8 @@
 #include "orchestrator/phases.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
-
-#include "services/lockstep.h"
-#include "stabilizers/ann/ann_stabilizer.h"
-#include "stabilizers/registry.h"
 
 namespace stabnet::orchestrator {
 
@@ -25,15 +22,6 @@ ann::Dataset datasetFromTrace(const std::vector<services::StepState>& states, do
     return d;
 }
 
-ann::Dataset recordRun(const config::Scenario& scenario, stabilizers::Stabilizer& stabilizer, plant::RunSummary* summary) {
-    std::vector<services::StepState> states;
-    const auto r = services::runDirect(scenario, stabilizer, [&](const services::StepState& s) { states.push_back(s); });
-    if (summary) *summary = r.summary;
-    if (r.summary.outcome == plant::Outcome::Aborted)
-        throw std::runtime_error(scenario.sourceFile + ": the recorded run aborted: " + r.summary.reason);
-    return datasetFromTrace(states, scenario.cosim.exchangeStepS);
-}
-
 config::Scenario withExcitation(const config::Scenario& scenario, const IdentificationSignal& signal) {
     if (scenario.hasEmbeddedPss())
         throw std::invalid_argument(scenario.sourceFile + ": pss: the identification run needs pss.model: none "
@@ -43,56 +31,85 @@ config::Scenario withExcitation(const config::Scenario& scenario, const Identifi
     return config::withStabilizer(scenario, stabilizer, "with its identification signal");
 }
 
-ann::Dataset runIdentification(const config::Scenario& scenario, const IdentificationSignal& signal,
-                               std::vector<double>* linesHz, plant::RunSummary* summary) {
-    const config::Scenario sc = withExcitation(scenario, signal);
-    const double h = sc.cosim.exchangeStepS;
-    if (linesHz) *linesHz = ann::makeExcitation(signal, sc.cosim.stabilizer.excitationSamples, h).frequenciesHz;
-    auto stabilizer = stabilizers::makeStabilizer(sc.cosim.stabilizer, h);
-    return recordRun(sc, *stabilizer, summary);
+std::vector<double> excitationLinesHz(const config::Scenario& scenario, const IdentificationSignal& signal) {
+    const double h = scenario.cosim.exchangeStepS;
+    const auto samples = static_cast<std::size_t>(std::llround(scenario.simulation.tEndS / h)) + 1;
+    return ann::makeExcitation(signal, samples, h).frequenciesHz;
 }
 
-ann::NeuralController trainController(const ann::NarxIdentifier& identifier, const ControllerTrainingPlan& plan,
-                                      std::vector<EpisodeResult>& episodes, std::vector<TrainingLogRow>* log,
-                                      const std::function<void(const EpisodeResult&)>& onEpisode) {
+ann::Dataset recordRun(Transport& transport, const config::Scenario& scenario, const std::string& runName,
+                       const std::string& what, RunOutcome* outcome) {
+    std::vector<services::StepState> states;
+    const RunOutcome r = transport.run(scenario, runName, [&](const services::StepState& s) { states.push_back(s); });
+    if (outcome) *outcome = r;
+    if (r.outcome == "aborted") throw std::runtime_error(scenario.sourceFile + ": " + what + " aborted: " + r.reason);
+    return datasetFromTrace(states, scenario.cosim.exchangeStepS);
+}
+
+ann::Dataset runIdentification(Transport& transport, const config::Scenario& scenario, const IdentificationSignal& signal,
+                               const std::string& runName, std::vector<double>* linesHz, RunOutcome* outcome) {
+    const ann::Dataset d = recordRun(transport, withExcitation(scenario, signal), runName, "the identification run", outcome);
+    if (linesHz) *linesHz = excitationLinesHz(scenario, signal);
+    return d;
+}
+
+ann::NeuralController trainController(Transport& transport, const ann::NarxIdentifier& identifier,
+                                      const ControllerTrainingPlan& plan, std::vector<EpisodeResult>& episodes,
+                                      std::vector<TrainingLogRow>* log, const std::function<void(const EpisodeResult&)>& onEpisode) {
     if (plan.disturbances.empty()) throw std::invalid_argument("controller training: no training disturbances");
     if (plan.episodes < 1) throw std::invalid_argument("controller training: episodes must be >= 1");
+    for (const auto& sc : plan.disturbances) {
+        if (std::abs(sc.cosim.exchangeStepS - identifier.sampleTimeS()) > 1e-12)
+            throw std::invalid_argument(sc.sourceFile + ": cosim.exchange_step (" + std::to_string(sc.cosim.exchangeStepS) +
+                                        " s) differs from the identifier's sample time (" +
+                                        std::to_string(identifier.sampleTimeS()) + " s)");
+        if (sc.hasEmbeddedPss()) throw std::invalid_argument(sc.sourceFile + ": pss: training needs pss.model: none");
+    }
     ann::NeuralController nc(plan.structure, identifier.sampleTimeS(), plan.dwScalePu, plan.upssMinPu, plan.upssMaxPu);
     nc.network().initialise(plan.seed);
-    ann::AssuranceSettings training;  // the NC learns unsupervised and unlimited: its gradient must see what it applies
-    training.supervisorEnabled = false;
-    training.rateLimitPuPerS = 0.0;
+    int n = 0;
     for (int ep = 1; ep <= plan.episodes; ++ep) {
         for (const auto& sc : plan.disturbances) {
-            if (std::abs(sc.cosim.exchangeStepS - identifier.sampleTimeS()) > 1e-12)
-                throw std::invalid_argument(sc.sourceFile + ": cosim.exchange_step (" + std::to_string(sc.cosim.exchangeStepS) +
-                                            " s) differs from the identifier's sample time (" +
-                                            std::to_string(identifier.sampleTimeS()) + " s)");
-            if (sc.hasEmbeddedPss()) throw std::invalid_argument(sc.sourceFile + ": pss: training needs pss.model: none");
-            ann::AnnStabilizer learner({identifier, nc}, nullptr, training, sc.cosim.exchangeStepS, plan.training);
             EpisodeResult r;
             r.episode = ep;
             r.scenario = sc.name;
             const double h = sc.cosim.exchangeStepS;
-            const auto run = services::runDirect(sc, learner, [&](const services::StepState& s) {
-                if (s.finalStep) return;
-                r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
-            });
-            const auto& logSteps = learner.trainingLog();
-            for (const auto& s : logSteps) r.meanCost += s.cost;
-            r.steps = logSteps.size();
+            const std::string name = "train-" + std::to_string(plan.seed) + "-" + plan.name + "-" + std::to_string(++n);
+            const EpisodeOutcome e = transport.trainingEpisode({identifier, nc}, sc, plan.training, name.substr(0, 64),
+                                                               [&](const services::StepState& s) {
+                                                                   if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
+                                                               });
+            for (const auto& s : e.log) r.meanCost += s.cost;
+            r.steps = e.log.size();
             if (r.steps) r.meanCost /= static_cast<double>(r.steps);
-            r.outcome = plant::toString(run.summary.outcome);
-            r.peakAbsDwPu = run.summary.peakAbsDwPu;
+            r.outcome = e.run.outcome;
+            r.peakAbsDwPu = e.run.peakAbsDwPu;
             if (log)
-                for (std::size_t k = 0; k < logSteps.size(); ++k)
-                    log->push_back({ep, static_cast<double>(k) * h, logSteps[k]});
-            nc = learner.controller();  // the weights it learnt carry into the next episode
+                for (std::size_t k = 0; k < e.log.size(); ++k) log->push_back({ep, static_cast<double>(k) * h, e.log[k]});
+            nc = e.controller;  // the weights it learnt carry into the next episode
             episodes.push_back(r);
             if (onEpisode) onEpisode(r);
         }
     }
     return nc;
+}
+
+void writeTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& log) {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (!f) throw std::runtime_error(path + ": cannot write");
+    std::fprintf(f, "episode,step_time_s,upss_pu,predicted_omega_pu,error_pu,backpropagated_error,cost\n");
+    for (const auto& r : log)
+        std::fprintf(f, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.episode, r.tS, r.step.upssPu, r.step.predictedOmegaPu,
+                     r.step.errorPu, r.step.backpropagatedError, r.step.cost);
+    if (std::fclose(f) != 0) throw std::runtime_error(path + ": cannot write");
+}
+
+nlohmann::json episodesJson(const std::vector<EpisodeResult>& episodes) {
+    nlohmann::json eps = nlohmann::json::array();
+    for (const auto& r : episodes)
+        eps.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"mean_cost", r.meanCost}, {"itae", r.itae},
+                       {"peak_abs_dw_pu", r.peakAbsDwPu}, {"outcome", r.outcome}});
+    return eps;
 }
 
 }  // namespace stabnet::orchestrator

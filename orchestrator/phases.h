@@ -1,9 +1,10 @@
-// The neural PSS's phases run in-process, without DDS: the identification
-// run (the plant excited by a multisine or PRBS in place of UPSS), recording
-// a run for the identifier's validation, and the closed-loop online training
-// episodes of the neural controller. The orchestrator drives these; the
-// command line exposes them one by one (stabnet identify, train-identifier,
-// train-controller).
+// The neural PSS's phases as building blocks: the identification run (the
+// plant excited by a multisine or PRBS in place of, or added to, UPSS), the
+// identifier's dataset from a run's states, and the closed-loop online
+// training of the neural controller. Each runs on a Transport (in process or
+// over DDS, orchestrator/transport.h): the orchestrator's pipeline
+// (orchestrator/pipeline.h) and the command line (stabnet identify,
+// train-identifier, train-controller) call the same functions.
 #pragma once
 
 #include <functional>
@@ -12,11 +13,11 @@
 
 #include "config/experiment.h"
 #include "config/scenario.h"
+#include "orchestrator/transport.h"
 #include "services/lockstep.h"
 #include "stabilizers/ann/excitation.h"
 #include "stabilizers/ann/narx_identifier.h"
 #include "stabilizers/ann/neural_controller.h"
-#include "stabilizers/stabilizer.h"
 
 namespace stabnet::orchestrator {
 
@@ -29,30 +30,37 @@ stabilizers::ann::Dataset datasetFromTrace(const std::vector<services::StepState
 
 // The identification scenario: `scenario` with the signal added to its
 // cosim.stabilizer's output (the excitation travels with the scenario, so a
-// stabilizer service on another host plays the same samples).
+// stabilizer service on another host plays the same samples). The scenario
+// must not embed a PSS. When its cosim.stabilizer is not "none", that
+// stabilizer stays in the loop and the signal is added to its output
+// (closed-loop identification: a plant that is unstable without a PSS, like
+// the study's high-gain AVR case, cannot be identified open loop; the record
+// holds the total UPSS).
 config::Scenario withExcitation(const config::Scenario& scenario, const IdentificationSignal& signal);
 
-// The plant's record (time, applied UPSS, speed) under a stabilizer.
-stabilizers::ann::Dataset recordRun(const config::Scenario& scenario, stabilizers::Stabilizer& stabilizer,
-                                    plant::RunSummary* summary = nullptr);
+// The frequencies of the signal's lines over the scenario's run, Hz.
+std::vector<double> excitationLinesHz(const config::Scenario& scenario, const IdentificationSignal& signal);
 
-// The identification run: the scenario's plant (its events included) with
-// the signal applied as UPSS. The scenario must not embed a PSS. When its
-// cosim.stabilizer is not "none", that stabilizer stays in the loop and the
-// signal is added to its output (closed-loop identification: a plant that
-// is unstable without a PSS, like the study's high-gain AVR case, cannot be
-// identified open loop; the record holds the total UPSS).
-stabilizers::ann::Dataset runIdentification(const config::Scenario& scenario, const IdentificationSignal& signal,
-                                            std::vector<double>* linesHz = nullptr, plant::RunSummary* summary = nullptr);
+// The plant's record (time, applied UPSS, speed) of one run of `scenario`
+// under its cosim.stabilizer; an aborted run throws, naming `what`.
+stabilizers::ann::Dataset recordRun(Transport& transport, const config::Scenario& scenario, const std::string& runName,
+                                    const std::string& what, RunOutcome* outcome = nullptr);
+
+// The identification run: withExcitation(scenario, signal) on `transport`,
+// its record; the signal's lines (Hz) in *linesHz.
+stabilizers::ann::Dataset runIdentification(Transport& transport, const config::Scenario& scenario,
+                                            const IdentificationSignal& signal, const std::string& runName,
+                                            std::vector<double>* linesHz = nullptr, RunOutcome* outcome = nullptr);
 
 struct ControllerTrainingPlan {
-    std::vector<config::Scenario> disturbances;  // one episode = each of these once
+    std::vector<config::Scenario> disturbances;  // one episode = each of these once (no stabilizer of their own)
     int episodes = 3;
     stabilizers::ann::ControllerStructure structure;
     stabilizers::ann::ControllerTrainingSettings training;
     double dwScalePu = 0.01;
     double upssMinPu = -0.1, upssMaxPu = 0.1;
     std::uint64_t seed = 1;
+    std::string name = "controller";  // names the episodes' runs and models (unique per experiment)
 };
 
 struct EpisodeResult {
@@ -71,9 +79,18 @@ struct TrainingLogRow {
     stabilizers::ann::TrainingStep step;
 };
 
-stabilizers::ann::NeuralController trainController(const stabilizers::ann::NarxIdentifier& identifier,
+// The controller training loop, for every transport: a controller initialised
+// from the plan's seed learns online through `identifier` over
+// plan.episodes passes of the disturbances; each episode starts from the
+// weights the last one ended with.
+stabilizers::ann::NeuralController trainController(Transport& transport, const stabilizers::ann::NarxIdentifier& identifier,
                                                    const ControllerTrainingPlan& plan, std::vector<EpisodeResult>& episodes,
                                                    std::vector<TrainingLogRow>* log = nullptr,
                                                    const std::function<void(const EpisodeResult&)>& onEpisode = {});
+
+// The training log as CSV (episode, step time, u, w^(k+1), error, dJ/du, J).
+void writeTrainingLogCsv(const std::string& path, const std::vector<TrainingLogRow>& log);
+// The episodes as JSON (a model file's training.episodes).
+nlohmann::json episodesJson(const std::vector<EpisodeResult>& episodes);
 
 }  // namespace stabnet::orchestrator
