@@ -14,7 +14,29 @@ DOMAIN=24
 timeout 60 "$STABNET" identify "$SRC/scenarios/kharrazi2015_identification.yaml" --out "$WORK/id.csv" > "$WORK/identify.log"
 timeout 60 "$STABNET" train-identifier --data "$WORK/id.csv" --out "$WORK/model/identifier.json" --max-epochs 40 --quiet \
   --validate "$SRC/scenarios/cosim_cpss_a.yaml" > "$WORK/train_id.log"
-grep -q "one-step NRMSE" "$WORK/train_id.log"
+# The identifier's own test block: its one-step NRMSE is a finite number,
+# well below 1 (the NRMSE of predicting the mean) and below persistence
+# (w^(k+1) = w(k), the bar any one-step predictor must clear), and it was
+# trained on every sample of the record.
+python3 - "$WORK/model/identifier.json" "$WORK/id.csv" <<'PY'
+import json, math, sys
+t = json.load(open(sys.argv[1]))["training"]
+e = t["one_step_test"]
+nrmse, persistence = e["nrmse"], e["persistence_nrmse"]
+rows = sum(1 for _ in open(sys.argv[2])) - 1
+problems = []
+if not (isinstance(nrmse, (int, float)) and math.isfinite(nrmse) and 0.0 < nrmse < 0.5):
+    problems.append(f"one-step NRMSE {nrmse!r} is not a finite number in (0, 0.5)")
+elif not nrmse < persistence:
+    problems.append(f"one-step NRMSE {nrmse} does not beat persistence {persistence}")
+if t["samples"] != rows:
+    problems.append(f"trained on {t['samples']} samples, the record has {rows}")
+if not 1 <= t["epochs"] <= 40:
+    problems.append(f"{t['epochs']} epochs, asked at most 40")
+if problems:
+    sys.exit("identifier: " + "; ".join(problems))
+print(f"identifier: one-step NRMSE {nrmse:.4g} < persistence {persistence:.4g}, {rows} samples")
+PY
 timeout 120 "$STABNET" train-controller --identifier "$WORK/model/identifier.json" --scenario "$SRC/scenarios/cosim_cpss_a.yaml" \
   --episodes 1 --out "$WORK/model" > "$WORK/train_nc.log"
 test -s "$WORK/model/controller.json" && test -s "$WORK/model/controller_training.csv"
@@ -29,6 +51,30 @@ pids+=($!)
 timeout 60 "$STABNET" run "$WORK/cosim_ann_a.yaml" --mode external --local --domain $DOMAIN --partition "$PARTITION" --out "$WORK/external" > "$WORK/external.log"
 timeout 60 "$STABNET" run "$WORK/cosim_ann_a.yaml" --mode direct --out "$WORK/direct" > "$WORK/direct.log"
 cmp "$WORK/external/cosim_ann_a.csv" "$WORK/direct/cosim_ann_a.csv"
+# The trained model loaded and acted: both runs stable, a row per 10 ms of
+# the 15 s run (t_end / output_step + 1 = 1501, from the scenario), UPSS not
+# all zero, within the controller's +-0.1 pu limit and the scenario's
+# rate limit (5 pu/s: 0.05 pu per 10 ms step).
+grep -q "^outcome    stable" "$WORK/direct.log" || { echo "direct run not stable"; cat "$WORK/direct.log"; exit 1; }
+grep -q "^outcome    stable" "$WORK/external.log" || { echo "external run not stable"; cat "$WORK/external.log"; exit 1; }
+python3 - "$WORK/direct/cosim_ann_a.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+u = [float(r["upss_pu"]) for r in rows]
+problems = []
+if len(rows) != 1501:
+    problems.append(f"{len(rows)} rows, expected 1501")
+if max(abs(x) for x in u) == 0.0:
+    problems.append("UPSS is zero throughout: the neural PSS did not act")
+if max(abs(x) for x in u) > 0.1 + 1e-12:
+    problems.append(f"|UPSS| reaches {max(abs(x) for x in u)} > 0.1 pu")
+steps = [abs(b - a) for a, b in zip(u, u[1:])]
+if max(steps) > 0.05 + 1e-12:
+    problems.append(f"UPSS steps by {max(steps)} pu in 10 ms, above the 5 pu/s rate limit")
+if problems:
+    sys.exit("neural PSS run: " + "; ".join(problems))
+print(f"neural PSS run: {len(rows)} rows, max |UPSS| {max(abs(x) for x in u):.4g} pu")
+PY
 echo "neural PSS in its own process: trajectory identical to the in-process run ($(wc -l < "$WORK/direct/cosim_ann_a.csv") rows)"
 pids=()
 
