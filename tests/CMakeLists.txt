@@ -3,6 +3,9 @@ add_executable(stabnet_unit_tests
   control/blocks_test.cpp
   analysis/ringdown_test.cpp
   plant/plant_test.cpp
+  plant/exciter_test.cpp
+  plant/governor_test.cpp
+  plant/network_test.cpp
   plant/cvode_integrator_test.cpp
   plant/dense_lu_test.cpp
   plant/scenario_test.cpp
@@ -20,10 +23,11 @@ gtest_discover_tests(stabnet_unit_tests DISCOVERY_TIMEOUT 60)
 # The command line, end to end on the shipped scenarios.
 add_test(NAME cli_simulate_fault_a COMMAND stabnet simulate ${PROJECT_SOURCE_DIR}/scenarios/kharrazi2015_a.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
 set_tests_properties(cli_simulate_fault_a PROPERTIES PASS_REGULAR_EXPRESSION "outcome    stable")
-add_test(NAME cli_modal_json COMMAND stabnet modal ${PROJECT_SOURCE_DIR}/scenarios/kundur_ex12_4.yaml --json)
-set_tests_properties(cli_modal_json PROPERTIES PASS_REGULAR_EXPRESSION "\"damping_ratio\"")
-add_test(NAME cli_bad_scenario_fails COMMAND stabnet simulate ${CMAKE_CURRENT_SOURCE_DIR}/plant/data/unknown_key.yaml)
-set_tests_properties(cli_bad_scenario_fails PROPERTIES WILL_FAIL TRUE)
+# Their values are checked by tests/app/cli_test.cpp (in the orchestrator test binary, below).
+add_test(NAME cli_modal_json COMMAND stabnet_orchestrator_tests --gtest_filter=Cli.ModalJson*)
+add_test(NAME cli_bad_scenario_fails COMMAND stabnet_orchestrator_tests --gtest_filter=Cli.AnUnknownKey*:Cli.AnOutOfRange*)
+# A filter that selects nothing, or a skip, must not pass for a check.
+set_tests_properties(cli_modal_json cli_bad_scenario_fails PROPERTIES FAIL_REGULAR_EXPRESSION "Running 0 tests|\\[  SKIPPED \\]")
 
 # Lockstep over Fast DDS on this host only (shared memory + 127.0.0.1).
 add_executable(stabnet_dds_tests services/dds_test.cpp)
@@ -50,15 +54,26 @@ add_test(NAME ann_pipeline
 set_tests_properties(ann_pipeline PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
 # The orchestrator: metrics on known signals, experiments, a shortened study end to end.
-add_executable(stabnet_orchestrator_tests orchestrator/metrics_test.cpp orchestrator/orchestrator_test.cpp)
+# The command line's tests (tests/app/cli_test.cpp, Cli.*) run the stabnet
+# executable; they are the cli_* entries here, not discovered one by one.
+add_executable(stabnet_orchestrator_tests orchestrator/metrics_test.cpp orchestrator/orchestrator_test.cpp orchestrator/report_test.cpp
+               app/cli_test.cpp)
 target_include_directories(stabnet_orchestrator_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(stabnet_orchestrator_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(stabnet_orchestrator_tests PRIVATE stabnet_orchestrator GTest::gtest_main stabnet_warnings)
-gtest_discover_tests(stabnet_orchestrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
-# `stabnet run` with no argument: the shipped experiment, end to end.
+target_compile_definitions(stabnet_orchestrator_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           STABNET_EXE="$<TARGET_FILE:stabnet>")
+target_link_libraries(stabnet_orchestrator_tests PRIVATE stabnet_orchestrator stabnet_analysis GTest::gtest_main stabnet_warnings)
+add_dependencies(stabnet_orchestrator_tests stabnet)
+gtest_discover_tests(stabnet_orchestrator_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Cli.*" PROPERTIES TIMEOUT 300)
+# `stabnet run` with no argument: the shipped experiment, end to end; then
+# its metrics.json, traces and report.md are checked.
 add_test(NAME cli_run_default_experiment COMMAND stabnet run --out ${CMAKE_CURRENT_BINARY_DIR}/cli_default_experiment
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_run_default_experiment PROPERTIES PASS_REGULAR_EXPRESSION "report +[^\n]*report.html" TIMEOUT 300)
+set_tests_properties(cli_run_default_experiment PROPERTIES PASS_REGULAR_EXPRESSION "report +[^\n]*report.html" TIMEOUT 300
+                     FIXTURES_SETUP default_experiment)
+add_test(NAME cli_default_experiment_values COMMAND stabnet_orchestrator_tests --gtest_filter=Cli.DefaultExperiment*)
+set_tests_properties(cli_default_experiment_values PROPERTIES FIXTURES_REQUIRED default_experiment
+                     FAIL_REGULAR_EXPRESSION "Running 0 tests|\\[  SKIPPED \\]"
+                     ENVIRONMENT STABNET_DEFAULT_EXPERIMENT_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_default_experiment)
 add_test(NAME orchestrator_external_services
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/external_services_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
 set_tests_properties(orchestrator_external_services PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

@@ -1,13 +1,19 @@
 // The orchestrator end to end on a shortened experiment, in-process: every
-// phase runs, the report and figures exist, the CPSS beats no PSS on every
-// scenario, the neural models come from this run's training; a re-run skips
-// finished phases; bad experiments and corrupt models fail with a reason.
+// phase runs, its files hold the columns, rows and values they should, the
+// figures are real PNG/SVG, the CPSS beats no PSS on every scenario, the
+// neural models come from this run's training; a re-run skips finished
+// phases, and a changed setting re-runs its phase and those after it; bad
+// experiments and corrupt models fail with a reason.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
 
 #include "orchestrator/orchestrator.h"
 #include "orchestrator/phases.h"
@@ -38,6 +44,39 @@ std::string writeExperiment(const fs::path& dir, const std::string& extra = "",
                         "    - {name: n1, kind: ann, variant: n1}\n    - {name: n10, kind: ann, variant: n10}\n"
                      << stabilizers << "seeds: [7]\n" << extra;
     return p.string();
+}
+
+std::string readBytes(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A numeric CSV file: its header and its columns.
+struct Csv {
+    std::vector<std::string> header;
+    std::vector<std::vector<double>> cols;
+    std::size_t rows() const { return cols.empty() ? 0 : cols[0].size(); }
+};
+Csv readCsv(const fs::path& p) {
+    std::ifstream in(p);
+    Csv c;
+    std::string line;
+    std::getline(in, line);
+    std::stringstream h(line);
+    for (std::string f; std::getline(h, f, ',');) c.header.push_back(f);
+    c.cols.resize(c.header.size());
+    while (std::getline(in, line)) {
+        std::stringstream s(line);
+        std::size_t i = 0;
+        for (std::string f; std::getline(s, f, ',') && i < c.cols.size(); ++i) c.cols[i].push_back(std::stod(f));
+        EXPECT_EQ(i, c.cols.size()) << p << ": a short row";
+    }
+    return c;
+}
+void expectUniformTime(const Csv& c, std::size_t col, double h, const char* what) {
+    ASSERT_FALSE(c.cols[col].empty()) << what;
+    EXPECT_EQ(c.cols[col][0], 0.0) << what;
+    for (std::size_t k = 1; k < c.rows(); ++k) ASSERT_NEAR(c.cols[col][k] - c.cols[col][k - 1], h, 1e-9) << what << " row " << k;
 }
 
 nlohmann::json readJson(const fs::path& p) {
@@ -82,7 +121,7 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
         for (const char* f : {"identification.csv", "identifier_validation.csv", "n1/controller.json", "n1/controller_training.csv",
                               "n10/controller.json"}) {
             const std::string a = bytes(dir / "run" / "seed_7" / f), b = bytes(dir / "in_process" / "seed_7" / f);
-            EXPECT_GT(a.size(), 500u) << f;
+            EXPECT_FALSE(a.empty()) << f;
             EXPECT_EQ(a, b) << f;
         }
         // The identifier was trained by the neural stabilizer service (a
@@ -93,10 +132,64 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
         EXPECT_EQ(readJson(dir / "run" / "seed_7" / "identifier.json")["network"],
                   readJson(dir / "in_process" / "seed_7" / "identifier.json")["network"]);
     }
-    for (const auto& f : {r.reportMarkdown, r.reportHtml, r.metricsJson}) EXPECT_GT(fs::file_size(f), 1000u) << f;
+    // The phases' files hold what they say: their columns, a (UPSS, speed)
+    // row per exchange step of their scenario (t_end / 0.01 s: the state at
+    // t_end has no UPSS after it), sane values.
+    const fs::path sd = dir / "run" / "seed_7";
+    {
+        const Csv c = readCsv(sd / "identification.csv");
+        EXPECT_EQ(c.header, (std::vector<std::string>{"time_s", "upss_pu", "omega_pu"}));
+        EXPECT_EQ(c.rows(), 20000u);  // kharrazi2015_identification.yaml: t_end 200 s
+        expectUniformTime(c, 0, 0.01, "identification.csv");
+        for (double w : c.cols[2]) ASSERT_TRUE(w > 0.95 && w < 1.05) << "omega " << w;
+        const auto [lo, hi] = std::minmax_element(c.cols[1].begin(), c.cols[1].end());
+        EXPECT_GT(*hi - *lo, 0.05) << "the identification signal excites the plant";
+    }
+    {
+        const Csv c = readCsv(sd / "identifier_validation.csv");
+        EXPECT_EQ(c.header, (std::vector<std::string>{"time_s", "omega_pu", "one_step_pu", "free_run_pu", "upss_pu"}));
+        EXPECT_EQ(c.rows(), 1500u);  // the first validation scenario, kharrazi2015_a.yaml: t_end 15 s
+        expectUniformTime(c, 0, 0.01, "identifier_validation.csv");
+        // The one-step prediction follows the plant within 1e-3 pu (a
+        // fault swing peaks near 1e-2 pu) from the NARX delays on.
+        for (std::size_t k = 5; k < c.rows(); ++k) ASSERT_NEAR(c.cols[2][k], c.cols[1][k], 1e-3) << "row " << k;
+    }
+    for (const char* v : {"n1", "n10"}) {
+        const Csv c = readCsv(sd / v / "controller_training.csv");
+        EXPECT_EQ(c.header, (std::vector<std::string>{"episode", "step_time_s", "upss_pu", "predicted_omega_pu", "error_pu",
+                                                      "backpropagated_error", "cost"}));
+        ASSERT_GT(c.rows(), 100u) << v;
+        // One episode on kharrazi2015_training.yaml (12 s): times increase within it, up to 12 s.
+        for (std::size_t k = 0; k < c.rows(); ++k) {
+            ASSERT_EQ(c.cols[0][k], c.cols[0][0]) << v << " row " << k;
+            if (k) {
+                ASSERT_GT(c.cols[1][k], c.cols[1][k - 1]) << v << " row " << k;
+            }
+            ASSERT_LE(std::abs(c.cols[2][k]), 0.1 + 1e-12) << v << " row " << k;  // the experiment's umax (default 0.1)
+        }
+        EXPECT_LE(c.cols[1].back(), 12.0) << v;
+    }
+    // Figures: real PNG and SVG files, and the HTML report holds the SVGs inline.
+    int figures = 0;
     for (const char* fig : {"speed_kharrazi2015_a", "speed_kharrazi2015_c", "identifier_validation", "identification_signal",
-                            "controller_training_n1"})
-        for (const char* ext : {".png", ".svg"}) EXPECT_GT(fs::file_size(dir / "run" / "figures" / (std::string(fig) + ext)), 1000u);
+                            "controller_training_n1", "controller_training_n10"}) {
+        const std::string png = readBytes(dir / "run" / "figures" / (std::string(fig) + ".png"));
+        EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << fig;
+        const std::string svg = readBytes(dir / "run" / "figures" / (std::string(fig) + ".svg"));
+        EXPECT_NE(svg.find("<svg"), std::string::npos) << fig;
+        EXPECT_NE(svg.find("</svg>"), std::string::npos) << fig;
+        ++figures;
+    }
+    {
+        const std::string html = readBytes(r.reportHtml), md = readBytes(r.reportMarkdown);
+        EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+        std::size_t inlined = 0;
+        for (std::size_t p = 0; (p = html.find("<figure><svg", p)) != std::string::npos; ++p) ++inlined;
+        EXPECT_EQ(inlined, static_cast<std::size_t>(figures));
+        for (const char* h : {"# stabnet report: short", "## Neural identifier", "## Neural controller training",
+                              "### kharrazi2015_a", "### kharrazi2015_c", "8 closed-loop runs"})
+            EXPECT_NE(md.find(h), std::string::npos) << h;
+    }
 
     // The CPSS strictly beats no PSS on every scenario (ITAE).
     const auto m = readJson(r.metricsJson);
@@ -210,5 +303,75 @@ TEST(Orchestrator, ASweepGivesATablePerPointASummaryAndAHeatMap) {
     int light = 0;
     for (const auto& run : m["runs"]) light += run["point"] == "light";
     EXPECT_EQ(light, 8);
+    fs::remove_all(dir);
+}
+
+namespace {
+
+// A smaller experiment for the re-run test: one variant, one validation scenario.
+std::string writeSmallExperiment(const fs::path& dir, int identifierEpochs) {
+    fs::create_directories(dir);
+    const fs::path p = dir / "small.yaml";
+    std::ofstream(p) << "experiment: small\n"
+                        "description: re-run test\n"
+                        "identification: {scenario: " << kScenarios << "kharrazi2015_identification.yaml}\n"
+                        "identifier: {max_epochs: " << identifierEpochs << "}\n"
+                        "controller:\n  training: [" << kScenarios << "kharrazi2015_training.yaml]\n  episodes: 1\n"
+                        "  variants:\n    - {name: n1, horizon: 1}\n"
+                        "validation:\n  scenarios: [" << kScenarios << "kharrazi2015_a.yaml]\n"
+                        "  stabilizers:\n    - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}\n"
+                        "    - {name: n1, kind: ann, variant: n1}\n"
+                        "seeds: [7]\n";
+    return p.string();
+}
+
+// Which phases did work in a run (their progress lines say so) and which
+// were skipped.
+struct PhaseLog {
+    std::set<std::string> worked;
+    std::vector<std::string> skipped;
+};
+PhaseLog runLogged(const Experiment& x, const OrchestratorOptions& o) {
+    PhaseLog log;
+    const auto r = orchestrate(x, o, [&](const std::string& phase, const std::string& detail, double) {
+        if (detail.find("earlier run") == std::string::npos) log.worked.insert(phase);
+    });
+    log.skipped = r.phasesSkipped;
+    return log;
+}
+
+}  // namespace
+
+TEST(Orchestrator, ASettingChangeReRunsItsPhaseAndTheOnesAfterIt) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_rerun_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    OrchestratorOptions o;
+    o.runDir = (dir / "run").string();
+    o.mode = OrchestratorOptions::Mode::Direct;
+    o.figures = false;
+    const fs::path seedDir = dir / "run" / "seed_7";
+
+    const PhaseLog first = runLogged(loadExperiment(writeSmallExperiment(dir, 5)), o);
+    EXPECT_TRUE(first.skipped.empty());
+    // (The identifier's progress lines come every 10 epochs: its file tells.)
+    for (const char* phase : {"identification", "controller", "validation"}) EXPECT_EQ(first.worked.count(phase), 1u) << phase;
+    const std::string identifierBefore = readJson(seedDir / "identifier.json")["network"].dump();
+    // Fewer epochs than LM needs to stop on its own (16 here): it stops at the limit.
+    EXPECT_EQ(readJson(seedDir / "identifier.json")["training"]["epochs"].get<int>(), 5);
+
+    // identifier.max_epochs is in the identifier's marker: identification is
+    // skipped, the identifier and the controller trained on it run again.
+    const PhaseLog second = runLogged(loadExperiment(writeSmallExperiment(dir, 8)), o);
+    EXPECT_EQ(second.skipped, (std::vector<std::string>{"identification seed 7"}));
+    EXPECT_EQ(second.worked.count("identification"), 0u);
+    EXPECT_EQ(second.worked.count("controller"), 1u);
+    // The identifier on disk is the new training's: more epochs, other weights.
+    EXPECT_EQ(readJson(seedDir / "identifier.json")["training"]["epochs"].get<int>(), 8);
+    EXPECT_TRUE(readJson(seedDir / "identifier.json")["network"].dump() != identifierBefore);
+
+    // The same settings again: every training phase is skipped.
+    const PhaseLog third = runLogged(loadExperiment(writeSmallExperiment(dir, 8)), o);
+    EXPECT_EQ(third.skipped,
+              (std::vector<std::string>{"identification seed 7", "identifier seed 7", "controller n1 seed 7"}));
     fs::remove_all(dir);
 }

@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "services/lockstep.h"
+#include "stabilizers/ann/ann_stabilizer.h"
+#include "stabilizers/ann/model_file.h"
 
 using namespace stabnet;
 using namespace stabnet::services;
@@ -109,4 +111,75 @@ TEST(Lockstep, SampledCpssConvergesOnTheContinuousCpss) {
     std::printf("sampled CPSS vs continuous CPSS, max |dw| difference: 10 ms %.3e pu, 1 ms %.3e pu\n", at10ms, at1ms);
     EXPECT_LT(at1ms, 1e-4);
     EXPECT_LT(at1ms, at10ms);
+}
+
+namespace {
+
+// Forwards to a stabilizer and records what it returned at each step: the
+// applied values are then checked against the stabilizer's own outputs.
+class Recording : public stabilizers::Stabilizer {
+public:
+    explicit Recording(stabilizers::Stabilizer& inner) : inner_(inner) {}
+    std::string kind() const override { return inner_.kind(); }
+    void reset() override { inner_.reset(); }
+    double step(const stabilizers::StabilizerInput& in) override {
+        outputs.push_back(inner_.step(in));
+        return outputs.back();
+    }
+    std::vector<double> outputs;
+
+private:
+    stabilizers::Stabilizer& inner_;
+};
+
+// An untrained neural PSS (fixed seeds): its output is a nonlinear function
+// of the speed history, so a wrong step index shows as a wrong value. The
+// supervisor and the rate limit are off: the ann's own output is applied.
+stabilizers::ann::AnnModel untrainedModel() {
+    namespace ann = stabilizers::ann;
+    ann::NarxIdentifier id({2, 4}, 0.01, ann::MinMax{0.99, 1.01}, ann::MinMax{-0.1, 0.1});
+    id.network().initialise(1);
+    id.residualSigmaPu = 1e-4;
+    ann::NeuralController nc({2, 2, 4}, 0.01, 0.01, -0.1, 0.1);
+    nc.network().initialise(2);
+    return {id, nc};
+}
+
+std::vector<StepState> annRun(int delaySteps, std::vector<double>& annOutputs) {
+    plant::Scenario sc = cosimScenario();
+    sc.simulation.tEndS = 3.0;
+    sc.cosim.computationDelaySteps = delaySteps;
+    stabilizers::ann::AssuranceSettings free;
+    free.supervisorEnabled = false;
+    free.rateLimitPuPerS = 0.0;
+    stabilizers::ann::AnnStabilizer ann(untrainedModel(), nullptr, free, sc.cosim.exchangeStepS);
+    Recording rec(ann);
+    std::vector<StepState> states;
+    runDirect(sc, rec, [&](const StepState& s) { states.push_back(s); });
+    annOutputs = rec.outputs;
+    return states;
+}
+
+}  // namespace
+
+TEST(Lockstep, ComputationDelayWithTheNeuralPssAppliesItsOutputOfDStepsBefore) {
+    for (int d : {1, 3}) {
+        std::vector<double> u;
+        const auto states = annRun(d, u);
+        ASSERT_EQ(states.size(), 301u);
+        ASSERT_EQ(u.size(), 300u);  // one answer per exchange step, none at the final state
+        // Expected by the protocol's definition (services/lockstep.h): upss in
+        // state k+1 is what was held over step k, u(k - d), zero before.
+        int nonZero = 0;
+        for (std::size_t k = 0; k + 1 < states.size(); ++k) {
+            const double expected = k >= static_cast<std::size_t>(d) ? u[k - static_cast<std::size_t>(d)] : 0.0;
+            EXPECT_EQ(states[k + 1].outputs.upssPu, expected) << "d " << d << ", step " << k;
+            nonZero += expected != 0.0;
+        }
+        EXPECT_GT(nonZero, 250) << "the check above is not about zeros only";
+        // Consecutive outputs differ, so a delay off by one step would be seen.
+        int changes = 0;
+        for (std::size_t k = 1; k < u.size(); ++k) changes += u[k] != u[k - 1];
+        EXPECT_GT(changes, 250) << "d " << d;
+    }
 }

@@ -1,0 +1,256 @@
+// The command line (app/), end to end: its printed and written values
+// checked against independent figures, not only their presence.
+//   - `stabnet modal --json`: the electromechanical mode against the ringdown
+//     of a simulated small disturbance (matrix pencil);
+//   - a bad scenario: the exit code and a message naming file, line, field and why;
+//   - the shipped experiment (`stabnet run`, ctest cli_run_default_experiment
+//     writes it; these tests read it): outcomes, metrics recomputed from the
+//     traces, and report.md against metrics.json.
+// The ctest entries run these tests by name (tests/CMakeLists.txt).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <sys/wait.h>
+
+#include "analysis/ringdown.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const std::string kSource = STABNET_SOURCE_DIR;
+
+struct Ran {
+    int exitCode = -1;
+    std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Runs stabnet with these arguments (already quoted), capturing both streams.
+Ran runStabnet(const std::string& args, const fs::path& work) {
+    fs::create_directories(work);
+    const fs::path out = work / "stdout", err = work / "stderr";
+    const std::string cmd = std::string("'") + STABNET_EXE + "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    Ran r;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+fs::path workDir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("stabnet_cli_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    return d;
+}
+
+// A trace CSV (plant/trace_csv.h) as columns by name.
+std::map<std::string, std::vector<double>> readTrace(const fs::path& p) {
+    std::ifstream in(p);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    {
+        std::stringstream s(line);
+        for (std::string c; std::getline(s, c, ',');) names.push_back(c);
+    }
+    std::map<std::string, std::vector<double>> cols;
+    while (std::getline(in, line)) {
+        std::stringstream s(line);
+        std::size_t i = 0;
+        for (std::string c; std::getline(s, c, ',') && i < names.size(); ++i) cols[names[i]].push_back(std::stod(c));
+    }
+    return cols;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- modal
+
+TEST(Cli, ModalJsonElectromechanicalModeAgreesWithASimulatedRingdown) {
+    const fs::path work = workDir("modal");
+    const std::string scenario = kSource + "/scenarios/kundur_ex12_4.yaml";
+    const Ran modal = runStabnet("modal '" + scenario + "' --json", work / "modal");
+    ASSERT_EQ(modal.exitCode, 0) << modal.err;
+    const json m = json::parse(modal.out);
+    EXPECT_EQ(m["scenario"], "kundur_ex12_4");
+    // The electromechanical mode: the one in which the speed participates most.
+    const json* em = nullptr;
+    for (const auto& mode : m["modes"])
+        if (!em || mode["participation"]["dw"].get<double>() > (*em)["participation"]["dw"].get<double>()) em = &mode;
+    ASSERT_NE(em, nullptr);
+    const double re = (*em)["re"], im = (*em)["im"], f = (*em)["frequency_Hz"], zeta = (*em)["damping_ratio"];
+    // The printed figures agree with each other: f = im / 2 pi, zeta = -re / |lambda|.
+    EXPECT_NEAR(f, im / (2.0 * M_PI), 1e-12);
+    EXPECT_NEAR(zeta, -re / std::hypot(re, im), 1e-12);
+    // A rotor mode of a large machine on a 0.65 pu line lies between 0.5 and 2 Hz (Kundur sec. 12.1).
+    EXPECT_GT(f, 0.5);
+    EXPECT_LT(f, 2.0);
+
+    // The ringdown of a small disturbance from the same operating point:
+    // the scenario with its Pm step made a 0.1 s pulse, so that dw rings
+    // down around the point that was linearised (a step would move it).
+    // From the pulse's end, dw is a free response, a sum of the system's
+    // modes; its matrix-pencil fit must hold the modal mode within 1 % in
+    // frequency and damping ratio (docs/MODELS.md's bound). With KA = 200
+    // the rotor mode is unstable (Kundur's point in Ex. 12.4): it grows, but
+    // stays small over the 10 s.
+    std::string text = slurp(scenario);
+    const std::string step = "  - {t: 1.0, type: pm_step, dP: 0.01}";
+    ASSERT_NE(text.find(step), std::string::npos);
+    text.replace(text.find(step), step.size(), "  - {t: 1.0, type: pm_step, dP: 0.01}\n  - {t: 1.1, type: pm_step, dP: -0.01}");
+    fs::create_directories(work / "sim");
+    std::ofstream(work / "pulse.yaml") << text;
+    const Ran sim = runStabnet("simulate '" + (work / "pulse.yaml").string() + "' --out '" + (work / "sim").string() + "'", work / "sim");
+    ASSERT_EQ(sim.exitCode, 0) << sim.err;
+    const auto trace = readTrace(work / "sim" / "kundur_ex12_4.csv");
+    std::vector<double> ringdown;
+    for (std::size_t k = 0; k < trace.at("time_s").size(); ++k)
+        if (trace.at("time_s")[k] >= 1.1 + 1e-9) ringdown.push_back(trace.at("dw_pu")[k]);
+    ASSERT_EQ(ringdown.size(), 890u);  // 1.11 .. 10 s every 10 ms
+    const auto fit = stabnet::analysis::matrixPencil(ringdown, 0.01, 12, 1e-9);
+    EXPECT_LT(fit.relativeError, 0.01);  // the fit describes the response (a bad fit would make the comparison moot)
+    const std::complex<double> lambda(re, im);
+    const stabnet::analysis::FittedMode* best = nullptr;
+    for (const auto& fm : fit.modes)
+        if (fm.frequencyHz > 0.1 && (!best || std::abs(fm.lambda - lambda) < std::abs(best->lambda - lambda))) best = &fm;
+    ASSERT_NE(best, nullptr);
+    EXPECT_NEAR(best->frequencyHz / f, 1.0, 0.01);
+    EXPECT_NEAR(best->dampingRatio / zeta, 1.0, 0.01) << "fitted " << best->dampingRatio << ", modal " << zeta;
+    fs::remove_all(work);
+}
+
+// ---------------------------------------------------------- bad scenario
+
+TEST(Cli, AnUnknownKeyFailsWithExitCode1NamingFileLineFieldAndWhy) {
+    const fs::path work = workDir("bad");
+    const std::string file = kSource + "/tests/plant/data/unknown_key.yaml";
+    const Ran r = runStabnet("simulate '" + file + "' --out '" + work.string() + "'", work);
+    EXPECT_EQ(r.exitCode, 1);  // app/main.cpp: any error is exit code 1 with "error: " on stderr
+    // The file's line 17, column 3 holds `Hh: 3` under `machine:` (by reading the file).
+    EXPECT_TRUE(std::regex_search(r.err, std::regex("^error: .*unknown_key\\.yaml:17:3: machine\\.Hh: unknown key")))
+        << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(fs::exists(work / "kundur_ex12_3.csv"));  // nothing was simulated
+    fs::remove_all(work);
+}
+
+TEST(Cli, AnOutOfRangeValueFailsNamingFileLineFieldAndTheRule) {
+    const fs::path work = workDir("range");
+    fs::create_directories(work);
+    // Kundur Ex. 12.4 with H = -3.5 on its line 15.
+    std::string text = slurp(kSource + "/scenarios/kundur_ex12_4.yaml");
+    const std::string from = "  H: 3.5 ";
+    ASSERT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), "  H: -3.5");
+    std::ofstream(work / "negative_h.yaml") << text;
+    const Ran r = runStabnet("simulate '" + (work / "negative_h.yaml").string() + "' --out '" + work.string() + "'", work / "run");
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_TRUE(std::regex_search(r.err, std::regex("^error: .*negative_h\\.yaml:15:[0-9]+: machine\\.H: must be > 0, got -3\\.5")))
+        << r.err;
+    fs::remove_all(work);
+}
+
+// ------------------------------------------------- the shipped experiment
+
+namespace {
+
+// Where ctest cli_run_default_experiment wrote it (passed by the ctest entry).
+fs::path defaultExperimentDir() {
+    const char* d = std::getenv("STABNET_DEFAULT_EXPERIMENT_DIR");
+    return d ? fs::path(d) : fs::path();
+}
+
+}  // namespace
+
+TEST(Cli, DefaultExperimentRunsHaveOutcomesAndMetricsThatTheirTracesConfirm) {
+    const fs::path dir = defaultExperimentDir();
+    if (dir.empty()) GTEST_SKIP() << "run by ctest cli_default_experiment_values after cli_run_default_experiment";
+    const json m = json::parse(slurp(dir / "metrics.json"));
+    EXPECT_EQ(m["experiment"], "kharrazi2015");
+    // scenarios/kharrazi2015.yaml: 3 scenarios x (none + CPSS + 2 neural variants x 3 seeds) = 24 runs.
+    ASSERT_EQ(m["runs"].size(), 24u);
+    std::map<std::string, int> cpssStable;
+    for (const auto& run : m["runs"]) {
+        const std::string name = run["run"];
+        const std::string outcome = run["outcome"];
+        EXPECT_TRUE(outcome == "stable" || outcome == "pole_slip") << name << ": " << outcome << " " << run["reason"];
+        // The study (and the scenarios' own notes): with Xf = 0.5 pu the CPSS
+        // keeps synchronism on all three disturbances.
+        if (run["stabilizer"] == "cpss") cpssStable[run["scenario"]] += outcome == "stable";
+        const json& mt = run["metrics"];
+        for (const char* k : {"peak_abs_dw_pu", "itae_pus2", "ise_pu2s", "iae_pus", "control_effort_pu2s", "max_abs_upss_pu"}) {
+            ASSERT_TRUE(mt[k].is_number()) << name << " " << k;
+            EXPECT_TRUE(std::isfinite(mt[k].get<double>()) && mt[k].get<double>() >= 0.0) << name << " " << k;
+        }
+        // Recomputed from the trace it names: peak |dw| exactly (17 digits in
+        // the CSV), ITAE by the trapezoidal rule from the first disturbance
+        // (0.2 s in every scenario) within 1 % on stable runs (the program
+        // uses rectangles).
+        const auto trace = readTrace(run["trace_csv"].get<std::string>());
+        const auto& t = trace.at("time_s");
+        const auto& dw = trace.at("dw_pu");
+        ASSERT_GT(t.size(), 2u) << name;  // a pole slip may end a run within the first second
+        double peak = 0.0, itae = 0.0, maxU = 0.0;
+        for (std::size_t k = 0; k < t.size(); ++k) {
+            peak = std::max(peak, std::abs(dw[k]));
+            maxU = std::max(maxU, std::abs(trace.at("upss_pu")[k]));
+            if (k > 0 && t[k - 1] >= 0.2 - 1e-9) {
+                itae += 0.5 * ((t[k - 1] - 0.2) * std::abs(dw[k - 1]) + (t[k] - 0.2) * std::abs(dw[k])) * (t[k] - t[k - 1]);
+            }
+        }
+        EXPECT_EQ(mt["peak_abs_dw_pu"].get<double>(), peak) << name;
+        // A pole slip ends off the sample grid at a large |dw|, where the two
+        // rules differ over the last interval: 5 % there.
+        EXPECT_NEAR(mt["itae_pus2"].get<double>() / itae, 1.0, outcome == "stable" ? 0.01 : 0.05) << name;
+        EXPECT_EQ(mt["max_abs_upss_pu"].get<double>(), maxU) << name;
+        if (run["kind"] == "none") {
+            EXPECT_EQ(maxU, 0.0) << name;
+        } else {
+            EXPECT_GT(maxU, 0.0) << name;
+        }
+    }
+    for (const char* sc : {"kharrazi2015_a", "kharrazi2015_b", "kharrazi2015_c"}) EXPECT_EQ(cpssStable[sc], 1) << sc;
+}
+
+TEST(Cli, DefaultExperimentReportSaysWhatMetricsJsonHolds) {
+    const fs::path dir = defaultExperimentDir();
+    if (dir.empty()) GTEST_SKIP() << "run by ctest cli_default_experiment_values after cli_run_default_experiment";
+    const json m = json::parse(slurp(dir / "metrics.json"));
+    const std::string md = slurp(dir / "report.md");
+    EXPECT_NE(md.find(std::to_string(m["runs"].size()) + " closed-loop runs"), std::string::npos);
+    // Two neural variants on three scenarios: six verdicts, each sentence in the report.
+    ASSERT_EQ(m["verdicts"].size(), 6u);
+    for (const auto& v : m["verdicts"]) {
+        const std::string sentence = "**Verdict, " + v["neural"].get<std::string>() + " vs " + v["cpss"].get<std::string>() +
+                                     "**: does the neural PSS settle faster? " + v["text"].get<std::string>() + ".";
+        EXPECT_NE(md.find(sentence), std::string::npos) << sentence;
+        // "yes" exactly when settles_faster.
+        EXPECT_EQ(v["text"].get<std::string>().rfind("yes", 0) == 0, v["settles_faster"].get<bool>()) << v["text"];
+    }
+    // Each table row's outcome is the run's: the CPSS row of each scenario
+    // says "stable" when its run in metrics.json did.
+    for (const auto& run : m["runs"])
+        if (run["stabilizer"] == "cpss" || run["stabilizer"] == "none") {
+            const std::string section = "### " + run["scenario"].get<std::string>() + "\n";
+            const auto at = md.find(section);
+            ASSERT_NE(at, std::string::npos) << section;
+            const std::string row = "| " + run["stabilizer"].get<std::string>() + " | " + run["outcome"].get<std::string>() + " |";
+            EXPECT_NE(md.find(row, at), std::string::npos) << row;
+            EXPECT_LT(md.find(row, at), md.find("\n### ", at + section.size())) << row << " is not in its scenario's table";
+        }
+}
