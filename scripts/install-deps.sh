@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs stabnet's build and run dependencies from Debian 12's archive
 # (Cyclone DDS only for the test in which another DDS implementation takes
-# the stabilizer role, tests/interop/).
+# the stabilizer role, tests/interop/; python3, standard library only, for
+# test scripts that read JSON).
 # Idempotent: packages already present are not touched, and apt is not
 # called at all when everything is installed.
 set -euo pipefail
@@ -14,6 +15,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2
+  python3
 )
 
 missing=()

@@ -13,6 +13,7 @@
 
 using namespace stabnet;
 using namespace stabnet::orchestrator;
+using namespace stabnet::config;
 namespace fs = std::filesystem;
 
 namespace {

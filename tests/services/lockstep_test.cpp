@@ -146,7 +146,7 @@ stabilizers::ann::AnnModel untrainedModel() {
 }
 
 std::vector<StepState> annRun(int delaySteps, std::vector<double>& annOutputs) {
-    plant::Scenario sc = cosimScenario();
+    config::Scenario sc = cosimScenario();
     sc.simulation.tEndS = 3.0;
     sc.cosim.computationDelaySteps = delaySteps;
     stabilizers::ann::AssuranceSettings free;
