@@ -11,12 +11,13 @@
 // directory from a run with the same settings (a marker file records them),
 // or when the experiment names a saved dataset or model.
 //
-// Every phase runs through the services over DDS by default (see
+// Each phase is written once (orchestrator/pipeline.h) against a Transport
+// (orchestrator/transport.h). By default it is DDS (see
 // OrchestratorOptions::Mode): the identification and training episodes on a
 // plant service, the identifier training as a job for a neural stabilizer
 // service, which also learns the controllers online and publishes them. The
-// direct mode runs the same code in this process without DDS; the results
-// are the same bit for bit.
+// direct mode runs the same phases in this process without DDS; the results
+// are the same bit for bit. docs/ARCHITECTURE.md.
 #pragma once
 
 #include <functional>
