@@ -123,6 +123,24 @@ json metricsJson(const RunMetrics& m) {
                                  : json(nullptr)}};
 }
 
+// Where the runs ran, from their records (RunRecord::via: "direct",
+// "dds-embedded PLANT + STABILIZER", "dds-external ...").
+std::string whereTheRunsRan(const std::vector<RunRecord>& runs) {
+    std::map<std::string, int> count;
+    for (const auto& r : runs) ++count[r.via.substr(0, r.via.find(' '))];
+    auto meaning = [](const std::string& mode) -> std::string {
+        if (mode == "direct") return "in this process without DDS";
+        if (mode == "dds-embedded") return "over DDS, with the plant and stabilizer services in this process";
+        if (mode == "dds-external") return "over DDS, on plant and stabilizer services in other processes";
+        return "'" + mode + "'";
+    };
+    std::string s;
+    for (const auto& [mode, n] : count)
+        s += (s.empty() ? "" : "; ") + std::to_string(n) + " " + meaning(mode) + " (" + mode + ")";
+    if (s.empty()) return "No closed-loop run is recorded.";
+    return "Where the closed-loop runs ran, from their records: " + s + ".";
+}
+
 }  // namespace
 
 void writeReport(const ReportData& d, bool figures, std::string& metricsPath, std::string& markdownPath,
@@ -151,8 +169,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
         return s;
     }() + "; " + std::to_string(x.points.size()) + " operating point(s); " + std::to_string(d.runs.size()) +
          " closed-loop runs. Software: " STABNET_VERSION_INFO ".");
-    para("Every run here ran in this process, without DDS (the same lockstep code as the DDS services, "
-         "bit-identical to them). Values for trained stabilizers are mean ± standard deviation over the seeds.");
+    para(whereTheRunsRan(d.runs) + " Values for trained stabilizers are mean ± standard deviation over the seeds.");
 
     // Identifier.
     heading("Neural identifier");
