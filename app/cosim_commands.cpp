@@ -129,6 +129,8 @@ int runCommand(const RunOptions& o) {
         summary["steps"] = report.steps;
         summary["samples"] = countersJson(report.counters);
         summary["flagged"] = report.flagged;
+        summary["stabilizer_events"] = report.stabilizerEvents;
+        for (const auto& e : report.stabilizerEvents) std::cout << "stabilizer " << e << "\n";
         summary["domain"] = dds.domainId;
         summary["partition"] = dds.partition;
     }

@@ -22,6 +22,7 @@
 #include "services/run_controller.h"
 #include "services/stabilizer_service.h"
 #include "services/topics.h"
+#include "services/training_client.h"
 #include "stabilizers/ann/dataset_csv.h"
 #include "stabilizers/ann/model_file.h"
 #include "stabilizers/registry.h"
@@ -95,64 +96,6 @@ std::string modelIdOf(const Experiment& x, std::uint64_t seed, const std::string
     return boundedId(x.name + "/seed" + std::to_string(seed) + "/" + variant + session, 48);
 }
 
-// Publishes model directories (identifier + controller JSON together) on the
-// model_parameters topic, transient-local: a stabilizer that joins later
-// still receives them.
-class ModelPublisher {
-public:
-    explicit ModelPublisher(const services::dds::ConnectionSettings& s)
-        : participant_(s, "stabnet-orchestrator-models"), writer_(participant_, services::topic::kModelParameters, "state_writer") {}
-    void publish(const std::string& id, const std::string& modelDir) {
-        publishDocument(id, {{"identifier", ann::readModel((fs::path(modelDir) / "identifier.json").string())},
-                             {"controller", ann::readModel((fs::path(modelDir) / "controller.json").string())}});
-    }
-    void submit(cosim::TrainingJob& job) {
-        if (!jobs_) jobs_.emplace(participant_, services::topic::kTrainingJob, "state_writer");
-        jobs_->write(job);
-    }
-    void publishDocument(const std::string& id, const json& doc) {
-        cosim::ModelParameters m = services::modelSample(id, "ann", doc);
-        writer_.write(m);
-    }
-
-private:
-    services::dds::Participant participant_;
-    services::dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType> writer_;
-    std::optional<services::dds::Writer<cosim::TrainingJob, cosim::TrainingJobPubSubType>> jobs_;
-};
-
-// Waits for models on the model_parameters topic (a training episode's
-// result, published by the neural stabilizer service that learnt it).
-class ModelCollector {
-public:
-    explicit ModelCollector(const services::dds::ConnectionSettings& s)
-        : participant_(s, "stabnet-orchestrator-collector"), reader_(participant_, services::topic::kModelParameters, "state_reader") {}
-    // The model `id` and its weights sequence; throws after `timeout`.
-    std::pair<json, std::vector<double>> wait(const std::string& id, std::chrono::seconds timeout) {
-        const auto deadline = std::chrono::steady_clock::now() + timeout;
-        cosim::ModelParameters m;
-        while (std::chrono::steady_clock::now() < deadline) {
-            while (reader_.take(m)) {
-                if (m.model_id().to_string() != id) continue;
-                const std::string text(m.metadata_json().begin(), m.metadata_json().end());
-                try {
-                    return {json::parse(text), std::vector<double>(m.weights().begin(), m.weights().end())};
-                } catch (const json::parse_error& e) {
-                    throw ann::ModelFileError("model '" + id + "' from " + services::topic::kModelParameters + ": not valid JSON (" +
-                                              e.what() + ")");
-                }
-            }
-            reader_.wait(std::chrono::milliseconds(50));
-        }
-        throw std::runtime_error("model '" + id + "' was not published on " + services::topic::kModelParameters + " within " +
-                                 std::to_string(timeout.count()) + " s (the training episode's stabilizer service)");
-    }
-
-private:
-    services::dds::Participant participant_;
-    services::dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType> reader_;
-};
-
 // A model id per training episode, within the IDL's 64 characters.
 std::string episodeModelId(const std::string& base, int n) {
     const std::string tail = "/e" + std::to_string(n);
@@ -210,8 +153,8 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     // workers never pick the same idle service), the trained models published
     // in each, and in embedded mode the services started here.
     std::vector<services::dds::ConnectionSettings> partitions;
-    std::vector<std::unique_ptr<ModelPublisher>> publishers;
-    std::vector<std::unique_ptr<services::ServiceBase>> services;
+    std::vector<std::unique_ptr<services::TrainingClient>> publishers;
+    std::vector<std::unique_ptr<services::Service>> services;
     std::vector<std::thread> serviceThreads;
     std::exception_ptr serviceError;
     auto stopServices = [&] {
@@ -238,7 +181,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
             auto ps = base;
             if (o.mode == OrchestratorOptions::Mode::Embedded) ps.partition += "-w" + std::to_string(w);
             partitions.push_back(ps);
-            publishers.push_back(std::make_unique<ModelPublisher>(ps));
+            publishers.push_back(std::make_unique<services::TrainingClient>(ps, "stabnet-orchestrator-training"));
         }
         say("services", std::to_string(workers) + " worker(s) over DDS" +
                               (o.mode == OrchestratorOptions::Mode::Embedded ? ", services in this process" : ", external services") +
@@ -251,11 +194,10 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     services.push_back(std::make_unique<services::StabilizerService>(partitions[w], "orch-" + k + "-" + tag, k));
             }
             for (auto& svc : services) {
-                services::ServiceBase* ptr = svc.get();
+                services::Service* ptr = svc.get();
                 serviceThreads.emplace_back([ptr, &serviceError, &mu = serviceErrorMutex()] {
                     try {
-                        if (auto* p = dynamic_cast<services::PlantService*>(ptr)) p->serve(false);
-                        else if (auto* st = dynamic_cast<services::StabilizerService*>(ptr)) st->serve(false);
+                        ptr->serve(false);
                     } catch (...) {
                         std::lock_guard<std::mutex> lock(mu);
                         if (!serviceError) serviceError = std::current_exception();
@@ -266,10 +208,8 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     }
 
     std::optional<services::RunController> phaseController;  // phases 1-3; gone before phase 4
-    std::optional<ModelCollector> collector;                  // the models training episodes publish
     if (overDds) {
         phaseController.emplace(partitions.front(), "orchestrator-phases");
-        collector.emplace(partitions.front());
         phaseController->requireServices(kinds, std::chrono::seconds(10));
     }
 
@@ -343,24 +283,9 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                 const std::string service = phaseController->idleStabilizer("ann", std::chrono::seconds(10));
                 const std::string jobId = boundedId(x.name + "/seed" + std::to_string(seed) + "/identifier" + session, 64);
                 say("identifier", "seed " + std::to_string(seed) + ": training on service " + service + " over DDS");
-                cosim::TrainingJob job;
-                job.job_id(jobId.c_str());
-                job.service_id(service.c_str());
-                job.kind("identifier");
-                job.sample_time_s(d.sampleTimeS);
-                const std::string settingsText = ann::toJson(ts).dump();
-                job.settings_json(std::vector<std::uint8_t>(settingsText.begin(), settingsText.end()));
-                std::vector<double> rows;
-                rows.reserve(3 * d.size());
-                for (std::size_t k = 0; k < d.size(); ++k) rows.insert(rows.end(), {d.timeS[k], d.upssPu[k], d.omegaPu[k]});
-                job.data(rows);
-                publishers.front()->submit(job);
-                const auto [doc, unused] = collector->wait(jobId, std::chrono::seconds(1800));
-                (void)unused;
-                if (doc.contains("error"))
-                    throw std::runtime_error("identifier training on service " + service + " failed: " + doc["error"].get<std::string>());
-                identifier = ann::identifierFromJson(doc.at("identifier"), "identifier from service " + service);
-                art.identifierTraining = doc.at("identifier").at("training");
+                const json trained = publishers.front()->trainIdentifier(service, jobId, d, ts, std::chrono::seconds(1800));
+                identifier = ann::identifierFromJson(trained, "identifier from service " + service);
+                art.identifierTraining = trained.at("training");
             } else {
                 ann::IdentifierTrainingReport rep;
                 identifier = ann::trainIdentifier(d, ts, rep, [&](int, const ann::LmEpoch& e) {
@@ -460,8 +385,8 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     start.network().initialise(plan.seed);
                     const std::string base = modelIdOf(x, seed, v.name, session);
                     std::string modelIn = episodeModelId(base, 0);
-                    publishers.front()->publishDocument(modelIn, {{"identifier", ann::toJson(identifier)},
-                                                                  {"controller", ann::toJson(start)}});
+                    publishers.front()->publishModel(modelIn, {{"identifier", ann::toJson(identifier)},
+                                                               {"controller", ann::toJson(start)}});
                     StabilizerEntry learner{"ann", "ann", std::nullopt, "", {}};
                     learner.assurance.supervisorEnabled = false;  // it learns unsupervised and unlimited, as in process
                     learner.assurance.rateLimitPuPerS = 0.0;
@@ -481,21 +406,13 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                             const auto run = phaseController->execute(sc, runName.substr(0, 64), [&](const services::StepState& s) {
                                 if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
                             });
-                            const auto [doc, weights] = collector->wait(modelOut, std::chrono::seconds(30));
+                            const auto [doc, steps] = publishers.front()->waitEpisodeModel(modelOut, std::chrono::seconds(30));
                             nc = ann::controllerFromJson(doc.at("controller"), "model '" + modelOut + "' controller");
                             r.meanCost = doc.at("episode").at("mean_cost").get<double>();
                             r.steps = doc.at("episode").at("steps").get<std::size_t>();
                             r.outcome = run.outcome;
                             r.peakAbsDwPu = run.peakAbsDwPu;
-                            for (std::size_t k = 0; k + 5 <= weights.size(); k += 5) {
-                                ann::TrainingStep t;
-                                t.upssPu = weights[k];
-                                t.predictedOmegaPu = weights[k + 1];
-                                t.errorPu = weights[k + 2];
-                                t.backpropagatedError = weights[k + 3];
-                                t.cost = weights[k + 4];
-                                log.push_back({ep, static_cast<double>(k / 5) * h, t});
-                            }
+                            for (std::size_t k = 0; k < steps.size(); ++k) log.push_back({ep, static_cast<double>(k) * h, steps[k]});
                             episodes.push_back(r);
                             onEpisode(r);
                             modelIn = modelOut;
@@ -531,7 +448,7 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
     // record; seen in about one run in three before this).
     for (auto& publisher : publishers)
         for (const auto& art : report.seeds)
-            for (const auto& va : art.variants) publisher->publish(modelIdOf(x, art.seed, va.name, session), va.modelDir);
+            for (const auto& va : art.variants) publisher->publishModelDirectory(modelIdOf(x, art.seed, va.name, session), va.modelDir);
 
     // 4. Closed-loop validation: one job per run.
     struct Job {
@@ -612,8 +529,8 @@ OrchestratorResult orchestrate(const Experiment& x, const OrchestratorOptions& o
                     job.record.outcome = r.outcome;
                     job.record.reason = r.reason;
                     job.record.counters = r.counters;
-                    job.record.eventCount = r.stabilizerEventCount;
-                    if (!r.stabilizerEventSummary.empty()) job.record.events = {r.stabilizerEventSummary};
+                    job.record.events = r.stabilizerEvents;
+                    job.record.eventCount = static_cast<int>(r.stabilizerEvents.size());
                     job.record.via = (o.mode == OrchestratorOptions::Mode::Embedded ? "dds-embedded " : "dds-external ") +
                                      r.plantId + " + " + r.stabilizerId;
                 } else {

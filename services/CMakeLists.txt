@@ -11,6 +11,7 @@ add_library(stabnet_services
   plant_service.cpp
   stabilizer_service.cpp
   run_controller.cpp
+  training_client.cpp
 )
 target_include_directories(stabnet_services PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_services PRIVATE

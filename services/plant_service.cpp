@@ -192,17 +192,7 @@ PlantService::PlantService(const dds::ConnectionSettings& settings, const std::s
       record_(participant_, topic::kPlantRecord, "record_writer"),
       results_(participant_, topic::kRunResult, "state_writer") {}
 
-void PlantService::serve(bool once) {
-    announce(cosim::SERVICE_IDLE);
-    cosim::RunControl command;
-    while (!stopRequested()) {
-        if (!nextCommand(command, std::chrono::milliseconds(100))) continue;
-        if (command.command() != cosim::RUN_PREPARE || !addressedToMe(command)) continue;
-        runLockstep(command);
-        announce(cosim::SERVICE_IDLE);
-        if (once) break;
-    }
-}
+PlantService::~PlantService() = default;
 
 bool PlantService::waitForPeers(std::size_t stabilizers, std::chrono::seconds timeout) {
     const auto deadline = Clock::now() + timeout;
@@ -218,27 +208,26 @@ bool PlantService::waitForPeers(std::size_t stabilizers, std::chrono::seconds ti
     return false;
 }
 
-void PlantService::runLockstep(const cosim::RunControl& command) {
-    const std::string runId = command.run_id().to_string();
-    finishedRuns_.insert(runId);
-    std::vector<std::string> stabilizerIds;
-    for (const auto& s : command.stabilizer_ids()) stabilizerIds.push_back(s.to_string());
-    SampleCounters none;
-
+void PlantService::prepare(const cosim::RunControl& command) {
     // configure + initialise: a bad scenario is a result, not a crash.
-    std::unique_ptr<LockstepPlant> plant;
-    try {
-        plant::Scenario sc = plant::parseScenario(scenarioText(command), "run " + runId + " scenario");
-        sc.cosim.exchangeStepS = command.exchange_step_s();
-        sc.cosim.computationDelaySteps = command.computation_delay_steps();
-        plant = std::make_unique<LockstepPlant>(sc);
-    } catch (const std::exception& e) {
-        announce(cosim::SERVICE_IDLE, runId, e.what());
-        publishResult(runId, "aborted", e.what(), nullptr, none);
-        return;
-    }
-    announce(cosim::SERVICE_READY, runId);
+    const std::string runId = command.run_id().to_string();
+    plant_.reset();
+    stabilizerIds_.clear();
+    for (const auto& s : command.stabilizer_ids()) stabilizerIds_.push_back(s.to_string());
+    plant::Scenario sc = plant::parseScenario(scenarioText(command), "run " + runId + " scenario");
+    sc.cosim.exchangeStepS = command.exchange_step_s();
+    sc.cosim.computationDelaySteps = command.computation_delay_steps();
+    plant_ = std::make_unique<LockstepPlant>(sc);
+}
 
+void PlantService::refused(const std::string& runId, const std::string& why) {
+    setResult(runId, "aborted", why, nullptr, SampleCounters{});
+    publishResult();
+}
+
+void PlantService::serveRun(const cosim::RunControl& command) {
+    const std::string runId = command.run_id().to_string();
+    SampleCounters none;
     // Wait for the controller's START (or STOP) for this run.
     cosim::RunControl next;
     const auto startDeadline = Clock::now() + std::chrono::seconds(30);
@@ -250,12 +239,12 @@ void PlantService::runLockstep(const cosim::RunControl& command) {
         started = next.command() == cosim::RUN_START;
     }
     if (!started) {
-        publishResult(runId, "aborted", "no START received for the run", plant.get(), none);
+        setResult(runId, "aborted", "no START received for the run", plant_.get(), none);
         return;
     }
-    if (!waitForPeers(stabilizerIds.size(), std::chrono::seconds(10))) {
-        publishResult(runId, "aborted", "stabilizers not matched on the step topics, or no recorder on " + topic::kPlantRecord,
-                      plant.get(), none);
+    if (!waitForPeers(stabilizerIds_.size(), std::chrono::seconds(10))) {
+        setResult(runId, "aborted", "stabilizers not matched on the step topics, or no recorder on " + topic::kPlantRecord,
+                  plant_.get(), none);
         return;
     }
     announce(cosim::SERVICE_BUSY, runId);
@@ -265,19 +254,22 @@ void PlantService::runLockstep(const cosim::RunControl& command) {
     while (outputs_.take(out)) {
     }
 
-    OutputGate gate(runId, stabilizerIds, plant->scenario().cosim);
-    LockstepDriver driver(runId, *plant, gate, state_, outputs_, record_);
+    OutputGate gate(runId, stabilizerIds_, plant_->scenario().cosim);
+    LockstepDriver driver(runId, *plant_, gate, state_, outputs_, record_);
     driver.run();
-    const auto& summary = plant->summary();
-    const std::string outcome = !plant->abortReason().empty() ? "aborted" : plant::toString(summary.outcome);
-    publishResult(runId, outcome, !plant->abortReason().empty() ? plant->abortReason() : summary.reason, plant.get(),
-                  gate.counters(), driver.wallSeconds());
+    const auto& summary = plant_->summary();
+    const std::string outcome = !plant_->abortReason().empty() ? "aborted" : plant::toString(summary.outcome);
+    setResult(runId, outcome, !plant_->abortReason().empty() ? plant_->abortReason() : summary.reason, plant_.get(),
+              gate.counters(), driver.wallSeconds());
 }
 
-void PlantService::publishResult(const std::string& runId, const std::string& outcome, const std::string& reason,
-                                 const LockstepPlant* plant, const SampleCounters& c, double lockstepWallS) {
-    // The record must reach the recorders before the result says "done".
-    record_.waitForAcknowledgments(std::chrono::seconds(5));
+void PlantService::finish(const std::string&) {
+    publishResult();
+    plant_.reset();
+}
+
+void PlantService::setResult(const std::string& runId, const std::string& outcome, const std::string& reason,
+                             const LockstepPlant* plant, const SampleCounters& c, double lockstepWallS) {
     cosim::RunResult r;
     r.run_id(runId.c_str());
     r.outcome(outcome.c_str());
@@ -289,7 +281,13 @@ void PlantService::publishResult(const std::string& runId, const std::string& ou
     }
     setCounters(r, c);
     r.lockstep_wall_s(lockstepWallS);
-    results_.write(r);
+    result_ = r;
+}
+
+void PlantService::publishResult() {
+    // The record must reach the recorders before the result says "done".
+    record_.waitForAcknowledgments(std::chrono::seconds(5));
+    results_.write(result_);
     results_.waitForAcknowledgments(std::chrono::seconds(5));
 }
 

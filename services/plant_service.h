@@ -4,6 +4,10 @@
 // u(k) from every stabilizer of the run, and advances holding u(k - d).
 #pragma once
 
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "services/service_base.h"
 
 namespace stabnet::services {
@@ -11,19 +15,31 @@ namespace stabnet::services {
 class PlantService : public ServiceBase {
 public:
     PlantService(const dds::ConnectionSettings& settings, const std::string& serviceId);
-    // Serves runs until stopRequested() or, with once, after one run.
-    void serve(bool once);
+    ~PlantService() override;
 
 private:
-    void runLockstep(const cosim::RunControl& command);
-    void publishResult(const std::string& runId, const std::string& outcome, const std::string& reason,
-                       const LockstepPlant* plant, const SampleCounters& counters, double lockstepWallS = 0.0);
+    // The lifecycle's hooks (ServiceBase): the plant from the scenario; a
+    // refused run still gets an (aborted) result; the run waits for START,
+    // then for its stabilizers on the step topics, then turns the lockstep;
+    // its result goes out at the end.
+    void prepare(const cosim::RunControl& command) override;
+    void refused(const std::string& runId, const std::string& why) override;
+    void serveRun(const cosim::RunControl& command) override;
+    void finish(const std::string& runId) override;
+
+    void setResult(const std::string& runId, const std::string& outcome, const std::string& reason,
+                   const LockstepPlant* plant, const SampleCounters& counters, double lockstepWallS = 0.0);
+    void publishResult();
     bool waitForPeers(std::size_t stabilizers, std::chrono::seconds timeout);
 
     dds::Writer<cosim::PlantState, cosim::PlantStatePubSubType> state_;
     dds::Reader<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
     dds::Writer<cosim::PlantRecord, cosim::PlantRecordPubSubType> record_;
     dds::Writer<cosim::RunResult, cosim::RunResultPubSubType> results_;
+    // The run being served: prepared, run, finished.
+    std::unique_ptr<LockstepPlant> plant_;
+    std::vector<std::string> stabilizerIds_;
+    cosim::RunResult result_;
 };
 
 }  // namespace stabnet::services

@@ -1,7 +1,7 @@
 #include "services/run_controller.h"
 
+#include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <random>
 #include <thread>
 
@@ -14,7 +14,8 @@ RunController::RunController(const dds::ConnectionSettings& settings, std::strin
       statuses_(participant_, topic::kServiceStatus, "state_reader"),
       control_(participant_, topic::kRunControl, "state_writer"),
       record_(participant_, topic::kPlantRecord, "record_reader"),
-      results_(participant_, topic::kRunResult, "state_reader") {}
+      results_(participant_, topic::kRunResult, "state_reader"),
+      events_(participant_, topic::kStabilizerEvent, "state_reader") {}
 
 void RunController::refreshStatuses() {
     cosim::ServiceStatus s;
@@ -68,6 +69,28 @@ void RunController::requireServices(const std::vector<std::string>& kinds, std::
         for (const auto& x : missing) m += (m.empty() ? "" : ", ") + x;
         throw std::runtime_error("missing on this domain and partition after " + std::to_string(timeout.count()) + " s: " + m +
                                  "; services seen: " + describeServices());
+    }
+}
+
+std::vector<std::string> RunController::stabilizerEvents(const std::string& runId, const std::string& stabilizerId,
+                                                         std::chrono::seconds timeout) {
+    const auto it = known_.find(stabilizerId);
+    if (it == known_.end()) return {};
+    const auto& caps = it->second.capabilities();
+    if (std::none_of(caps.begin(), caps.end(), [](const auto& c) { return c.to_string() == "stabilizer_events"; })) return {};
+    const auto deadline = Clock::now() + timeout;
+    cosim::StabilizerEvents e;
+    while (true) {
+        // Transient-local and keyed by run and stabilizer: a sample written
+        // before this reader matched the writer still comes.
+        while (events_.take(e))
+            if (e.run_id().to_string() == runId && e.stabilizer_id().to_string() == stabilizerId) return eventTexts(e);
+        if (Clock::now() > deadline)
+            throw std::runtime_error("run " + runId + ": stabilizer " + stabilizerId + " sent no events on " +
+                                     topic::kStabilizerEvent + " within " + std::to_string(timeout.count()) +
+                                     " s of the run's result (it announces stabilizer_events)");
+        if (stopRequested()) throw std::runtime_error("run " + runId + " stopped by signal");
+        events_.wait(std::chrono::milliseconds(20));
     }
 }
 
@@ -219,22 +242,8 @@ RunReport RunController::execute(const plant::Scenario& scenario, const std::str
     report.counters = countersOf(result);
     report.flagged = result.flagged();
     report.lockstepWallS = result.lockstep_wall_s();
-    // The stabilizer reports what happened inside it with its return to IDLE.
-    const auto noteDeadline = Clock::now() + std::chrono::seconds(3);
-    while (Clock::now() < noteDeadline) {
-        refreshStatuses();
-        const auto it = known_.find(*stabilizerId);
-        if (it != known_.end() && it->second.run_id().to_string() == runId && it->second.state() == cosim::SERVICE_IDLE) {
-            const std::string note = it->second.message().to_string();
-            if (note.rfind("events ", 0) == 0) {
-                report.stabilizerEventCount = std::atoi(note.c_str() + 7);
-                const auto colon = note.find(": ");
-                if (colon != std::string::npos) report.stabilizerEventSummary = note.substr(colon + 2);
-            }
-            break;
-        }
-        statuses_.wait(std::chrono::milliseconds(20));
-    }
+    // The stabilizer writes what happened inside it before its IDLE.
+    report.stabilizerEvents = stabilizerEvents(runId, *stabilizerId, std::chrono::seconds(15));
     return report;
 }
 

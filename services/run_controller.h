@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "services/dds/participant.h"
@@ -25,8 +26,10 @@ struct RunReport {
     SampleCounters counters;
     bool flagged = false;
     double lockstepWallS = 0.0;  // the plant's wall clock from state 0 to the final state
-    int stabilizerEventCount = 0;        // e.g. supervisor hand-overs, from the stabilizer's status after the run
-    std::string stabilizerEventSummary;  // their text (truncated to the status message's 255 characters)
+    // What happened inside the stabilizer (a neural PSS's hand-overs), each
+    // text as its Stabilizer::eventLog() gave it, from stabnet/stabilizer_event.
+    // Empty also for a stabilizer that does not announce "stabilizer_events".
+    std::vector<std::string> stabilizerEvents;
 };
 
 // '@' and 8 random hex digits: appended to the ids of runs, training jobs
@@ -42,7 +45,9 @@ public:
     explicit RunController(const dds::ConnectionSettings& settings, std::string controllerId = "stabnet-controller");
 
     // Throws std::runtime_error when no suitable service appears within
-    // discoveryTimeout, naming what is available. The run goes out under
+    // discoveryTimeout, naming what is available, or when the result or
+    // (from a stabilizer that announces them) the stabilizer's events of the
+    // run do not come: execute() returns with both in. The run goes out under
     // runIdFor(runName): running the same name again (the same scenario
     // twice against long-lived services) is a new run, never the old one.
     RunReport execute(const plant::Scenario& scenario, const std::string& runName,
@@ -70,6 +75,9 @@ public:
 
 private:
     void refreshStatuses();
+    // The run's events from the stabilizer (if it announces them), waiting up to timeout.
+    std::vector<std::string> stabilizerEvents(const std::string& runId, const std::string& stabilizerId,
+                                              std::chrono::seconds timeout);
     std::optional<std::string> findIdle(const std::string& role, const std::string& kind) const;
     std::string describeServices() const;
     void send(const plant::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
@@ -80,6 +88,7 @@ private:
     dds::Writer<cosim::RunControl, cosim::RunControlPubSubType> control_;
     dds::Reader<cosim::PlantRecord, cosim::PlantRecordPubSubType> record_;
     dds::Reader<cosim::RunResult, cosim::RunResultPubSubType> results_;
+    dds::Reader<cosim::StabilizerEvents, cosim::StabilizerEventsPubSubType> events_;
     std::map<std::string, cosim::ServiceStatus> known_;
 };
 

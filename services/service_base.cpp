@@ -1,6 +1,7 @@
 #include "services/service_base.h"
 
 #include <algorithm>
+#include <exception>
 
 namespace stabnet::services {
 
@@ -34,12 +35,42 @@ void ServiceBase::announce(cosim::ServiceState state, const std::string& runId, 
     s.role(role_.c_str());
     s.kind(kind_.c_str());
     s.version(kStabnetVersion.c_str());
-    s.capabilities().push_back("lockstep");
-    s.capabilities().push_back("computation_delay");
+    for (const auto& c : capabilities_) s.capabilities().push_back(c.c_str());
     s.state(state);
     s.run_id(runId.c_str());
     s.message(message.substr(0, 255).c_str());
     status_.write(s);
+}
+
+void ServiceBase::serve(bool once) {
+    announce(cosim::SERVICE_IDLE);
+    cosim::RunControl command;
+    while (!stopRequested()) {
+        idle();
+        if (!nextCommand(command, std::chrono::milliseconds(100))) continue;
+        if (command.command() != cosim::RUN_PREPARE || !addressedToMe(command)) continue;
+        const std::string runId = command.run_id().to_string();
+        finishedRuns_.insert(runId);
+        // prepare: a bad scenario is an answer (IDLE with the reason), never a crash.
+        std::string why;
+        try {
+            prepare(command);
+            why = awaitPeers(command);
+        } catch (const std::exception& e) {
+            why = e.what();
+        }
+        if (!why.empty()) {
+            announce(cosim::SERVICE_IDLE, runId, why);
+            refused(runId, why);
+        } else {
+            arm(runId);
+            announce(cosim::SERVICE_READY, runId);
+            serveRun(command);
+            finish(runId);
+            announce(cosim::SERVICE_IDLE, runId);
+        }
+        if (once) break;
+    }
 }
 
 bool ServiceBase::nextCommand(cosim::RunControl& command, std::chrono::milliseconds timeout) {

@@ -1,24 +1,57 @@
 // What every stabnet service has: a participant, the run-control reader, the
-// status writer, and an explicit lifecycle announced on the status topic:
-// IDLE -> READY (prepared for a run) -> BUSY -> IDLE ..., OFFLINE at the end.
+// status writer, and one lifecycle, announced on the status topic and run by
+// serve() for every service alike:
+//
+//   configure  the constructor: the service's DDS entities            (OFFLINE -> IDLE)
+//   prepare    a PREPARE addressed to it: build the run's model;      (IDLE, or IDLE + the
+//              a bad scenario throws, announced with its message       reason when refused)
+//   match      the run's peers are matched on the step topics
+//   arm        what must be in place before READY                     (READY)
+//   step       serveRun(): the run itself (the answers are computed    (BUSY)
+//              in the step reader's handler, on the delivering thread)
+//   finish     what goes out once the run has ended (results, events)
+//   idle       back to IDLE with the run id                           (IDLE)
+//   offline    the destructor                                          (OFFLINE)
+//
+// The hooks are the service's own; the order is here, once.
 #pragma once
 
+#include <chrono>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "services/dds/participant.h"
+#include "services/service.h"
 #include "services/topics.h"
 
 namespace stabnet::services {
 
-class ServiceBase {
+class ServiceBase : public Service {
 public:
     ServiceBase(const dds::ConnectionSettings& settings, std::string serviceId, std::string role, std::string kind);
-    virtual ~ServiceBase();  // announces OFFLINE
-    const std::string& id() const { return id_; }
+    ~ServiceBase() override;  // announces OFFLINE
+    const std::string& id() const final { return id_; }
+    // The lifecycle above, run after run.
+    void serve(bool once) final;
 
 protected:
+    // Between runs, every 100 ms at most.
+    virtual void idle() {}
+    // Builds what the run needs from its command; throws std::exception with
+    // the reason when the run cannot be served (announced with IDLE).
+    virtual void prepare(const cosim::RunControl& command) = 0;
+    // After a refused PREPARE, once IDLE is announced with the reason.
+    virtual void refused(const std::string& /*runId*/, const std::string& /*why*/) {}
+    // Waits until the run's peers are matched; the reason if they are not.
+    virtual std::string awaitPeers(const cosim::RunControl& /*command*/) { return ""; }
+    // Last thing before READY: from READY on, the run's samples may come.
+    virtual void arm(const std::string& /*runId*/) {}
+    // Serves the prepared run; returns when it has ended for this service.
+    virtual void serveRun(const cosim::RunControl& command) = 0;
+    // Publishes what the run left behind; the run's model may go after it.
+    virtual void finish(const std::string& /*runId*/) {}
+
     void announce(cosim::ServiceState state, const std::string& runId = "", const std::string& message = "");
     // Next run-control sample addressed to this service, waiting up to timeout.
     bool nextCommand(cosim::RunControl& command, std::chrono::milliseconds timeout);
@@ -29,6 +62,8 @@ protected:
 
     dds::Participant participant_;
     std::string id_, role_, kind_;
+    // Announced in the status: what a controller may expect of this service.
+    std::vector<std::string> capabilities_{"lockstep", "computation_delay"};
     std::set<std::string> finishedRuns_;  // transient-local commands of finished runs stay visible: ignore them
 
 private:

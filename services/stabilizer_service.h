@@ -1,12 +1,21 @@
 // A stabilizer service: answers the plant's state at step k with u(k) from
-// its stabilizer model, for the run it was prepared for.
+// its stabilizer model, for the run it was prepared for. A neural (ann)
+// service also trains identifiers on request (stabnet/training_job), in a
+// worker thread of its own, so that it can serve runs while a job trains.
 #pragma once
 
-#include "services/service_base.h"
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
 #include <map>
-#include <set>
 #include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
 
+#include "services/service_base.h"
 #include "stabilizers/ann/model_file.h"
 #include "stabilizers/stabilizer.h"
 
@@ -18,32 +27,83 @@ public:
     // scenario cannot override it, since its paths mean nothing on this host.
     StabilizerService(const dds::ConnectionSettings& settings, const std::string& serviceId, const std::string& kind,
                       std::shared_ptr<const stabilizers::ann::AnnModel> annModel = nullptr);
-    void serve(bool once);
+    ~StabilizerService() override;
 
 private:
-    // Announces READY, then answers the run's states; returns when its final
-    // state came, a STOP came, or the service stops.
-    void serveRun(const std::string& runId, stabilizers::Stabilizer& model);
+    // The run being served: its model and the answer path's state, shared by
+    // the service thread and the states reader's handler.
+    struct ActiveRun {
+        std::string runId;
+        std::unique_ptr<stabilizers::Stabilizer> model;
+        stabilizers::StabilizerConfig config;
+        std::mutex m;
+        std::condition_variable cv;
+        bool finished = false;
+        bool busy = false;
+        std::uint64_t expected = 0;
+        std::chrono::steady_clock::time_point lastActivity;
+        cosim::PlantState state;
+        cosim::StabilizerOutput out;
+    };
 
-    // Identifier training jobs addressed to this service (kind ann): the
-    // result, or the reason it failed, on model_parameters.
-    void serveTrainingJobs();
-    // After a training episode: the learnt model on model_parameters.
+    // The lifecycle's hooks (ServiceBase).
+    void idle() override;
+    void prepare(const cosim::RunControl& command) override;
+    std::string awaitPeers(const cosim::RunControl& command) override;
+    void arm(const std::string& runId) override;
+    void serveRun(const cosim::RunControl& command) override;
+    void finish(const std::string& runId) override;
+
+    // The states reader's handler: takes the run's states and answers each,
+    // on the thread that delivered it.
+    void answer(ActiveRun& run);
+
+    // After a training episode: the learnt model on model_parameters and its
+    // log on training_log.
     void publishTrained(const std::string& modelId, const std::string& runId, const stabilizers::Stabilizer& model);
 
     // A model named by the run (cosim.stabilizer.model_id), from the
     // model_parameters topic; waits up to 10 s for it.
     std::shared_ptr<const stabilizers::ann::AnnModel> publishedModel(const std::string& modelId);
 
+    // Identifier training jobs addressed to this service (kind ann), one
+    // after the other: the result, or the reason it failed, on
+    // model_parameters. Runs in jobWorker_ until it stops.
+    void serveTrainingJobs(const std::atomic<bool>& stop);
+    nlohmann::json trainOne(const cosim::TrainingJob& job, const std::atomic<bool>& stop);
+
+    // A thread that is told to stop and joined when it goes: declared last,
+    // so it ends before the entities it uses.
+    class Worker {
+    public:
+        Worker() = default;
+        template <class F>
+        explicit Worker(F f) : thread_([this, f] { f(stop_); }) {}
+        Worker(const Worker&) = delete;
+        Worker& operator=(const Worker&) = delete;
+        ~Worker() {
+            stop_ = true;
+            if (thread_.joinable()) thread_.join();
+        }
+
+    private:
+        std::atomic<bool> stop_{false};
+        std::thread thread_;
+    };
+
     std::shared_ptr<const stabilizers::ann::AnnModel> annModel_;
     std::map<std::string, std::string> modelTexts_;  // model id -> its JSON, as received
     dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
     dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
     dds::Reader<cosim::RunResult, cosim::RunResultPubSubType> results_;
+    dds::Writer<cosim::StabilizerEvents, cosim::StabilizerEventsPubSubType> events_;
     std::unique_ptr<dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType>> models_;
+    // Written by the service thread (trained models) and the job worker (identifiers).
     std::unique_ptr<dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType>> trained_;
+    std::unique_ptr<dds::Writer<cosim::TrainingLog, cosim::TrainingLogPubSubType>> trainingLog_;
     std::unique_ptr<dds::Reader<cosim::TrainingJob, cosim::TrainingJobPubSubType>> jobs_;
-    std::set<std::string> doneJobs_;
+    std::unique_ptr<ActiveRun> run_;
+    std::unique_ptr<Worker> jobWorker_;  // last: see Worker
 };
 
 }  // namespace stabnet::services

@@ -134,6 +134,7 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
     for (std::size_t i = 0; i < m["runs"].size(); ++i) {
         EXPECT_EQ(m2["runs"][i]["metrics"], m["runs"][i]["metrics"]) << m["runs"][i]["run"];
         EXPECT_EQ(m2["runs"][i]["supervisor_hand_overs"], m["runs"][i]["supervisor_hand_overs"]);
+        EXPECT_EQ(m2["runs"][i]["stabilizer_events"], m["runs"][i]["stabilizer_events"]) << m["runs"][i]["run"];
         const std::string name = m["runs"][i]["run"].get<std::string>() + ".csv";
         std::ifstream a(dir / "dds_traces" / name), b(dir / "run" / "traces" / name);
         const std::string ta((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());

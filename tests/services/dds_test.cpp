@@ -11,8 +11,14 @@
 #include "services/plant_service.h"
 #include "services/run_controller.h"
 #include "services/stabilizer_service.h"
+#include "services/training_client.h"
+#include "stabilizers/ann/identifier_training.h"
+#include "stabilizers/ann/model_file.h"
 #include "stabilizers/registry.h"
 
+#include <algorithm>
+#include <cmath>
+#include <random>
 #include <set>
 
 using namespace stabnet;
@@ -71,9 +77,10 @@ struct DdsRun {
 // A plant and a stabilizer service in threads, driven by a controller.
 DdsRun runOverDds(const plant::Scenario& sc, const std::string& partition, const std::string& tag) {
     const auto s = local(partition);
-    PlantService plantService(s, "plant-" + tag);
-    StabilizerService stabilizerService(s, "stabilizer-" + tag, sc.cosim.stabilizer.kind);
-    std::thread p([&] { plantService.serve(true); }), q([&] { stabilizerService.serve(true); });
+    // Whoever runs services needs only the Service interface.
+    std::unique_ptr<Service> plantService = std::make_unique<PlantService>(s, "plant-" + tag);
+    std::unique_ptr<Service> stabilizerService = std::make_unique<StabilizerService>(s, "stabilizer-" + tag, sc.cosim.stabilizer.kind);
+    std::thread p([&] { plantService->serve(true); }), q([&] { stabilizerService->serve(true); });
     DdsRun run;
     try {
         RunController controller(s, "controller-" + tag);
@@ -182,28 +189,29 @@ TEST(Lockstep, GarbageOnTheOutputTopicIsDroppedAndCountedAndChangesNothing) {
 }
 
 namespace {
-// Says READY for every run it is asked to join and then never answers.
+// Says READY for every run it is asked to join and then never answers; its
+// run ends with the run's result (or after 30 s).
 class SilentStabilizer : public ServiceBase {
 public:
     SilentStabilizer(const services::dds::ConnectionSettings& s, const std::string& id) : ServiceBase(s, id, "stabilizer", "cpss"),
         states_(participant_, topic::kPlantState, "lockstep_reader"),
-        outputs_(participant_, topic::kStabilizerOutput, "step_writer") {}
-    void serveOnce() {
-        announce(cosim::SERVICE_IDLE);
-        cosim::RunControl c;
-        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-        while (std::chrono::steady_clock::now() < deadline) {
-            if (!nextCommand(c, std::chrono::milliseconds(50))) continue;
-            if (c.command() == cosim::RUN_PREPARE && addressedToMe(c)) {
-                announce(cosim::SERVICE_READY, c.run_id().to_string());
-                return;
-            }
-        }
-    }
+        outputs_(participant_, topic::kStabilizerOutput, "step_writer"),
+        results_(participant_, topic::kRunResult, "state_reader") {}
 
 private:
+    void prepare(const cosim::RunControl&) override {}
+    void serveRun(const cosim::RunControl& c) override {
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+        cosim::RunResult r;
+        while (std::chrono::steady_clock::now() < deadline) {
+            while (results_.take(r))
+                if (r.run_id() == c.run_id()) return;
+            results_.wait(std::chrono::milliseconds(50));
+        }
+    }
     services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
     services::dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
+    services::dds::Reader<cosim::RunResult, cosim::RunResultPubSubType> results_;
 };
 }  // namespace
 
@@ -212,7 +220,7 @@ TEST(Lockstep, ASilentStabilizerEndsTheRunWithAReason) {
     const auto s = local("t-silent");
     PlantService plantService(s, "plant-silent");
     SilentStabilizer silent(s, "stabilizer-silent");
-    std::thread p([&] { plantService.serve(true); }), q([&] { silent.serveOnce(); });
+    std::thread p([&] { plantService.serve(true); }), q([&] { silent.serve(true); });
     RunController controller(s, "controller-silent");
     std::vector<StepState> states;
     const RunReport r = controller.execute(sc, "run-silent", [&](const StepState& st) { states.push_back(st); });
@@ -253,17 +261,16 @@ public:
           states_(participant_, topic::kPlantState, "lockstep_reader"),
           outputs_(participant_, topic::kStabilizerOutput, "step_writer") {}
     int lost = 0;
-    void serveOnce() {
-        announce(cosim::SERVICE_IDLE);
-        cosim::RunControl c;
-        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-        while (std::chrono::steady_clock::now() < deadline && !(nextCommand(c, std::chrono::milliseconds(50)) &&
-                                                              c.command() == cosim::RUN_PREPARE && addressedToMe(c))) {
-        }
-        const std::string runId = c.run_id().to_string();
+
+private:
+    void prepare(const cosim::RunControl& c) override {
         const plant::Scenario sc = plant::parseScenario(scenarioText(c), "lossy run");
-        auto model = stabilizers::makeStabilizer(sc.cosim.stabilizer, c.exchange_step_s());
-        announce(cosim::SERVICE_READY, runId);
+        model_ = stabilizers::makeStabilizer(sc.cosim.stabilizer, c.exchange_step_s());
+    }
+    // Its answers on this thread, from a wait on the reader (not the handler).
+    void serveRun(const cosim::RunControl& c) override {
+        const std::string runId = c.run_id().to_string();
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
         cosim::PlantState st;
         cosim::StabilizerOutput out;
         out.run_id(runId.c_str());
@@ -287,13 +294,13 @@ public:
                 expected = st.step() + 1;
                 out.step(st.step());
                 out.time_s(st.time_s());
-                out.upss_pu(model->step({st.step(), st.time_s(), st.dw_pu(), st.pe_pu(), st.vt_pu()}));
+                out.upss_pu(model_->step({st.step(), st.time_s(), st.dw_pu(), st.pe_pu(), st.vt_pu()}));
                 outputs_.write(out);
             }
         }
     }
 
-private:
+    std::unique_ptr<stabilizers::Stabilizer> model_;
     services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
     services::dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
 };
@@ -304,7 +311,7 @@ TEST(Lockstep, ALostStateIsSentAgainAndTheTrajectoryIsUnchanged) {
     const auto s = local("t-lossy");
     PlantService plantService(s, "plant-lossy");
     LossyStabilizer lossy(s, "stabilizer-lossy");
-    std::thread p([&] { plantService.serve(true); }), q([&] { lossy.serveOnce(); });
+    std::thread p([&] { plantService.serve(true); }), q([&] { lossy.serve(true); });
     RunController controller(s, "controller-lossy");
     std::vector<StepState> states;
     const RunReport r = controller.execute(sc, "run-lossy", [&](const StepState& st) { states.push_back(st); });
@@ -402,4 +409,276 @@ TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingA
     EXPECT_EQ(answers[5], want[4]);  // and the model was not stepped twice
     EXPECT_EQ(answers[6], want[5]);
     EXPECT_NE(want[4], want[3]);
+}
+
+// --- The neural service: events, training jobs, training logs -------------
+
+namespace {
+
+namespace ann = stabilizers::ann;
+
+// A record a NARX identifier can learn: a lightly damped second-order speed
+// response to a sum of sines, with a little noise (seeded).
+ann::Dataset syntheticRecord(std::size_t n, std::uint64_t seed = 3) {
+    ann::Dataset d;
+    d.sampleTimeS = 0.01;
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1e-6);
+    double x1 = 0.0, x2 = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double t = 0.01 * static_cast<double>(k);
+        const double u = 0.05 * std::sin(2 * M_PI * 0.7 * t) + 0.03 * std::sin(2 * M_PI * 2.3 * t + 1.0);
+        d.timeS.push_back(t);
+        d.upssPu.push_back(u);
+        d.omegaPu.push_back(1.0 + x1 + noise(rng));
+        const double x1n = 1.9 * x1 - 0.93 * x2 + 0.002 * u;
+        x2 = x1;
+        x1 = x1n;
+    }
+    return d;
+}
+
+ann::IdentifierTrainingSettings identifierSettings(int epochs) {
+    ann::IdentifierTrainingSettings s;
+    s.seed = 5;
+    s.lm.maxEpochs = epochs;
+    s.lm.minGradient = 0.0;  // it trains all its epochs: the test knows how long it takes
+    s.lm.maxValidationFailures = epochs;
+    return s;
+}
+
+// A neural PSS that hands over to its fallback: an identifier of another
+// system (so its residual is large) and an untrained controller.
+nlohmann::json handOverModel() {
+    ann::IdentifierTrainingReport rep;
+    const ann::NarxIdentifier identifier = ann::trainIdentifier(syntheticRecord(600), identifierSettings(5), rep);
+    ann::NeuralController controller(ann::ControllerStructure{}, 0.01, 0.01, -0.1, 0.1);
+    controller.network().initialise(11);
+    return {{"identifier", ann::toJson(identifier)}, {"controller", ann::toJson(controller)}};
+}
+
+// cosim_ann_a.yaml, shortened, its model from the model_parameters topic.
+plant::Scenario annScenario(const std::string& modelId, double tEnd = 3.0) {
+    const plant::Scenario base = plant::loadScenario(STABNET_SOURCE_DIR "/scenarios/cosim_ann_a.yaml");
+    YAML::Node y = YAML::Load(base.text);
+    y["simulation"]["t_end"] = tEnd;
+    y["cosim"]["stabilizer"].remove("model");
+    y["cosim"]["stabilizer"]["model_id"] = modelId;
+    YAML::Emitter out;
+    out.SetDoublePrecision(17);
+    out << y;
+    return plant::parseScenario(out.c_str(), "variant of cosim_ann_a.yaml");
+}
+
+// The same run in process, with the same model.
+DirectRunResult directAnn(const plant::Scenario& sc, const nlohmann::json& model, std::vector<StepState>& states) {
+    const ann::AnnModel m{ann::identifierFromJson(model["identifier"], "test identifier"),
+                          ann::controllerFromJson(model["controller"], "test controller")};
+    auto stabilizer = stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS, &m);
+    return runDirect(sc, *stabilizer, [&](const StepState& s) { states.push_back(s); });
+}
+
+// An ann service and a plant in threads, stopped and joined on the way out.
+struct AnnServices {
+    explicit AnnServices(const services::dds::ConnectionSettings& s, const std::string& tag)
+        : plant(std::make_unique<PlantService>(s, "plant-" + tag)),
+          stabilizer(std::make_unique<StabilizerService>(s, "ann-" + tag, "ann")) {
+        for (Service* svc : {plant.get(), stabilizer.get()})
+            threads.emplace_back([svc] { svc->serve(false); });
+    }
+    ~AnnServices() {
+        stopRequested() = true;
+        for (auto& t : threads) t.join();
+        stabilizer.reset();  // its training worker is joined here
+        plant.reset();
+        stopRequested() = false;
+    }
+    std::unique_ptr<Service> plant, stabilizer;
+    std::vector<std::thread> threads;
+};
+
+}  // namespace
+
+TEST(StabilizerEvents, AnAnnRunOverDdsReportsTheStabilizersEventsAsTheDirectRunHasThem) {
+    const auto s = local("t-events");
+    AnnServices running(s, "events");
+    const nlohmann::json model = handOverModel();
+    TrainingClient client(s, "client-events");
+    client.publishModel("model-events", model);
+    const plant::Scenario sc = annScenario("model-events");
+    std::vector<StepState> overDds, inProcess;
+    RunController controller(s, "controller-events");
+    const RunReport r = controller.execute(sc, "run-events", [&](const StepState& st) { overDds.push_back(st); });
+    const DirectRunResult want = directAnn(sc, model, inProcess);
+    ASSERT_EQ(r.outcome, plant::toString(want.summary.outcome)) << r.reason;
+    expectIdentical(overDds, inProcess);
+    ASSERT_FALSE(want.stabilizerEvents.empty()) << "the model was meant to hand over";
+    EXPECT_NE(want.stabilizerEvents.front().find("hand-over to the fallback"), std::string::npos) << want.stabilizerEvents.front();
+    EXPECT_EQ(r.stabilizerEvents, want.stabilizerEvents);
+}
+
+TEST(StabilizerEvents, ASampleBeyondTheBoundsSaysHowManyEventsWereLeftOut) {
+    std::vector<std::string> events;
+    for (int i = 0; i < 70; ++i) events.push_back("event " + std::to_string(i));
+    const auto texts = eventTexts(eventsSample("run", "stabilizer", events));
+    ASSERT_EQ(texts.size(), kMaxEventTexts);
+    EXPECT_EQ(texts[62], "event 62");
+    EXPECT_EQ(texts.back(), "7 more events not sent (the topic holds 64)");
+    EXPECT_EQ(eventTexts(eventsSample("run", "stabilizer", {"a", "b"})), (std::vector<std::string>{"a", "b"}));
+}
+
+TEST(TrainingLog, ALogOfSeveralChunksComesBackWholeAndInOrderWhateverOrderTheChunksCameIn) {
+    std::vector<ann::TrainingStep> log(2500);
+    for (std::size_t k = 0; k < log.size(); ++k) {
+        const double x = static_cast<double>(k);
+        log[k] = {x, x + 0.1, x + 0.2, x + 0.3, x + 0.4, x + 0.5};
+    }
+    auto chunks = trainingLogChunks("model", "run", log);
+    ASSERT_EQ(chunks.size(), 3u);
+    EXPECT_TRUE(chunks.back().final_chunk());
+    TrainingLogAssembly a;
+    a.add(chunks[2]);
+    a.add(chunks[0]);
+    EXPECT_FALSE(a.complete());  // chunk 1 missing
+    a.add(chunks[0]);            // a repeat changes nothing
+    a.add(chunks[1]);
+    ASSERT_TRUE(a.complete());
+    const auto back = a.steps("test log");
+    ASSERT_EQ(back.size(), log.size());
+    for (std::size_t k = 0; k < log.size(); ++k) {
+        EXPECT_EQ(back[k].upssPu, log[k].upssPu);
+        EXPECT_EQ(back[k].predictedOmegaPu, log[k].predictedOmegaPu);
+        EXPECT_EQ(back[k].errorPu, log[k].errorPu);
+        EXPECT_EQ(back[k].backpropagatedError, log[k].backpropagatedError);
+        EXPECT_EQ(back[k].cost, log[k].cost);
+        ASSERT_EQ(back[k].gradientNorm, log[k].gradientNorm) << k;
+    }
+    // An empty log is one (final) empty chunk, so that "no steps" is said.
+    auto empty = trainingLogChunks("model", "run", {});
+    ASSERT_EQ(empty.size(), 1u);
+    TrainingLogAssembly e;
+    e.add(empty[0]);
+    EXPECT_TRUE(e.complete());
+    EXPECT_TRUE(e.steps("empty").empty());
+}
+
+TEST(TrainingJobs, ARunOnAnAnnServiceCompletesWhileAnIdentifierJobTrainsThereAndTheJobIsUnchanged) {
+    const auto s = local("t-train-while-run");
+    AnnServices running(s, "busy");
+    const nlohmann::json model = handOverModel();
+    TrainingClient client(s, "client-busy"), jobs(s, "client-jobs");
+    client.publishModel("model-busy", model);
+    // Discovery done before the job starts: on a loaded machine it can take
+    // seconds, which would say nothing about the service.
+    RunController controller(s, "controller-busy");
+    controller.requireServices({"ann"}, std::chrono::seconds(10));
+    // About 3.6 s of training on this machine (600 epochs of 12,000 rows),
+    // against a run of about 0.6 s.
+    const ann::Dataset record = syntheticRecord(12000);
+    const auto settings = identifierSettings(600);
+
+    // The job, from another controller, in another thread.
+    std::atomic<bool> jobDone{false};
+    nlohmann::json trained;
+    std::string jobError;
+    struct JoinOnExit {
+        std::thread t;
+        ~JoinOnExit() {
+            if (t.joinable()) t.join();
+        }
+    } job{std::thread([&] {
+        try {
+            trained = jobs.trainIdentifier("ann-busy", "job-busy", record, settings, std::chrono::seconds(600));
+        } catch (const std::exception& e) {
+            jobError = e.what();
+        }
+        jobDone = true;
+    })};
+    std::this_thread::sleep_for(std::chrono::seconds(1));  // the job is in training
+    ASSERT_FALSE(jobDone) << "the job ended before the run began: make it longer. " << jobError;
+    std::vector<StepState> states;
+    const RunReport r = controller.execute(annScenario("model-busy"), "run-busy", [&](const StepState& st) { states.push_back(st); });
+    const bool jobDoneWhenRunEnded = jobDone;
+    job.t.join();
+    EXPECT_FALSE(jobDoneWhenRunEnded) << "the run waited for the job";
+    EXPECT_NE(r.outcome, "aborted") << r.reason;
+    std::vector<StepState> inProcess;
+    directAnn(annScenario("model-busy"), model, inProcess);
+    expectIdentical(states, inProcess);
+
+    // The identifier is the one trained alone, in process, to the last bit.
+    ASSERT_EQ(jobError, "");
+    ann::IdentifierTrainingReport rep;
+    const auto alone = ann::toJson(ann::trainIdentifier(record, settings, rep));
+    EXPECT_EQ(trained.at("network"), alone.at("network"));
+    EXPECT_EQ(trained.at("training").at("trained_by"), "ann-busy");
+}
+
+TEST(TrainingJobs, ABadJobFailsNamingTheServiceAndTheReasonAndTheServiceServesTheNextJob) {
+    const auto s = local("t-bad-jobs");
+    AnnServices running(s, "jobs");
+    TrainingClient client(s, "client-bad-jobs");
+    const auto settings = identifierSettings(3);
+    auto expectFailure = [&](const ann::Dataset& d, const std::string& jobId, const std::string& reason) {
+        try {
+            client.trainIdentifier("ann-jobs", jobId, d, settings, std::chrono::seconds(60));
+            ADD_FAILURE() << jobId << ": no error";
+        } catch (const std::runtime_error& e) {
+            const std::string what = e.what();
+            EXPECT_NE(what.find("on service ann-jobs failed"), std::string::npos) << what;
+            EXPECT_NE(what.find(reason), std::string::npos) << what;
+        }
+    };
+    ann::Dataset nan = syntheticRecord(200);
+    nan.omegaPu[17] = std::nan("");
+    expectFailure(nan, "job-nan", "data row 17 is not finite");
+    ann::Dataset tiny = syntheticRecord(9);
+    expectFailure(tiny, "job-tiny", "at least 10, got 27 numbers");
+    ann::Dataset zeroStep = syntheticRecord(200);
+    zeroStep.sampleTimeS = 0.0;
+    expectFailure(zeroStep, "job-step", "sample_time_s must be a positive number of seconds");
+
+    // What the client would never send, written by hand: the service says why.
+    {
+        services::dds::Participant p(s, "hand-written-jobs");
+        services::dds::Writer<cosim::TrainingJob, cosim::TrainingJobPubSubType> jobs(p, topic::kTrainingJob, "state_writer");
+        services::dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType> results(p, topic::kModelParameters,
+                                                                                                "state_reader");
+        auto errorOf = [&](cosim::TrainingJob& j) -> std::string {
+            j.service_id("ann-jobs");
+            const std::string settingsText = ann::toJson(settings).dump();
+            j.settings_json(std::vector<std::uint8_t>(settingsText.begin(), settingsText.end()));
+            j.sample_time_s(0.01);
+            jobs.write(j);
+            const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+            cosim::ModelParameters m;
+            while (std::chrono::steady_clock::now() < deadline) {
+                while (results.take(m))
+                    if (m.model_id().to_string() == j.job_id().to_string())
+                        return nlohmann::json::parse(std::string(m.metadata_json().begin(), m.metadata_json().end())).value("error", "");
+                results.wait(std::chrono::milliseconds(50));
+            }
+            return "no answer";
+        };
+        cosim::TrainingJob ragged;
+        ragged.job_id("job-ragged");
+        ragged.kind("identifier");
+        ragged.data(std::vector<double>(31, 1.0));
+        EXPECT_NE(errorOf(ragged).find("data must hold rows of (time_s, upss_pu, omega_pu), at least 10, got 31 numbers"),
+                  std::string::npos);
+        cosim::TrainingJob unknown;
+        unknown.job_id("job-unknown");
+        unknown.kind("controller");
+        EXPECT_NE(errorOf(unknown).find("kind: unknown training job kind 'controller' (this service: identifier)"), std::string::npos);
+    }
+    // Columns of different lengths never leave the client.
+    ann::Dataset ragged = syntheticRecord(100);
+    ragged.upssPu.pop_back();
+    EXPECT_THROW(client.trainIdentifier("ann-jobs", "job-columns", ragged, settings, std::chrono::seconds(5)), std::invalid_argument);
+
+    // The service is alive and trains the next job as if nothing had happened.
+    const ann::Dataset good = syntheticRecord(300);
+    const nlohmann::json trained = client.trainIdentifier("ann-jobs", "job-good", good, settings, std::chrono::seconds(120));
+    ann::IdentifierTrainingReport rep;
+    EXPECT_EQ(trained.at("network"), ann::toJson(ann::trainIdentifier(good, settings, rep)).at("network"));
 }
