@@ -18,68 +18,6 @@ namespace fs = std::filesystem;
 namespace ann = stabilizers::ann;
 using nlohmann::json;
 
-// The model_parameters and training_job topics of one partition: models
-// published for the stabilizers (transient-local, so a stabilizer that joins
-// later still receives them), jobs submitted, results collected.
-class DdsTransport::ModelChannel {
-public:
-    // `collect`: also read results (worker 0's partition, where the phases run).
-    ModelChannel(const services::dds::ConnectionSettings& s, bool collect)
-        : participant_(s, "stabnet-orchestrator-models"), writer_(participant_, services::topic::kModelParameters, "state_writer") {
-        if (collect) collector_.emplace(s);
-    }
-
-    void publish(const std::string& id, const json& doc) {
-        cosim::ModelParameters m = services::modelSample(id, "ann", doc);
-        writer_.write(m);
-    }
-    void submit(cosim::TrainingJob& job) {
-        if (!jobs_) jobs_.emplace(participant_, services::topic::kTrainingJob, "state_writer");
-        jobs_->write(job);
-    }
-    // The model `id` (a job's or an episode's result) and its weights
-    // sequence; throws after `timeout`.
-    std::pair<json, std::vector<double>> wait(const std::string& id, std::chrono::seconds timeout) {
-        if (!collector_) throw std::logic_error("this partition's model channel does not collect results");
-        return collector_->wait(id, timeout);
-    }
-
-private:
-    class Collector {
-    public:
-        explicit Collector(const services::dds::ConnectionSettings& s)
-            : participant_(s, "stabnet-orchestrator-collector"), reader_(participant_, services::topic::kModelParameters, "state_reader") {}
-        std::pair<json, std::vector<double>> wait(const std::string& id, std::chrono::seconds timeout) {
-            const auto deadline = std::chrono::steady_clock::now() + timeout;
-            cosim::ModelParameters m;
-            while (std::chrono::steady_clock::now() < deadline) {
-                while (reader_.take(m)) {
-                    if (m.model_id().to_string() != id) continue;
-                    const std::string text(m.metadata_json().begin(), m.metadata_json().end());
-                    try {
-                        return {json::parse(text), std::vector<double>(m.weights().begin(), m.weights().end())};
-                    } catch (const json::parse_error& e) {
-                        throw ann::ModelFileError("model '" + id + "' from " + services::topic::kModelParameters +
-                                                  ": not valid JSON (" + e.what() + ")");
-                    }
-                }
-                reader_.wait(std::chrono::milliseconds(50));
-            }
-            throw std::runtime_error("model '" + id + "' was not published on " + services::topic::kModelParameters + " within " +
-                                     std::to_string(timeout.count()) + " s (the neural stabilizer service that was to train it)");
-        }
-
-    private:
-        services::dds::Participant participant_;
-        services::dds::Reader<cosim::ModelParameters, cosim::ModelParametersPubSubType> reader_;
-    };
-
-    services::dds::Participant participant_;
-    services::dds::Writer<cosim::ModelParameters, cosim::ModelParametersPubSubType> writer_;
-    std::optional<services::dds::Writer<cosim::TrainingJob, cosim::TrainingJobPubSubType>> jobs_;
-    std::optional<Collector> collector_;
-};
-
 DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::string>& kinds,
                            std::vector<std::string> validationKinds, const ProgressSink& progress)
     : mode_(o.mode == OrchestratorOptions::Mode::Embedded ? "dds-embedded" : "dds-external"),
@@ -99,7 +37,7 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
         auto ps = base;
         if (embedded) ps.partition += "-w" + std::to_string(w);
         partitions_.push_back(ps);
-        models_.push_back(std::make_unique<ModelChannel>(ps, w == 0));
+        training_.push_back(std::make_unique<services::TrainingClient>(ps, "stabnet-orchestrator-training"));
     }
     if (progress)
         progress("services", std::to_string(workers) + " worker(s) over DDS" +
@@ -114,11 +52,10 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
                 services_.push_back(std::make_unique<services::StabilizerService>(partitions_[w], "orch-" + k + "-" + tag, k));
         }
         for (auto& svc : services_) {
-            services::ServiceBase* ptr = svc.get();
-            serviceThreads_.emplace_back([this, ptr] {
+            services::Service* service = svc.get();
+            serviceThreads_.emplace_back([this, service] {
                 try {
-                    if (auto* p = dynamic_cast<services::PlantService*>(ptr)) p->serve(false);
-                    else if (auto* st = dynamic_cast<services::StabilizerService*>(ptr)) st->serve(false);
+                    service->serve(false);
                 } catch (...) {
                     std::lock_guard<std::mutex> lock(serviceErrorMutex_);
                     if (!serviceError_) serviceError_ = std::current_exception();
@@ -173,8 +110,7 @@ RunOutcome DdsTransport::run(const config::Scenario& scenario, const std::string
     o.outcome = r.outcome;
     o.reason = r.reason;
     o.counters = r.counters;
-    o.eventCount = r.stabilizerEventCount;
-    if (!r.stabilizerEventSummary.empty()) o.events = {r.stabilizerEventSummary};
+    o.events = r.stabilizerEvents;
     o.peakAbsDwPu = r.peakAbsDwPu;
     o.via = mode_ + " " + r.plantId + " + " + r.stabilizerId;
     return o;
@@ -187,24 +123,10 @@ TrainedIdentifier DdsTransport::trainIdentifier(const ann::Dataset& d, const ann
     const std::string service = controllers_[0]->idleStabilizer("ann", std::chrono::seconds(10));
     const std::string jobId = sessionId(jobName, 64);
     if (progress_) progress_("identifier", jobName + ": training on service " + service + " over DDS", -1.0);
-    cosim::TrainingJob job;
-    job.job_id(jobId.c_str());
-    job.service_id(service.c_str());
-    job.kind("identifier");
-    job.sample_time_s(d.sampleTimeS);
-    const std::string settingsText = ann::toJson(settings).dump();
-    job.settings_json(std::vector<std::uint8_t>(settingsText.begin(), settingsText.end()));
-    std::vector<double> rows;
-    rows.reserve(3 * d.size());
-    for (std::size_t k = 0; k < d.size(); ++k) rows.insert(rows.end(), {d.timeS[k], d.upssPu[k], d.omegaPu[k]});
-    job.data(rows);
-    models_.front()->submit(job);
-    const json doc = models_.front()->wait(jobId, std::chrono::seconds(1800)).first;
-    if (doc.contains("error"))
-        throw std::runtime_error("identifier training on service " + service + " failed: " + doc["error"].get<std::string>());
+    const json trained = training_.front()->trainIdentifier(service, jobId, d, settings, std::chrono::seconds(1800));
     TrainedIdentifier t;
-    t.identifier = ann::identifierFromJson(doc.at("identifier"), "identifier from service " + service);
-    t.training = doc.at("identifier").at("training");
+    t.identifier = ann::identifierFromJson(trained, "identifier from service " + service);
+    t.training = trained.at("training");
     return t;
 }
 
@@ -216,7 +138,7 @@ EpisodeOutcome DdsTransport::trainingEpisode(const ann::AnnModel& start, const c
     // publishes what it learnt.
     const std::string modelIn = sessionId(episodeName + "/in", 64);
     const std::string modelOut = sessionId(episodeName + "/out", 64);
-    models_.front()->publish(modelIn, {{"identifier", ann::toJson(start.identifier)}, {"controller", ann::toJson(start.controller)}});
+    training_.front()->publishModel(modelIn, {{"identifier", ann::toJson(start.identifier)}, {"controller", ann::toJson(start.controller)}});
     stabilizers::StabilizerConfig learner;
     learner.kind = "ann";
     learner.annModelId = modelIn;
@@ -226,25 +148,15 @@ EpisodeOutcome DdsTransport::trainingEpisode(const ann::AnnModel& start, const c
     learner.publishModelId = modelOut;
     EpisodeOutcome e;
     e.run = run(config::withStabilizer(scenario, learner, "(training episode)"), episodeName, sink, 0);
-    const auto [doc, weights] = models_.front()->wait(modelOut, std::chrono::seconds(30));
-    e.controller = ann::controllerFromJson(doc.at("controller"), "model '" + modelOut + "' controller");
-    for (std::size_t k = 0; k + 5 <= weights.size(); k += 5) {
-        ann::TrainingStep t;
-        t.upssPu = weights[k];
-        t.predictedOmegaPu = weights[k + 1];
-        t.errorPu = weights[k + 2];
-        t.backpropagatedError = weights[k + 3];
-        t.cost = weights[k + 4];
-        e.log.push_back(t);
-    }
+    services::TrainingClient::EpisodeModel learnt = training_.front()->waitEpisodeModel(modelOut, std::chrono::seconds(30));
+    e.controller = ann::controllerFromJson(learnt.doc.at("controller"), "model '" + modelOut + "' controller");
+    e.log = std::move(learnt.log);
     return e;
 }
 
 std::string DdsTransport::publishModel(const std::string& modelName, const std::string& modelDir) {
     const std::string id = sessionId(modelName, 64);
-    const json doc = {{"identifier", ann::readModel((fs::path(modelDir) / "identifier.json").string())},
-                      {"controller", ann::readModel((fs::path(modelDir) / "controller.json").string())}};
-    for (auto& channel : models_) channel->publish(id, doc);
+    for (auto& client : training_) client->publishModelDirectory(id, modelDir);
     return id;
 }
 

@@ -17,7 +17,8 @@
 #include "orchestrator/orchestrator.h"
 #include "orchestrator/transport.h"
 #include "services/run_controller.h"
-#include "services/service_base.h"
+#include "services/service.h"
+#include "services/training_client.h"
 
 namespace stabnet::orchestrator {
 
@@ -44,7 +45,6 @@ public:
     void finish() override;
 
 private:
-    class ModelChannel;
     // This session's id for a model or job name: services that outlive a
     // session still hold the last one's models and jobs under the old ids.
     std::string sessionId(const std::string& name, std::size_t maxSize) const;
@@ -56,8 +56,8 @@ private:
     const std::string session_;
     std::vector<std::string> validationKinds_;
     std::vector<services::dds::ConnectionSettings> partitions_;
-    std::vector<std::unique_ptr<ModelChannel>> models_;  // one per partition
-    std::vector<std::unique_ptr<services::ServiceBase>> services_;
+    std::vector<std::unique_ptr<services::TrainingClient>> training_;  // one per partition; the phases use worker 0's
+    std::vector<std::unique_ptr<services::Service>> services_;
     std::vector<std::thread> serviceThreads_;
     std::mutex serviceErrorMutex_;
     std::exception_ptr serviceError_;

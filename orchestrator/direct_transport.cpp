@@ -14,7 +14,6 @@ RunOutcome outcomeOf(const services::DirectRunResult& r) {
     o.reason = r.summary.reason;
     o.counters = r.counters;
     o.events = r.stabilizerEvents;
-    o.eventCount = static_cast<int>(r.stabilizerEvents.size());
     o.peakAbsDwPu = r.summary.peakAbsDwPu;
     o.via = "direct";
     return o;

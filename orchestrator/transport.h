@@ -28,7 +28,6 @@ struct RunOutcome {
     std::string reason;
     services::SampleCounters counters;
     std::vector<std::string> events;  // the stabilizer's own (supervisor hand-overs)
-    int eventCount = 0;
     double peakAbsDwPu = 0.0;
     std::string via;  // "direct", or "dds-embedded PLANT + STABILIZER"
 };
