@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "common/ids.h"
+
 namespace stabnet::orchestrator {
 
 namespace ann = stabilizers::ann;
@@ -75,7 +77,7 @@ ann::NeuralController trainController(Transport& transport, const ann::NarxIdent
             r.scenario = sc.name;
             const double h = sc.cosim.exchangeStepS;
             const std::string name = "train-" + std::to_string(plan.seed) + "-" + plan.name + "-" + std::to_string(++n);
-            const EpisodeOutcome e = transport.trainingEpisode({identifier, nc}, sc, plan.training, name.substr(0, 64),
+            const EpisodeOutcome e = transport.trainingEpisode({identifier, nc}, sc, plan.training, boundedId(name, 64),
                                                                [&](const services::StepState& s) {
                                                                    if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
                                                                });

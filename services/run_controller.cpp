@@ -1,5 +1,7 @@
 #include "services/run_controller.h"
 
+#include "common/ids.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <random>
@@ -130,7 +132,7 @@ std::string uniqueTag() {
 std::string RunController::runIdFor(const std::string& runName) {
     checkId(runName, "run name");
     const std::string tag = uniqueTag();
-    return runName.substr(0, 64 - tag.size()) + tag;
+    return boundedId(runName, 64 - tag.size()) + tag;
 }
 
 RunReport RunController::execute(const config::Scenario& scenario, const std::string& runName,

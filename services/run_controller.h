@@ -55,7 +55,7 @@ public:
                       std::chrono::seconds discoveryTimeout = std::chrono::seconds(15));
 
     // The run id on the wire for a run called runName (1 to 64 characters):
-    // the name (cut to 55 characters), '@', 8 random hex digits. A run id
+    // the name (boundedId to 55 characters), '@', 8 random hex digits. A run id
     // must be new for every run: services ignore the commands of runs they
     // have finished (run control is transient-local, so old commands come
     // back to late joiners), the plant's result of an old run is still

@@ -1,5 +1,6 @@
 include(GoogleTest)
 add_executable(stabnet_unit_tests
+  common/ids_test.cpp
   control/blocks_test.cpp
   analysis/ringdown_test.cpp
   plant/plant_test.cpp
