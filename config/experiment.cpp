@@ -3,9 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "common/text_file.h"
 #include "config/map_reader.h"
 #include "config/stabilizer_yaml.h"
 
@@ -85,13 +85,13 @@ bool isExperimentFile(const std::string& path) {
 }
 
 Experiment loadExperiment(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw ScenarioError(path + ": cannot open the file");
-    std::stringstream buf;
-    buf << in.rdbuf();
     Experiment x;
     x.sourceFile = path;
-    x.text = buf.str();
+    try {
+        x.text = readTextFile(path);
+    } catch (const FileReadError& e) {
+        throw ScenarioError(e.what());
+    }
     YAML::Node root;
     try {
         root = YAML::Load(x.text);
@@ -244,7 +244,17 @@ Experiment loadExperiment(const std::string& path) {
 
 Scenario composeScenario(const std::string& file, const SweepPoint& point, const std::string& runName,
                                 const StabilizerEntry* st, const std::string& annModelDir, const std::string& annModelId) {
-    YAML::Node root = YAML::LoadFile(file);
+    // The sweep's paths name the file's own keys: set them in its tree and
+    // read that once; the rest are edits of the struct read.
+    YAML::Node root;
+    try {
+        root = YAML::Load(readTextFile(file));
+    } catch (const FileReadError& e) {
+        throw ScenarioError(e.what());
+    } catch (const YAML::ParserException& e) {
+        throw ScenarioError(file + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                            ": YAML syntax error: " + e.msg);
+    }
     const std::string where = file + " (operating point " + point.label + ")";
     for (const auto& [path, value] : point.set) {
         YAML::Node parent = walk(root, path, where);
@@ -253,15 +263,15 @@ Scenario composeScenario(const std::string& file, const SweepPoint& point, const
         else if (parent.IsMap() && parent[leaf]) parent[leaf] = value;
         else throw ScenarioError(where + ": '" + path + "': the scenario has no '" + leaf + "' to set");
     }
-    root["name"] = runName;
+    Scenario sc = parseScenarioTree(root, file + " as run " + runName);
+    sc.name = runName;
     if (st) {
         // The stabilizer replaces the embedded PSS.
-        if (!root["cosim"]) root["cosim"] = YAML::Node(YAML::NodeType::Map);
-        root["cosim"]["stabilizer"] = toYaml(st->stabilizerConfig(annModelDir, annModelId));
-        root["pss"] = YAML::Node(YAML::NodeType::Map);
-        root["pss"]["model"] = "none";
+        sc.pss = plant::NoPss{};
+        setStabilizer(sc, st->stabilizerConfig(annModelDir, annModelId));
     }
-    return parseScenario(emitYaml(root), file + " as run " + runName);
+    sc.text = emitYaml(toYaml(sc));
+    return sc;
 }
 
 }  // namespace stabnet::config

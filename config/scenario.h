@@ -51,12 +51,29 @@ struct Scenario : plant::PlantConfig {
 std::string emitYaml(const YAML::Node& root);
 
 // Reads and validates a scenario. Throws ScenarioError naming file, line and field.
+// text is the file's text as read.
 Scenario loadScenario(const std::string& path);
 Scenario parseScenario(const std::string& yamlText, const std::string& nameForErrors);
+// A scenario's tree already loaded (and edited: composeScenario's sweep
+// values); text is written from the struct read.
+Scenario parseScenarioTree(const YAML::Node& root, const std::string& nameForErrors);
 
-// The scenario with its cosim.stabilizer section replaced by `stabilizer`
-// (written by config/stabilizer_yaml.h's writer and read back); `why` goes
-// into its source name for errors ("with its identification signal").
+// The whole scenario file: every key the reader reads (config/plant_yaml.h
+// for the plant's sections, config/stabilizer_yaml.h for cosim.stabilizer),
+// so parseScenario(emitYaml(toYaml(s))) gives s back, double for double.
+// cosim is left out when all its settings are the defaults.
+YAML::Node toYaml(const Scenario& s);
+YAML::Node toYaml(const CosimSettings& c);
+
+// Sets cosim.stabilizer as the reader would have read it from the written
+// section: the ann model directory made absolute, an excitation signal
+// sized to the run (exchange steps + 1). Does not touch text.
+void setStabilizer(Scenario& s, const stabilizers::StabilizerConfig& stabilizer);
+
+// The scenario with its cosim.stabilizer replaced by `stabilizer` (as
+// setStabilizer) and its text written again from the struct, which is what
+// travels to the services; `why` goes into its source name for errors
+// ("with its identification signal").
 Scenario withStabilizer(const Scenario& s, const stabilizers::StabilizerConfig& stabilizer, const std::string& why);
 
 // Builds the plant for a scenario and initialises it at its operating point;

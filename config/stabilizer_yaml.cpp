@@ -131,9 +131,12 @@ namespace {
 // training: learn online and publish the result (a training episode).
 void readAnnStabilizer(MapReader& st, stabilizers::StabilizerConfig& config) {
     if (st.has("model")) {
+        // Absolute, as the writer writes it: the run's scenario travels to
+        // services that may not share this process's working directory.
         const std::filesystem::path model(st.text("model"));
-        config.annModelDir = model.is_absolute() ? model.string()
-                                                 : (std::filesystem::path(st.file()).parent_path() / model).string();
+        config.annModelDir = model.is_absolute()
+                                 ? model.string()
+                                 : std::filesystem::absolute(std::filesystem::path(st.file()).parent_path() / model).string();
     }
     config.annModelId = st.text("model_id", "");
     if (config.annModelId.size() > 64) st.failAt("model_id", "must be at most 64 characters");

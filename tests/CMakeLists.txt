@@ -9,6 +9,7 @@ add_executable(stabnet_unit_tests
   plant/cvode_integrator_test.cpp
   plant/dense_lu_test.cpp
   config/scenario_test.cpp
+  config/scenario_yaml_test.cpp
   services/lockstep_test.cpp
   stabilizers/lead_lag_pss_test.cpp
   stabilizers/ann_network_test.cpp

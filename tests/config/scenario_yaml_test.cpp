@@ -1,0 +1,508 @@
+// The scenario writer (config::toYaml) against the reader: every shipped
+// scenario and every test text written out and read back gives the same
+// struct, every field, every double bit for bit; the edits withStabilizer
+// and composeScenario make are what their text says; the experiment's
+// controller variants read the scenario's training keys.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "config/experiment.h"
+#include "config/scenario.h"
+#include "tests/config/scenario_text.h"
+
+using namespace stabnet::plant;
+using namespace stabnet::config;
+using stabnet::testing::ScenarioText;
+namespace fs = std::filesystem;
+namespace ann = stabnet::stabilizers::ann;
+
+namespace {
+
+const std::string kScenarios = STABNET_SOURCE_DIR "/scenarios/";
+
+// Every field of a Scenario as "path = value" lines, doubles in hexadecimal
+// (exact), written apart from the YAML writer so that a key the writer drops
+// shows here as a changed value. sourceFile and text are not compared (the
+// name and the text a scenario was read from).
+class Fields {
+public:
+    void add(const std::string& k, double v) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%a", v);
+        lines_ << k << " = " << buf << "\n";
+    }
+    void add(const std::string& k, const std::string& v) { lines_ << k << " = '" << v << "'\n"; }
+    void add(const std::string& k, bool v) { lines_ << k << " = " << (v ? "true" : "false") << "\n"; }
+    void add(const std::string& k, long long v) { lines_ << k << " = " << v << "\n"; }
+    void add(const std::string& k, const std::optional<double>& v) {
+        if (v) add(k, *v);
+        else lines_ << k << " = (absent)\n";
+    }
+    std::string str() const { return lines_.str(); }
+
+private:
+    std::ostringstream lines_;
+};
+
+void addMech(Fields& f, const std::string& p, const MechanicalParams& m) {
+    f.add(p + "H", m.hS);
+    f.add(p + "KD", m.kdPu);
+    f.add(p + "omega0", m.omega0);
+}
+void addSaturation(Fields& f, const std::string& p, const SaturationParams& s) {
+    f.add(p + "sat.enabled", s.enabled);
+    f.add(p + "sat.Asat", s.aSat);
+    f.add(p + "sat.Bsat", s.bSat);
+    f.add(p + "sat.psiT1", s.psiT1);
+}
+void addLeadLag(Fields& f, const std::string& p, const stabnet::control::LeadLagPssParams& l) {
+    f.add(p + "K", l.gain);
+    f.add(p + "Tw", l.tWashoutS);
+    f.add(p + "T1", l.t1S);
+    f.add(p + "T2", l.t2S);
+    f.add(p + "T3", l.t3S);
+    f.add(p + "T4", l.t4S);
+    f.add(p + "VSmax", l.vsMaxPu);
+    f.add(p + "VSmin", l.vsMinPu);
+}
+
+std::string fieldsOf(const Scenario& s) {
+    Fields f;
+    f.add("name", s.name);
+    f.add("description", s.description);
+    f.add("frequency_Hz", s.frequencyHz);
+    f.add("baseMva", s.baseMva);
+    f.add("baseKv", s.baseKv);
+    f.add("op.P", s.operatingPoint.pPu);
+    f.add("op.Et", s.operatingPoint.etPu);
+    f.add("op.Q", s.operatingPoint.qPu);
+    f.add("op.Vinf", s.operatingPoint.vInfPu);
+    f.add("machine.index", static_cast<long long>(s.machine.index()));
+    if (const auto* m = std::get_if<GenclsParams>(&s.machine)) {
+        addMech(f, "gencls.", m->mech);
+        f.add("gencls.Ra", m->ra);
+        f.add("gencls.Xdp", m->xdp);
+    }
+    if (const auto* m = std::get_if<FieldCircuitParams>(&s.machine)) {
+        addMech(f, "fc.", m->mech);
+        f.add("fc.Ra", m->ra);
+        f.add("fc.Ladu", m->ladu);
+        f.add("fc.Laqu", m->laqu);
+        f.add("fc.Ll", m->ll);
+        f.add("fc.Lfd", m->lfd);
+        f.add("fc.Rfd", m->rfd);
+        addSaturation(f, "fc.", m->saturation);
+        f.add("fc.saturationFrozen", m->saturationFrozen);
+    }
+    if (const auto* m = std::get_if<TwoAxisParams>(&s.machine)) {
+        addMech(f, "2ax.", m->mech);
+        f.add("2ax.Ra", m->ra);
+        f.add("2ax.Xd", m->xd);
+        f.add("2ax.Xq", m->xq);
+        f.add("2ax.Xdp", m->xdp);
+        f.add("2ax.Xqp", m->xqp);
+        f.add("2ax.Tdop", m->tdop);
+        f.add("2ax.Tqop", m->tqop);
+    }
+    if (const auto* m = std::get_if<GenrouParams>(&s.machine)) {
+        addMech(f, "genrou.", m->mech);
+        f.add("genrou.Ra", m->ra);
+        f.add("genrou.Xd", m->xd);
+        f.add("genrou.Xq", m->xq);
+        f.add("genrou.Xdp", m->xdp);
+        f.add("genrou.Xqp", m->xqp);
+        f.add("genrou.Xdpp", m->xdpp);
+        f.add("genrou.Xqpp", m->xqpp);
+        f.add("genrou.Xl", m->xl);
+        f.add("genrou.Tdop", m->tdop);
+        f.add("genrou.Tqop", m->tqop);
+        f.add("genrou.Tdopp", m->tdopp);
+        f.add("genrou.Tqopp", m->tqopp);
+        addSaturation(f, "genrou.", m->saturation);
+    }
+    f.add("exciter.index", static_cast<long long>(s.exciter.index()));
+    if (const auto* e = std::get_if<StaticExciterParams>(&s.exciter)) {
+        f.add("static.KA", e->ka);
+        f.add("static.TR", e->trS);
+        f.add("static.TA", e->taS);
+        f.add("static.TB", e->tbS);
+        f.add("static.Efd_max", e->efdMaxPu);
+        f.add("static.Efd_min", e->efdMinPu);
+    }
+    if (const auto* e = std::get_if<SexsParams>(&s.exciter)) {
+        f.add("sexs.TA_TB", e->taOverTb);
+        f.add("sexs.TB", e->tbS);
+        f.add("sexs.K", e->k);
+        f.add("sexs.TE", e->teS);
+        f.add("sexs.EMIN", e->eMinPu);
+        f.add("sexs.EMAX", e->eMaxPu);
+    }
+    f.add("governor.index", static_cast<long long>(s.governor.index()));
+    if (const auto* g = std::get_if<Tgov1Params>(&s.governor)) {
+        f.add("tgov1.R", g->r);
+        f.add("tgov1.T1", g->t1S);
+        f.add("tgov1.VMAX", g->vMaxPu);
+        f.add("tgov1.VMIN", g->vMinPu);
+        f.add("tgov1.T2", g->t2S);
+        f.add("tgov1.T3", g->t3S);
+        f.add("tgov1.Dt", g->dt);
+    }
+    f.add("pss.index", static_cast<long long>(s.pss.index()));
+    if (const auto* p = std::get_if<stabnet::control::LeadLagPssParams>(&s.pss)) addLeadLag(f, "pss.", *p);
+    f.add("net.Rt", s.network.rTransformer);
+    f.add("net.Xt", s.network.xTransformer);
+    f.add("net.circuits", static_cast<long long>(s.network.circuits.size()));
+    for (std::size_t i = 0; i < s.network.circuits.size(); ++i) {
+        const auto& c = s.network.circuits[i];
+        const std::string p = "net.circuit" + std::to_string(i) + ".";
+        f.add(p + "R", c.r);
+        f.add(p + "X", c.x);
+        f.add(p + "B", c.b);
+        f.add(p + "in_service", c.inService);
+    }
+    f.add("net.loadP", s.network.loadP);
+    f.add("net.loadQ", s.network.loadQ);
+    f.add("events", static_cast<long long>(s.events.size()));
+    for (std::size_t i = 0; i < s.events.size(); ++i) {
+        const Event& e = s.events[i];
+        const std::string p = "event" + std::to_string(i) + ".";
+        f.add(p + "t", e.tS);
+        f.add(p + "type", static_cast<long long>(e.type));
+        f.add(p + "fault.kind", static_cast<long long>(e.fault.location.kind));
+        f.add(p + "fault.circuit", static_cast<long long>(e.fault.location.circuit));
+        f.add(p + "fault.position", e.fault.location.position);
+        f.add(p + "fault.R", e.fault.impedance.real());
+        f.add(p + "fault.X", e.fault.impedance.imag());
+        f.add(p + "trip", e.tripFaultedCircuit);
+        f.add(p + "circuit", static_cast<long long>(e.circuit));
+        f.add(p + "dP_percent", e.dpPercent);
+        f.add(p + "dQ_percent", e.dqPercent);
+        f.add(p + "delta", e.deltaPu);
+    }
+    f.add("sim.t_end", s.simulation.tEndS);
+    f.add("sim.output_step", s.simulation.outputStepS);
+    f.add("sim.rtol", s.simulation.tolerances.relative);
+    f.add("sim.atol", s.simulation.tolerances.absolute);
+    f.add("sim.pole_slip", s.simulation.poleSlipAngleDeg);
+    const CosimSettings& c = s.cosim;
+    f.add("cosim.exchange_step", c.exchangeStepS);
+    f.add("cosim.delay", static_cast<long long>(c.computationDelaySteps));
+    f.add("cosim.output_limit", c.outputLimitPu);
+    f.add("cosim.policy", static_cast<long long>(c.badValuePolicy));
+    f.add("cosim.timeout", c.stabilizerTimeoutS);
+    f.add("cosim.retransmit_after", c.retransmitAfterS);
+    const auto& st = c.stabilizer;
+    f.add("st.kind", st.kind);
+    f.add("st.leadLag", st.leadLag.has_value());
+    if (st.leadLag) addLeadLag(f, "st.", *st.leadLag);
+    f.add("st.modelDir", st.annModelDir);
+    f.add("st.modelId", st.annModelId);
+    const ann::AssuranceSettings& a = st.assurance;
+    f.add("st.as.rate_limit", a.rateLimitPuPerS);
+    f.add("st.as.supervisor", a.supervisorEnabled);
+    f.add("st.as.residual_sigmas", a.residualSigmas);
+    f.add("st.as.residual_hold", a.residualHoldS);
+    f.add("st.as.envelope_margin", a.envelopeMargin);
+    f.add("st.as.envelope_hold", a.envelopeHoldS);
+    f.add("st.as.saturation_hold", a.saturationHoldS);
+    f.add("st.as.transfer_time", a.transferTimeS);
+    f.add("st.excitation", st.excitation.has_value());
+    if (st.excitation) {
+        const ann::ExcitationSignal& x = *st.excitation;
+        f.add("st.x.kind", static_cast<long long>(x.kind));
+        f.add("st.x.band_low", x.bandLowHz);
+        f.add("st.x.band_high", x.bandHighHz);
+        f.add("st.x.ms.min", x.multisine.levelMinPu);
+        f.add("st.x.ms.max", x.multisine.levelMaxPu);
+        f.add("st.x.ms.sinusoids", static_cast<long long>(x.multisine.sinusoids));
+        f.add("st.x.ms.trials", static_cast<long long>(x.multisine.trials));
+        f.add("st.x.ms.gridSkip", static_cast<long long>(x.multisine.gridSkip));
+        f.add("st.x.ms.seed", static_cast<long long>(x.multisine.seed));
+        f.add("st.x.ms.bandLow", x.multisine.bandLow);
+        f.add("st.x.ms.bandHigh", x.multisine.bandHigh);
+        f.add("st.x.prbs.min", x.prbs.levelMinPu);
+        f.add("st.x.prbs.max", x.prbs.levelMaxPu);
+        f.add("st.x.prbs.bandHigh", x.prbs.bandHigh);
+        f.add("st.x.prbs.register", static_cast<long long>(x.prbs.registerLength));
+    }
+    f.add("st.excitationSamples", static_cast<long long>(st.excitationSamples));
+    f.add("st.training", st.onlineTraining.has_value());
+    if (st.onlineTraining) {
+        f.add("st.tr.horizon", static_cast<long long>(st.onlineTraining->horizon));
+        f.add("st.tr.learning_rate", st.onlineTraining->learningRate);
+        f.add("st.tr.effort_weight", st.onlineTraining->effortWeight);
+        f.add("st.tr.omega_ref", st.onlineTraining->omegaRefPu);
+        f.add("st.tr.gradient_clip", st.onlineTraining->gradientClip);
+    }
+    f.add("st.publishModelId", st.publishModelId);
+    return f.str();
+}
+
+// The scenario written out and read back.
+Scenario writtenAndRead(const Scenario& s) { return parseScenario(emitYaml(toYaml(s)), s.sourceFile); }
+
+void expectRoundTrip(const Scenario& s) {
+    const Scenario back = writtenAndRead(s);
+    EXPECT_EQ(fieldsOf(back), fieldsOf(s)) << s.sourceFile << " written as:\n" << emitYaml(toYaml(s));
+}
+
+std::vector<std::string> shippedScenarioFiles() {
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(kScenarios))
+        if (e.path().extension() == ".yaml" && !isExperimentFile(e.path().string())) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+// Test texts whose every value is away from the reader's default, so a key
+// a writer leaves out reads back as a different value.
+std::vector<std::string> testTexts() {
+    std::vector<std::string> texts;
+    ScenarioText t;
+    t.machine = ScenarioText::genrou();
+    t.events = "\n  - {t: 0.2, type: fault, location: circuit, circuit: 2, position: 0.3, R: 0.01, X: 0.02}"
+               "\n  - {t: 0.3, type: clear_fault, trip: true}"
+               "\n  - {t: 0.4, type: reclose, circuit: 2}"
+               "\n  - {t: 0.5, type: trip, circuit: 1}"
+               "\n  - {t: 0.6, type: load_step, dP_percent: 10, dQ_percent: -5}"
+               "\n  - {t: 0.7, type: pm_step, dP: 0.05}"
+               "\n  - {t: 0.8, type: vref_step, dV: -0.02}"
+               "\n  - {t: 0.9, type: fault, location: terminal_bus}"
+               "\n  - {t: 1.0, type: clear_fault}"
+               "\n  - {t: 1.1, type: fault, location: hv_bus, X: 0.5}"
+               "\n  - {t: 1.2, type: clear_fault}";
+    t.network = "{transformer: {R: 0.001, X: 0.15}, circuits: [{R: 0.01, X: 0.5, B: 0.02}, "
+                "{R: 0.02, X: 0.93, B: 0.01, in_service: false}], load: {P: 0.2, Q: -0.05}}";
+    t.simulation = "{t_end: 10.5, output_step: 0.02, rtol: 1e-7, atol: 1e-9, pole_slip_angle_deg: 270}";
+    t.operatingPoint = "{P: 0.9, Q: 0.3, Et: 1.0}";
+    texts.push_back("description: every key\n" + t.str());
+    // Machine MVA and kV, Vinf instead of Q, a 50 Hz machine.
+    t.operatingPoint = "{P: 0.7, Et: 1.02, Vinf: 0.98}";
+    t.machine = "{model: genrou, MVA: 2220, kV: 24, H: 3.7, KD: 0.5, Ra: 0.003, Xd: 1.81, Xq: 1.76, Xdp: 0.30, "
+                "Xqp: 0.65, Xdpp: 0.23, Xqpp: 0.25, Xl: 0.16, Tdop: 8.0, Tqop: 1.0, Tdopp: 0.03, Tqopp: 0.07}";
+    std::string y = t.str();
+    y.replace(y.find("frequency_Hz: 60"), 16, "frequency_Hz: 50");
+    texts.push_back(y);
+    ScenarioText two;
+    two.machine = ScenarioText::twoAxis();
+    two.exciter = "{model: SEXS, TA_TB: 0.2, TB: 8, K: 150, TE: 0.04, EMIN: -4, EMAX: 4.5}";
+    two.governor = "{model: constant}";
+    two.pss = "{model: CPSS, K: 12, Tw: 2, T1: 0.15, T2: 0.03, T3: 0.2, T4: 0.05, VSmax: 0.12, VSmin: -0.09}";
+    texts.push_back(two.str());
+    for (const std::string mode : {"frozen", "dynamic"}) {
+        ScenarioText fc;
+        fc.machine = ScenarioText::fieldCircuit(mode);
+        fc.exciter = "{model: STATIC, KA: 150, TR: 0.015, TA: 1.0, TB: 10.0, Efd_max: 6.0, Efd_min: -5.0}";
+        fc.governor = "{model: TGOV1, R: 0.04, T1: 0.4, VMAX: 1.1, VMIN: 0.1, T2: 2.0, T3: 8.0, Dt: 0.1}";
+        texts.push_back(fc.str());
+    }
+    ScenarioText cls;
+    cls.machine = ScenarioText::gencls();
+    cls.exciter = cls.pss = "{model: none}";
+    texts.push_back(cls.str());
+    // cosim with each stabilizer kind, every setting away from its default.
+    ScenarioText ext;
+    ext.pss = "{model: none}";
+    const std::string cosim = "cosim: {exchange_step: 0.02, computation_delay_steps: 2, output_limit: 0.5, "
+                              "bad_value_policy: hold_last, timeout: 5, retransmit_after: 0.05, stabilizer: ";
+    texts.push_back(ext.str() + cosim +
+                    "{kind: cpss, K: 8, Tw: 1.5, T1: 0.16, T2: 0.04, T3: 0.1, T4: 0.02, VSmax: 0.09, VSmin: -0.08, "
+                    "excitation: {kind: prbs, band_low_Hz: 0.2, band_high_Hz: 2.5, min: -0.04, max: 0.06, "
+                    "sinusoids: 20, trials: 5, seed: 7}}}\n");
+    texts.push_back(ext.str() + cosim +
+                    "{kind: ann, model: /models/m1, "
+                    "fallback: {K: 8, Tw: 1.5, T1: 0.16, T2: 0.04, VSmax: 0.09, VSmin: -0.08}, "
+                    "training: {horizon: 5, learning_rate: 0.01, effort_weight: 0.2, omega_ref: 1.001, "
+                    "gradient_clip: 3, publish_model_id: learnt}, "
+                    "assurance: {rate_limit: 4, supervisor: false, residual_sigmas: 5, residual_hold: 0.4, "
+                    "envelope_margin: 0.8, envelope_hold: 0.3, saturation_hold: 1.5, transfer_time: 0.1}}}\n");
+    texts.push_back(ext.str() + cosim + "{kind: ann, model_id: published_7}}\n");
+    texts.push_back(ext.str() + cosim +
+                    "{kind: none, excitation: {band_low_Hz: 0.15, band_high_Hz: 2.0, min: -0.03, max: 0.04, "
+                    "sinusoids: 25, trials: 3, seed: 4}}}\n");
+    // No cosim, and a run shorter than the default exchange step: cosim
+    // must stay out of the written file.
+    ScenarioText brief;
+    brief.simulation = "{t_end: 0.005, output_step: 0.001}";
+    texts.push_back(brief.str());
+    return texts;
+}
+
+}  // namespace
+
+TEST(ScenarioYaml, EveryShippedScenarioWrittenOutReadsBackFieldByField) {
+    const auto files = shippedScenarioFiles();
+    ASSERT_GE(files.size(), 10u);  // scenarios/ holds ten scenarios besides the experiment
+    for (const auto& f : files) {
+        SCOPED_TRACE(f);
+        expectRoundTrip(loadScenario(f));
+    }
+}
+
+TEST(ScenarioYaml, EveryTestTextWrittenOutReadsBackFieldByField) {
+    for (const auto& text : testTexts()) {
+        SCOPED_TRACE(text);
+        expectRoundTrip(parseScenario(text, kScenarios + "test.yaml"));
+    }
+}
+
+TEST(ScenarioYaml, TheTestTextsSetEveryKeyAwayFromItsDefault) {
+    // The round trip above catches a key a writer drops only where its value
+    // is not the reader's default: the test texts differ from a scenario read
+    // with the optional keys left out in every optional field.
+    const auto texts = testTexts();
+    const Scenario full = parseScenario(texts[0], "t.yaml");
+    const Scenario sparse = parseScenario(ScenarioText{}.str(), "t.yaml");
+    EXPECT_NE(full.network.rTransformer, sparse.network.rTransformer);
+    EXPECT_NE(full.network.circuits[0].b, sparse.network.circuits[0].b);
+    EXPECT_FALSE(full.network.circuits[1].inService);
+    EXPECT_NE(full.simulation.tolerances.relative, sparse.simulation.tolerances.relative);
+    EXPECT_NE(full.simulation.poleSlipAngleDeg, sparse.simulation.poleSlipAngleDeg);
+    const Scenario mva = parseScenario(texts[1], "t.yaml");
+    EXPECT_EQ(mva.baseMva, 2220.0);
+    EXPECT_EQ(mva.frequencyHz, 50.0);
+    EXPECT_FALSE(mva.operatingPoint.qPu.has_value());
+    const Scenario cosim = parseScenario(texts[7], "t.yaml");
+    EXPECT_EQ(cosim.cosim.badValuePolicy, CosimSettings::BadValuePolicy::HoldLast);
+    EXPECT_EQ(cosim.cosim.computationDelaySteps, 2u);
+    ASSERT_TRUE(cosim.cosim.stabilizer.onlineTraining.has_value());
+    EXPECT_EQ(cosim.cosim.stabilizer.onlineTraining->omegaRefPu, 1.001);
+    EXPECT_FALSE(cosim.cosim.stabilizer.assurance.supervisorEnabled);
+}
+
+TEST(ScenarioYaml, DoublesComeBackBitForBit) {
+    ScenarioText t;
+    t.operatingPoint = "{P: 0.1234567890123456789, Q: 0.30000000000000004, Et: 1.0000000000000002}";
+    const Scenario s = parseScenario(t.str(), "t.yaml");
+    const Scenario back = writtenAndRead(s);
+    EXPECT_EQ(back.operatingPoint.pPu, s.operatingPoint.pPu);
+    EXPECT_EQ(*back.operatingPoint.qPu, 0.30000000000000004);
+    EXPECT_NE(*back.operatingPoint.qPu, 0.3);
+    EXPECT_EQ(back.operatingPoint.etPu, 1.0000000000000002);
+}
+
+TEST(ScenarioYaml, ARelativeModelDirectoryIsReadAsAnAbsolutePathAndWrittenSo) {
+    // Relative to the file, which is itself named relative to the working directory.
+    ScenarioText t;
+    t.pss = "{model: none}";
+    const Scenario s = parseScenario(t.str() + "cosim: {stabilizer: {kind: ann, model: ../out/model}}\n", "scenarios/x.yaml");
+    EXPECT_EQ(s.cosim.stabilizer.annModelDir, (fs::current_path() / "scenarios/../out/model").string());
+    EXPECT_EQ(writtenAndRead(s).cosim.stabilizer.annModelDir, s.cosim.stabilizer.annModelDir);
+}
+
+TEST(WithStabilizer, TheEditIsOnTheStructAndTheTextReadsBackToIt) {
+    const Scenario s = loadScenario(kScenarios + "kharrazi2015_identification.yaml");
+    stabnet::stabilizers::StabilizerConfig cfg;
+    cfg.kind = "ann";
+    cfg.annModelDir = "relative/model";
+    cfg.leadLag = stabnet::control::LeadLagPssParams{};
+    cfg.leadLag->gain = 7.25;
+    ann::ExcitationSignal x;
+    x.multisine.seed = 9;
+    x.bandHighHz = 2.75;
+    cfg.excitation = x;
+    cfg.excitationSamples = 3;  // the caller's count is not the run's
+    ann::ControllerTrainingSettings tr;
+    tr.horizon = 12;
+    tr.effortWeight = 0.125;
+    cfg.onlineTraining = tr;
+    cfg.publishModelId = "episode_1";
+    const Scenario w = withStabilizer(s, cfg, "(training episode)");
+    EXPECT_EQ(w.sourceFile, s.sourceFile + " (training episode)");
+    EXPECT_EQ(w.cosim.stabilizer.kind, "ann");
+    EXPECT_EQ(w.cosim.stabilizer.leadLag->gain, 7.25);
+    EXPECT_EQ(w.cosim.stabilizer.annModelDir, fs::absolute("relative/model").string());
+    EXPECT_EQ(w.cosim.stabilizer.excitationSamples,
+              static_cast<std::size_t>(std::llround(s.simulation.tEndS / s.cosim.exchangeStepS)) + 1);
+    EXPECT_EQ(w.cosim.stabilizer.onlineTraining->horizon, 12);
+    // Everything else is the scenario's own.
+    EXPECT_EQ(w.events.size(), s.events.size());
+    EXPECT_EQ(w.simulation.tEndS, s.simulation.tEndS);
+    // What travels is what the struct says.
+    const Scenario back = parseScenario(w.text, w.sourceFile);
+    EXPECT_EQ(fieldsOf(back), fieldsOf(w)) << w.text;
+}
+
+TEST(WithStabilizer, ReplacingWithNoneDropsTheExcitation) {
+    const Scenario s = loadScenario(kScenarios + "kharrazi2015_identification.yaml");
+    const Scenario w = withStabilizer(s, stabnet::stabilizers::StabilizerConfig{}, "plain");
+    EXPECT_EQ(w.cosim.stabilizer.kind, "none");
+    EXPECT_FALSE(w.cosim.stabilizer.excitation.has_value());
+    EXPECT_EQ(w.cosim.stabilizer.excitationSamples, 0u);
+    EXPECT_EQ(fieldsOf(parseScenario(w.text, w.sourceFile)), fieldsOf(w)) << w.text;
+}
+
+TEST(ComposeScenario, SweepValuesAndTheStabilizerAreInTheStructAndItsText) {
+    const std::string file = kScenarios + "kharrazi2015_a.yaml";
+    SweepPoint point;
+    point.label = "weak";
+    point.set = {{"operating_point.P", 0.8125}, {"exciter.KA", 150.0}, {"network.circuits.1.X", 1.2}};
+    StabilizerEntry cpss;
+    cpss.kind = "cpss";
+    cpss.name = "cpss";
+    cpss.leadLag = stabnet::control::LeadLagPssParams{};
+    cpss.leadLag->t1S = 0.2;
+    const Scenario sc = composeScenario(file, point, "a_cpss_weak", &cpss);
+    EXPECT_EQ(sc.name, "a_cpss_weak");
+    EXPECT_EQ(sc.sourceFile, file + " as run a_cpss_weak");
+    EXPECT_EQ(sc.operatingPoint.pPu, 0.8125);
+    EXPECT_EQ(std::get<StaticExciterParams>(sc.exciter).ka, 150.0);
+    EXPECT_EQ(sc.network.circuits.at(1).x, 1.2);
+    EXPECT_TRUE(std::holds_alternative<NoPss>(sc.pss));
+    EXPECT_EQ(sc.cosim.stabilizer.kind, "cpss");
+    EXPECT_EQ(sc.cosim.stabilizer.leadLag->t1S, 0.2);
+    EXPECT_EQ(fieldsOf(parseScenario(sc.text, sc.sourceFile)), fieldsOf(sc)) << sc.text;
+
+    // An ann by directory and by published id; without a stabilizer, the file's own.
+    StabilizerEntry nn;
+    nn.kind = "ann";
+    nn.name = "nn";
+    nn.leadLag = cpss.leadLag;
+    nn.assurance.residualSigmas = 4.5;
+    for (const Scenario& s : {composeScenario(file, point, "a_nn", &nn, "/models/nn"),
+                              composeScenario(file, point, "a_nn_dds", &nn, "", "published_1"),
+                              composeScenario(file, point, "a_own")}) {
+        SCOPED_TRACE(s.name);
+        EXPECT_EQ(fieldsOf(parseScenario(s.text, s.sourceFile)), fieldsOf(s)) << s.text;
+        EXPECT_EQ(s.operatingPoint.pPu, 0.8125);
+    }
+    const Scenario byId = composeScenario(file, point, "a_nn_dds", &nn, "", "published_1");
+    EXPECT_EQ(byId.cosim.stabilizer.annModelId, "published_1");
+    EXPECT_EQ(byId.cosim.stabilizer.assurance.residualSigmas, 4.5);
+    EXPECT_TRUE(byId.cosim.stabilizer.annModelDir.empty());
+}
+
+TEST(ComposeScenario, APathTheScenarioLacksNamesThePoint) {
+    SweepPoint point;
+    point.label = "typo";
+    point.set = {{"exciter.KAA", 150.0}};
+    try {
+        composeScenario(kScenarios + "kharrazi2015_a.yaml", point, "x");
+        FAIL() << "no error";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("(operating point typo): 'exciter.KAA': the scenario has no 'KAA' to set"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
+TEST(LoadScenario, AMissingFileIsAScenarioErrorNamingIt) {
+    try {
+        loadScenario("/no/such/scenario.yaml");
+        FAIL() << "no error";
+    } catch (const ScenarioError& e) {
+        EXPECT_STREQ(e.what(), "/no/such/scenario.yaml: cannot open the file");
+    }
+    try {
+        loadExperiment("/no/such/experiment.yaml");
+        FAIL() << "no error";
+    } catch (const ScenarioError& e) {
+        EXPECT_STREQ(e.what(), "/no/such/experiment.yaml: cannot open the file");
+    }
+}
+
