@@ -131,14 +131,12 @@ Experiment loadExperiment(const std::string& path) {
         const YAML::Node vs = c.child("variants");
         if (!vs.IsSequence() || vs.size() == 0) c.failAt("variants", "must list at least one controller variant");
         for (std::size_t i = 0; i < vs.size(); ++i) {
+            // A variant is a name and a cosim.stabilizer.training section's keys.
             MapReader v(vs[i], c.field("variants") + "[" + std::to_string(i + 1) + "]", path);
             ControllerVariant cv;
             cv.name = v.text("name");
-            cv.training.horizon = static_cast<int>(v.number("horizon", 1));
-            cv.training.learningRate = v.number("learning_rate", cv.training.learningRate);
-            cv.training.effortWeight = v.number("effort", 0.0);
-            cv.training.gradientClip = v.number("clip", 0.0);
-            if (cv.training.horizon < 1 || cv.training.horizon > 1000) v.failAt("horizon", "must be in 1..1000");
+            cv.training = readControllerTraining(v);
+            if (cv.training.horizon > 1000) v.failAt("horizon", "must be in 1..1000");
             v.finish();
             x.variants.push_back(cv);
         }

@@ -17,7 +17,8 @@ namespace stabnet::config {
 
 using IdentificationSignal = stabilizers::ann::ExcitationSignal;
 
-// A neural controller trained one way (the published 1-step, an N-step).
+// A neural controller trained one way (the published 1-step, an N-step):
+// a name and the keys of a scenario's cosim.stabilizer.training.
 struct ControllerVariant {
     std::string name;
     stabilizers::ann::ControllerTrainingSettings training;

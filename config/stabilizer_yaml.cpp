@@ -67,6 +67,10 @@ YAML::Node toYaml(const ann::ExcitationSignal& x) {
 }
 
 ann::ControllerTrainingSettings readControllerTraining(MapReader& t) {
+    // The names an experiment's controller.variants used before they read
+    // this section's keys: say the new name rather than "unknown key".
+    if (t.has("effort")) t.failAt("effort", "renamed to effort_weight");
+    if (t.has("clip")) t.failAt("clip", "renamed to gradient_clip");
     ann::ControllerTrainingSettings s;
     s.horizon = static_cast<int>(t.number("horizon", s.horizon));
     if (s.horizon < 1) t.failAt("horizon", "must be >= 1");

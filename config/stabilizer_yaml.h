@@ -26,7 +26,10 @@ void writeLeadLagPss(YAML::Node n, const control::LeadLagPssParams& p);
 stabilizers::ann::ExcitationSignal readExcitationSignal(MapReader& s, bool seedAllowed);
 YAML::Node toYaml(const stabilizers::ann::ExcitationSignal& x);
 
-// cosim.stabilizer.training: an online training episode's settings.
+// cosim.stabilizer.training and an experiment's controller.variants[]: an
+// online training episode's settings (horizon, learning_rate, effort_weight,
+// omega_ref, gradient_clip; the old `effort` and `clip` are errors naming
+// the new keys).
 stabilizers::ann::ControllerTrainingSettings readControllerTraining(MapReader& t);
 YAML::Node toYaml(const stabilizers::ann::ControllerTrainingSettings& s);
 

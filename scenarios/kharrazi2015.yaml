@@ -21,7 +21,7 @@ controller:
   umax: 0.1                 # pu, the NC's output limits +/- umax
   variants:
     - {name: neural_1step, horizon: 1, learning_rate: 0.05}                # the published scheme
-    - {name: neural_n30, horizon: 30, learning_rate: 0.05, effort: 0.1}    # N-step predictive
+    - {name: neural_n30, horizon: 30, learning_rate: 0.05, effort_weight: 0.1}    # N-step predictive
 
 validation:
   scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]

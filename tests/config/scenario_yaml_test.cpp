@@ -506,3 +506,90 @@ TEST(LoadScenario, AMissingFileIsAScenarioErrorNamingIt) {
     }
 }
 
+namespace {
+
+// An experiment file in the test's temporary folder with the given variants.
+std::string experimentWith(const std::string& variants) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_cfg_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+    fs::create_directories(dir);
+    const std::string path = (dir / "x.yaml").string();
+    std::ofstream(path) << "experiment: x\n"
+                           "identification: {scenario: " << kScenarios << "kharrazi2015_identification.yaml}\n"
+                           "controller:\n"
+                           "  training: [" << kScenarios << "kharrazi2015_training.yaml]\n"
+                           "  variants:\n"
+                        << variants
+                        << "validation:\n"
+                           "  scenarios: [" << kScenarios << "kharrazi2015_a.yaml]\n"
+                           "  stabilizers: [{name: none, kind: none}]\n";
+    return path;
+}
+
+std::string experimentError(const std::string& variants) {
+    const std::string path = experimentWith(variants);
+    try {
+        loadExperiment(path);
+    } catch (const ScenarioError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+}  // namespace
+
+TEST(ExperimentVariants, ReadTheScenarioTrainingKeys) {
+    const Experiment x = loadExperiment(experimentWith(
+        "    - {name: a}\n"
+        "    - {name: b, horizon: 30, learning_rate: 0.02, effort_weight: 0.1, omega_ref: 1.002, gradient_clip: 4}\n"));
+    ASSERT_EQ(x.variants.size(), 2u);
+    const ann::ControllerTrainingSettings defaults;
+    EXPECT_EQ(x.variants[0].training.horizon, defaults.horizon);
+    EXPECT_EQ(x.variants[0].training.learningRate, defaults.learningRate);
+    EXPECT_EQ(x.variants[0].training.effortWeight, defaults.effortWeight);
+    EXPECT_EQ(x.variants[0].training.gradientClip, defaults.gradientClip);
+    EXPECT_EQ(x.variants[1].name, "b");
+    EXPECT_EQ(x.variants[1].training.horizon, 30);
+    EXPECT_EQ(x.variants[1].training.learningRate, 0.02);
+    EXPECT_EQ(x.variants[1].training.effortWeight, 0.1);
+    EXPECT_EQ(x.variants[1].training.omegaRefPu, 1.002);
+    EXPECT_EQ(x.variants[1].training.gradientClip, 4.0);
+}
+
+TEST(ExperimentVariants, TheOldKeyEffortNamesItsNewName) {
+    const std::string msg = experimentError("    - {name: a}\n    - {name: b, horizon: 30, effort: 0.1}\n");
+    EXPECT_NE(msg.find("x.yaml:7:38:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("controller.variants[2].effort: renamed to effort_weight"), std::string::npos) << msg;
+}
+
+TEST(ExperimentVariants, TheOldKeyClipNamesItsNewName) {
+    const std::string msg = experimentError("    - {name: a, clip: 2}\n");
+    EXPECT_NE(msg.find("x.yaml:6:23:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("controller.variants[1].clip: renamed to gradient_clip"), std::string::npos) << msg;
+}
+
+TEST(ExperimentVariants, KeepTheirRulesAndTheTrainingSectionsRules) {
+    EXPECT_NE(experimentError("    - {name: a, horizon: 1001}\n").find("controller.variants[1].horizon: must be in 1..1000"),
+              std::string::npos);
+    EXPECT_NE(experimentError("    - {name: a, learning_rate: 0}\n").find("controller.variants[1].learning_rate: must be > 0"),
+              std::string::npos);
+    EXPECT_NE(experimentError("    - {name: a, effort_weight: -1}\n").find("controller.variants[1].effort_weight: must be >= 0"),
+              std::string::npos);
+    EXPECT_NE(experimentError("    - {horizon: 3}\n").find("controller.variants[1].name: missing"), std::string::npos);
+    EXPECT_NE(experimentError("    - {name: a, publish_model_id: p}\n").find("controller.variants[1].publish_model_id: unknown key"),
+              std::string::npos);
+}
+
+TEST(ScenarioTraining, TheOldKeyEffortNamesItsNewName) {
+    ScenarioText t;
+    t.pss = "{model: none}";
+    const std::string y = t.str() + "cosim:\n  stabilizer:\n    kind: ann\n    model: /m\n"
+                                    "    training: {publish_model_id: p, effort: 0.1}\n";
+    try {
+        parseScenario(y, "bad.yaml");
+        FAIL() << "no error";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("bad.yaml:15:"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("cosim.stabilizer.training.effort: renamed to effort_weight"), std::string::npos)
+            << e.what();
+    }
+}

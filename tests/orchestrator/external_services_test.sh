@@ -24,7 +24,7 @@ identifier: {max_epochs: 30}
 controller:
   training: [$S/kharrazi2015_training.yaml]
   episodes: 1
-  variants: [{name: n1, horizon: 1}, {name: n10, horizon: 10, effort: 0.1}]
+  variants: [{name: n1, horizon: 1}, {name: n10, horizon: 10, effort_weight: 0.1}]
 validation:
   scenarios: [$S/kharrazi2015_a.yaml, $S/kharrazi2015_c.yaml]
   stabilizers:

@@ -38,7 +38,7 @@ std::string writeExperiment(const fs::path& dir, const std::string& extra = "",
                         "identification: {scenario: " << kScenarios << "kharrazi2015_identification.yaml}\n"
                         "identifier: {max_epochs: 30}\n"
                         "controller:\n  training: [" << kScenarios << "kharrazi2015_training.yaml]\n  episodes: 1\n"
-                        "  variants:\n    - {name: n1, horizon: 1}\n    - {name: n10, horizon: 10, effort: 0.1}\n"
+                        "  variants:\n    - {name: n1, horizon: 1}\n    - {name: n10, horizon: 10, effort_weight: 0.1}\n"
                         "validation:\n  scenarios: [" << kScenarios << "kharrazi2015_a.yaml, " << kScenarios << "kharrazi2015_c.yaml]\n"
                         "  stabilizers:\n    - {name: none, kind: none}\n"
                         "    - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}\n"
