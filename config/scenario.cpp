@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -62,6 +63,24 @@ bool isDefault(const CosimSettings& c) {
            c.outputLimitPu == d.outputLimitPu && c.badValuePolicy == d.badValuePolicy &&
            c.stabilizerTimeoutS == d.stabilizerTimeoutS && c.retransmitAfterS == d.retransmitAfterS &&
            c.stabilizer.kind == "none" && !c.stabilizer.excitation;
+}
+
+// What the reader checks across a cosim.stabilizer section and the rest of
+// the file, for a stabilizer set as a struct (its values were checked where
+// they were read: the experiment, the orchestrator's own ids).
+void checkStabilizer(const Scenario& sc) {
+    const stabilizers::StabilizerConfig& c = sc.cosim.stabilizer;
+    auto fail = [&](const std::string& field, const std::string& why) {
+        throw ScenarioError(sc.sourceFile + ": cosim.stabilizer" + (field.empty() ? "" : "." + field) + ": " + why);
+    };
+    const auto kinds = stabilizers::availableKinds();
+    if (std::find(kinds.begin(), kinds.end(), c.kind) == kinds.end()) fail("kind", "unknown stabilizer kind '" + c.kind + "'");
+    if (c.annModelId.size() > 64) fail("model_id", "must be at most 64 characters");
+    if (c.onlineTraining && (c.publishModelId.empty() || c.publishModelId.size() > 64))
+        fail("training.publish_model_id", "must be 1 to 64 characters");
+    if (sc.hasEmbeddedPss() && c.kind != "none")
+        fail("", "the plant already has an embedded PSS (pss.model: CPSS): set it to none when an external "
+                 "stabilizer drives UPSS");
 }
 
 }  // namespace
@@ -198,6 +217,7 @@ void setStabilizer(Scenario& sc, const stabilizers::StabilizerConfig& stabilizer
     c = stabilizer;
     if (!c.annModelDir.empty()) c.annModelDir = std::filesystem::absolute(c.annModelDir).string();
     c.excitationSamples = c.excitation ? runLengthSteps(sc) : 0;
+    checkStabilizer(sc);
 }
 
 std::string emitYaml(const YAML::Node& root) {

@@ -67,7 +67,9 @@ YAML::Node toYaml(const CosimSettings& c);
 
 // Sets cosim.stabilizer as the reader would have read it from the written
 // section: the ann model directory made absolute, an excitation signal
-// sized to the run (exchange steps + 1). Does not touch text.
+// sized to the run (exchange steps + 1). Does not touch text. Checks what
+// the reader checks across sections (a known kind, the ids' lengths, no
+// embedded PSS beside it): a ScenarioError naming s.sourceFile and the field.
 void setStabilizer(Scenario& s, const stabilizers::StabilizerConfig& stabilizer);
 
 // The scenario with its cosim.stabilizer replaced by `stabilizer` (as

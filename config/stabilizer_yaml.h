@@ -2,7 +2,7 @@
 // experiment's stabilizer entries), each struct with its reader and its
 // writer side by side: one place for every key, so that what the
 // orchestrator writes into a run's scenario is what the scenario reader
-// reads back (tests/config/stabilizer_yaml_test.cpp checks the round trip).
+// reads back (tests/config/scenario_yaml_test.cpp checks the round trip).
 #pragma once
 
 #include <yaml-cpp/yaml.h>

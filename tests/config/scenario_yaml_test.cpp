@@ -437,6 +437,33 @@ TEST(WithStabilizer, ReplacingWithNoneDropsTheExcitation) {
     EXPECT_EQ(fieldsOf(parseScenario(w.text, w.sourceFile)), fieldsOf(w)) << w.text;
 }
 
+TEST(WithStabilizer, AStabilizerBesideTheEmbeddedPssOrAnOverlongIdIsAnError) {
+    const Scenario s = parseScenario(ScenarioText{}.str(), "embedded.yaml");  // pss: CPSS
+    stabnet::stabilizers::StabilizerConfig cfg;
+    cfg.kind = "cpss";
+    cfg.leadLag = stabnet::control::LeadLagPssParams{};
+    try {
+        withStabilizer(s, cfg, "as run x");
+        FAIL() << "no error";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("embedded.yaml as run x: cosim.stabilizer: the plant already has an embedded PSS"),
+                  std::string::npos)
+            << e.what();
+    }
+    Scenario plain = s;
+    plain.pss = NoPss{};
+    cfg.kind = "ann";
+    cfg.annModelId = std::string(65, 'm');
+    try {
+        withStabilizer(plain, cfg, "as run y");
+        FAIL() << "no error";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("embedded.yaml as run y: cosim.stabilizer.model_id: must be at most 64"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 TEST(ComposeScenario, SweepValuesAndTheStabilizerAreInTheStructAndItsText) {
     const std::string file = kScenarios + "kharrazi2015_a.yaml";
     SweepPoint point;
