@@ -83,22 +83,6 @@ void checkStabilizer(const Scenario& sc) {
                  "stabilizer drives UPSS");
 }
 
-}  // namespace
-
-YAML::Node toYaml(const CosimSettings& c) {
-    YAML::Node n;
-    n["exchange_step"] = c.exchangeStepS;
-    n["computation_delay_steps"] = c.computationDelaySteps;
-    n["output_limit"] = c.outputLimitPu;
-    n["bad_value_policy"] = c.badValuePolicy == CosimSettings::BadValuePolicy::HoldLast ? "hold_last" : "hold_zero";
-    n["timeout"] = c.stabilizerTimeoutS;
-    n["retransmit_after"] = c.retransmitAfterS;
-    n["stabilizer"] = toYaml(c.stabilizer);
-    return n;
-}
-
-namespace {
-
 // The whole file from its tree; text is the caller's.
 Scenario readScenario(const YAML::Node& root, const std::string& file) {
     if (!root || root.IsNull()) throw ScenarioError(file + ": the file is empty");
@@ -154,6 +138,18 @@ Scenario readScenario(const YAML::Node& root, const std::string& file) {
 }
 
 }  // namespace
+
+YAML::Node toYaml(const CosimSettings& c) {
+    YAML::Node n;
+    n["exchange_step"] = c.exchangeStepS;
+    n["computation_delay_steps"] = c.computationDelaySteps;
+    n["output_limit"] = c.outputLimitPu;
+    n["bad_value_policy"] = c.badValuePolicy == CosimSettings::BadValuePolicy::HoldLast ? "hold_last" : "hold_zero";
+    n["timeout"] = c.stabilizerTimeoutS;
+    n["retransmit_after"] = c.retransmitAfterS;
+    n["stabilizer"] = toYaml(c.stabilizer);
+    return n;
+}
 
 Scenario parseScenarioTree(const YAML::Node& root, const std::string& file) {
     Scenario sc = readScenario(root, file);
