@@ -67,6 +67,10 @@ YAML::Node toYaml(const ann::ExcitationSignal& x) {
 }
 
 ann::ControllerTrainingSettings readControllerTraining(MapReader& t) {
+    // The names an experiment's controller.variants used before they read
+    // this section's keys: say the new name rather than "unknown key".
+    if (t.has("effort")) t.failAt("effort", "renamed to effort_weight");
+    if (t.has("clip")) t.failAt("clip", "renamed to gradient_clip");
     ann::ControllerTrainingSettings s;
     s.horizon = static_cast<int>(t.number("horizon", s.horizon));
     if (s.horizon < 1) t.failAt("horizon", "must be >= 1");
@@ -131,9 +135,12 @@ namespace {
 // training: learn online and publish the result (a training episode).
 void readAnnStabilizer(MapReader& st, stabilizers::StabilizerConfig& config) {
     if (st.has("model")) {
+        // Absolute, as the writer writes it: the run's scenario travels to
+        // services that may not share this process's working directory.
         const std::filesystem::path model(st.text("model"));
-        config.annModelDir = model.is_absolute() ? model.string()
-                                                 : (std::filesystem::path(st.file()).parent_path() / model).string();
+        config.annModelDir = model.is_absolute()
+                                 ? model.string()
+                                 : std::filesystem::absolute(std::filesystem::path(st.file()).parent_path() / model).string();
     }
     config.annModelId = st.text("model_id", "");
     if (config.annModelId.size() > 64) st.failAt("model_id", "must be at most 64 characters");

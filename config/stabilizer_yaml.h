@@ -2,7 +2,7 @@
 // experiment's stabilizer entries), each struct with its reader and its
 // writer side by side: one place for every key, so that what the
 // orchestrator writes into a run's scenario is what the scenario reader
-// reads back (tests/config/stabilizer_yaml_test.cpp checks the round trip).
+// reads back (tests/config/scenario_yaml_test.cpp checks the round trip).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -26,7 +26,10 @@ void writeLeadLagPss(YAML::Node n, const control::LeadLagPssParams& p);
 stabilizers::ann::ExcitationSignal readExcitationSignal(MapReader& s, bool seedAllowed);
 YAML::Node toYaml(const stabilizers::ann::ExcitationSignal& x);
 
-// cosim.stabilizer.training: an online training episode's settings.
+// cosim.stabilizer.training and an experiment's controller.variants[]: an
+// online training episode's settings (horizon, learning_rate, effort_weight,
+// omega_ref, gradient_clip; the old `effort` and `clip` are errors naming
+// the new keys).
 stabilizers::ann::ControllerTrainingSettings readControllerTraining(MapReader& t);
 YAML::Node toYaml(const stabilizers::ann::ControllerTrainingSettings& s);
 
