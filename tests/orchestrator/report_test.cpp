@@ -76,6 +76,13 @@ Written report(const std::vector<RunRecord>& cpss, const std::vector<RunRecord>&
     return w;
 }
 
+}  // namespace
+
+// A named namespace, not the anonymous one: gtest derives the test class
+// from the fixture, and in the unity build a base of internal linkage in
+// another file's translation unit is an error (-Wsubobject-linkage).
+namespace report_test {
+
 struct VerdictCase {
     const char* label;
     std::vector<RunRecord> cpss, neural;
@@ -87,7 +94,10 @@ void PrintTo(const VerdictCase& c, std::ostream* os) { *os << c.label; }
 
 class Verdict : public ::testing::TestWithParam<VerdictCase> {};
 
-}  // namespace
+}  // namespace report_test
+
+using report_test::Verdict;
+using report_test::VerdictCase;
 
 TEST_P(Verdict, SaysWhatTheRunsShow) {
     const VerdictCase& c = GetParam();

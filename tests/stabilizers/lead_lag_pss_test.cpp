@@ -16,7 +16,7 @@ TEST(SampledCpss, RestsAtZeroSaturatesAndRejectsNonFiniteInput) {
 }
 
 namespace {
-StabilizerConfig config(const std::string& kind, std::optional<LeadLagPssParams> p = std::nullopt) {
+StabilizerConfig kindConfig(const std::string& kind, std::optional<LeadLagPssParams> p = std::nullopt) {
     StabilizerConfig c;
     c.kind = kind;
     c.leadLag = p;
@@ -25,12 +25,12 @@ StabilizerConfig config(const std::string& kind, std::optional<LeadLagPssParams>
 }  // namespace
 
 TEST(StabilizerFactory, MakesTheKnownKindsAndNamesTheOthers) {
-    EXPECT_EQ(makeStabilizer(config("none"), 0.01)->kind(), "none");
-    EXPECT_EQ(makeStabilizer(config("cpss", LeadLagPssParams{}), 0.01)->kind(), "cpss");
-    EXPECT_THROW(makeStabilizer(config("cpss"), 0.01), std::invalid_argument);
-    EXPECT_THROW(makeStabilizer(config("ann"), 0.01), std::invalid_argument);  // no model
+    EXPECT_EQ(makeStabilizer(kindConfig("none"), 0.01)->kind(), "none");
+    EXPECT_EQ(makeStabilizer(kindConfig("cpss", LeadLagPssParams{}), 0.01)->kind(), "cpss");
+    EXPECT_THROW(makeStabilizer(kindConfig("cpss"), 0.01), std::invalid_argument);
+    EXPECT_THROW(makeStabilizer(kindConfig("ann"), 0.01), std::invalid_argument);  // no model
     try {
-        makeStabilizer(config("fuzzy"), 0.01);
+        makeStabilizer(kindConfig("fuzzy"), 0.01);
         FAIL();
     } catch (const std::invalid_argument& e) {
         EXPECT_NE(std::string(e.what()).find("available: none, cpss, ann"), std::string::npos);
