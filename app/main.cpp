@@ -16,6 +16,7 @@
 #include "app/cosim_commands.h"
 #include "plant/trace_csv.h"
 #include "config/scenario.h"
+#include "config/sampled_modal.h"
 #include "plant/modal.h"
 
 namespace fs = std::filesystem;
@@ -111,6 +112,71 @@ int modal(const std::string& file, bool asJson) {
     return 0;
 }
 
+// `stabnet modal SCENARIO --stabilizer KIND`: the plant closed through the
+// sampled stabilizer of the scenario's cosim section (config/sampled_modal.h).
+int sampledModal(const std::string& file, const std::string& kind, bool asJson) {
+    const config::Scenario sc = config::loadScenario(file);
+    const plant::SampledModalResult r = config::analyseSampledStabilizer(sc, kind);
+    const plant::SampledMode* em = plant::dominantMode(r);
+    const double h = r.sampleTimeS;
+    const std::string ignored = "limiters (the stabilizer's VSmin/VSmax, the plant's) are not modelled: small signal";
+    auto finiteOrNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    if (asJson) {
+        json modes = json::array();
+        for (const auto& mode : r.modes) {
+            json part = json::object();
+            for (std::size_t i = 0; i < mode.participation.size(); ++i) part[r.stateNames[i]] = mode.participation[i];
+            modes.push_back({{"z_re", mode.z.real()},
+                             {"z_im", mode.z.imag()},
+                             {"z_abs", std::abs(mode.z)},
+                             {"re", finiteOrNull(mode.eigenvalue.real())},
+                             {"im", mode.eigenvalue.imag()},
+                             {"frequency_Hz", mode.frequencyHz},
+                             {"damping_ratio", mode.dampingRatio},
+                             {"deadbeat", mode.deadbeat},
+                             {"electromechanical", &mode == em},
+                             {"participation", part}});
+        }
+        std::cout << std::setw(2)
+                  << json{{"scenario", sc.name},
+                          {"machine", sc.machineModelName()},
+                          {"stabilizer", kind},
+                          {"sample_time_s", h},
+                          {"computation_delay_steps", r.computationDelaySteps},
+                          {"plant_states", r.plantStates},
+                          {"stabilizer_states", r.controllerStates},
+                          {"eigenvalue_count", r.eigenvaluesZ.size()},
+                          {"nyquist_Hz", 0.5 / h},
+                          {"ignored", ignored},
+                          {"states", r.stateNames},
+                          {"modes", modes}}
+                  << "\n";
+        return 0;
+    }
+    std::cout << "Modes of " << sc.name << " (" << sc.machineModelName() << ") closed through the sampled " << kind
+              << ": h = " << h << " s, output held over each step, computation delay " << r.computationDelaySteps
+              << " step(s)\n"
+              << r.plantStates << " plant + " << r.controllerStates << " stabilizer + " << r.computationDelaySteps
+              << " delay states = " << r.eigenvaluesZ.size() << " discrete eigenvalues z; s = ln(z)/h (unique below the "
+              << "Nyquist frequency " << 0.5 / h << " Hz)\n"
+              << "Ignored: " << ignored << "\n\n"
+              << "     z re        z im      s real [1/s]  s imag [rad/s]  f [Hz]    zeta      dominant states (participation)\n";
+    for (const auto& mode : r.modes) {
+        std::vector<std::pair<double, std::string>> list;
+        for (std::size_t i = 0; i < mode.participation.size(); ++i) list.emplace_back(mode.participation[i], r.stateNames[i]);
+        std::sort(list.rbegin(), list.rend());
+        list.resize(std::min<std::size_t>(3, list.size()));
+        std::cout << std::fixed << std::setprecision(6) << std::setw(10) << mode.z.real() << "  " << std::setw(10)
+                  << mode.z.imag() << "  " << std::setprecision(4) << std::setw(12) << mode.eigenvalue.real() << "  "
+                  << std::setw(14) << mode.eigenvalue.imag() << "  " << std::setw(8) << mode.frequencyHz << "  "
+                  << std::setw(8) << mode.dampingRatio << "  ";
+        for (const auto& [pf, name] : list) std::cout << name << " (" << std::setprecision(2) << pf << ") ";
+        if (&mode == em) std::cout << " <- electromechanical";
+        std::cout << "\n";
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -127,6 +193,11 @@ int main(int argc, char** argv) {
     bool asJson = false;
     mod->add_option("scenario", modFile, "Scenario YAML file")->required()->check(CLI::ExistingFile);
     mod->add_flag("--json", asJson, "Print JSON instead of a table");
+    std::string modStabilizer;
+    mod->add_option("--stabilizer", modStabilizer,
+                    "Close the loop through this sampled stabilizer (cpss: the scenario's cosim.stabilizer, at its "
+                    "exchange_step and computation_delay_steps; the plant must have pss: none)")
+        ->check(CLI::IsMember({"cpss"}));
 
     // Co-simulation over DDS.
     services::dds::ConnectionSettings dds;
@@ -223,7 +294,7 @@ int main(int argc, char** argv) {
     try {
         if (const int rc = runAnnCommand(); rc >= 0) return rc;
         if (*sim) return simulate(simFile, outDir);
-        if (*mod) return modal(modFile, asJson);
+        if (*mod) return modStabilizer.empty() ? modal(modFile, asJson) : sampledModal(modFile, modStabilizer, asJson);
         if (*orch) return app::orchestrateCommand(experimentFile, orchOut, jobs, !noFigures, orchMode, dds);
         if (*run && (runOptions.scenarioFile.empty() || config::isExperimentFile(runOptions.scenarioFile))) {
             const std::string file = runOptions.scenarioFile.empty() ? app::defaultExperimentFile() : runOptions.scenarioFile;

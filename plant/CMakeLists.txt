@@ -15,6 +15,7 @@ add_library(stabnet_plant
   smib.cpp
   simulation.cpp
   modal.cpp
+  sampled_modal.cpp
   plant_config.cpp
   trace_csv.cpp
 )

@@ -2,15 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace stabnet::plant {
 
-ModalResult analyseModes(solver::OdeSystem& system, const std::vector<double>& x0,
-                         const std::vector<std::string>& stateNames, double t) {
+Eigen::MatrixXd stateJacobian(solver::OdeSystem& system, const std::vector<double>& x0,
+                              const std::vector<std::string>& stateNames, double t) {
     const auto n = static_cast<Eigen::Index>(system.numStates());
-    ModalResult r;
-    r.stateNames = stateNames;
-    r.stateMatrix.resize(n, n);
+    Eigen::MatrixXd a(n, n);
     std::vector<double> xp = x0, xm = x0, fp(static_cast<std::size_t>(n)), fm(static_cast<std::size_t>(n));
     for (Eigen::Index j = 0; j < n; ++j) {
         const auto jj = static_cast<std::size_t>(j);
@@ -20,9 +19,21 @@ ModalResult analyseModes(solver::OdeSystem& system, const std::vector<double>& x
         system.rhs(t, xp.data(), fp.data());
         system.rhs(t, xm.data(), fm.data());
         for (Eigen::Index i = 0; i < n; ++i)
-            r.stateMatrix(i, j) = (fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / (2.0 * h);
+            a(i, j) = (fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / (2.0 * h);
         xp[jj] = xm[jj] = x0[jj];
+        if (!a.col(j).allFinite())
+            throw std::runtime_error("state matrix: a derivative with respect to state " +
+                                     (jj < stateNames.size() ? stateNames[jj] : std::to_string(jj)) + " is not finite");
     }
+    return a;
+}
+
+ModalResult analyseModes(solver::OdeSystem& system, const std::vector<double>& x0,
+                         const std::vector<std::string>& stateNames, double t) {
+    const auto n = static_cast<Eigen::Index>(system.numStates());
+    ModalResult r;
+    r.stateNames = stateNames;
+    r.stateMatrix = stateJacobian(system, x0, stateNames, t);
     Eigen::EigenSolver<Eigen::MatrixXd> es(r.stateMatrix);
     const Eigen::MatrixXcd v = es.eigenvectors();
     const Eigen::MatrixXcd w = v.inverse();

@@ -27,6 +27,11 @@ struct ModalResult {
     std::vector<Mode> modes;  // oscillatory modes once (positive imaginary part), sorted by damping ratio
 };
 
+// df/dx at (t, x0) by central differences, step 1e-6 max(1, |x0_j|).
+// Throws std::runtime_error naming the state if an entry is not finite.
+Eigen::MatrixXd stateJacobian(solver::OdeSystem& system, const std::vector<double>& x0,
+                              const std::vector<std::string>& stateNames, double t = 0.0);
+
 ModalResult analyseModes(solver::OdeSystem& system, const std::vector<double>& x0,
                          const std::vector<std::string>& stateNames, double t = 0.0);
 

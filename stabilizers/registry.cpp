@@ -18,6 +18,8 @@ public:
         return in.step < signal_.size() ? u + signal_[in.step] : u;
     }
     std::vector<std::string> eventLog() const override { return base_->eventLog(); }
+    // The signal is an exogenous input: it does not change the loop's linear model.
+    std::optional<control::DiscreteStateSpace> smallSignalModel() const override { return base_->smallSignalModel(); }
 
 private:
     std::vector<double> signal_;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "control/discrete_state_space.h"
 #include "stabilizers/ann/assurance_settings.h"
 #include "stabilizers/ann/excitation.h"
 #include "stabilizers/ann/neural_controller.h"
@@ -35,6 +36,11 @@ public:
     // What happened inside during the run worth a line in its report
     // ("t=1.23 s: hand-over to the fallback: ..."); empty for most kinds.
     virtual std::vector<std::string> eventLog() const { return {}; }
+    // The linear discrete-time model of step() at the rest state, input dw,
+    // output u (plant/sampled_modal.h closes the loop with it); none for a
+    // kind that has no such model yet (the neural PSS: its input Jacobian
+    // at the operating point, to come).
+    virtual std::optional<control::DiscreteStateSpace> smallSignalModel() const { return std::nullopt; }
 };
 
 // What a scenario's cosim.stabilizer section asks for.
@@ -60,6 +66,7 @@ public:
     std::string kind() const override { return "none"; }
     void reset() override {}
     double step(const StabilizerInput&) override { return 0.0; }
+    std::optional<control::DiscreteStateSpace> smallSignalModel() const override { return control::staticGain(0.0); }
 };
 
 class LeadLagStabilizer : public Stabilizer {
@@ -68,6 +75,7 @@ public:
     std::string kind() const override { return "cpss"; }
     void reset() override { pss_.reset(); }
     double step(const StabilizerInput& in) override { return pss_.step(in.dwPu); }
+    std::optional<control::DiscreteStateSpace> smallSignalModel() const override { return pss_.smallSignalModel(); }
 
 private:
     LeadLagPss pss_;

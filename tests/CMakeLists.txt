@@ -9,6 +9,7 @@ add_executable(stabnet_unit_tests
   plant/network_test.cpp
   plant/cvode_integrator_test.cpp
   plant/dense_lu_test.cpp
+  plant/sampled_modal_test.cpp
   config/scenario_test.cpp
   config/scenario_yaml_test.cpp
   services/lockstep_test.cpp

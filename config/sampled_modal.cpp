@@ -1,0 +1,37 @@
+#include "config/sampled_modal.h"
+
+#include "stabilizers/registry.h"
+
+namespace stabnet::config {
+
+plant::SampledModalResult analyseSampledStabilizer(const Scenario& s, const std::string& kind) {
+    auto fail = [&](const std::string& field, const std::string& why) {
+        throw ScenarioError(s.sourceFile + ": " + field + ": " + why);
+    };
+    if (kind != "cpss")
+        fail("cosim.stabilizer.kind", "small-signal analysis of a sampled stabilizer knows kind cpss only, asked for '" +
+                                          kind + "'");
+    if (s.hasEmbeddedPss())
+        fail("pss.model", "the plant has an embedded CPSS; the sampled stabilizer is analysed in its place: set "
+                          "pss.model: none");
+    const stabilizers::StabilizerConfig& c = s.cosim.stabilizer;
+    if (c.kind != kind || !c.leadLag)
+        fail("cosim.stabilizer", "--stabilizer " + kind + " takes its parameters from a cosim.stabilizer section of kind " +
+                                     kind + " (K, Tw, T1, T2, T3, T4, VSmax, VSmin); the scenario has kind '" + c.kind + "'");
+    const double h = s.cosim.exchangeStepS;
+    std::optional<control::DiscreteStateSpace> controller;
+    try {
+        // Its parameters only: an identification signal is an exogenous input.
+        stabilizers::StabilizerConfig bare;
+        bare.kind = c.kind;
+        bare.leadLag = c.leadLag;
+        controller = stabilizers::makeStabilizer(bare, h)->smallSignalModel();
+    } catch (const std::invalid_argument& e) {
+        fail("cosim.stabilizer", e.what());
+    }
+    if (!controller) fail("cosim.stabilizer.kind", "kind '" + kind + "' has no small-signal model");
+    auto plant = buildPlant(s);
+    return plant::analyseSampledModes(plant::linearisePlant(*plant), *controller, h, s.cosim.computationDelaySteps);
+}
+
+}  // namespace stabnet::config
