@@ -288,7 +288,6 @@ void ValidationPhase::run() {
                 job.record.reason = r.reason;
                 job.record.counters = r.counters;
                 job.record.events = r.events;
-                job.record.eventCount = static_cast<int>(r.events.size());
                 job.record.via = r.via;
                 if (tr.tS.size() < 3)
                     throw std::runtime_error("run " + job.record.name + " (" + job.record.via + ") recorded " +

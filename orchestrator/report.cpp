@@ -233,7 +233,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
         runsJ.push_back({{"run", r.name}, {"point", r.point}, {"scenario", r.scenario}, {"stabilizer", r.stabilizer},
                          {"kind", r.kind}, {"seed", r.seed}, {"outcome", r.outcome}, {"reason", r.reason},
                          {"trace_csv", r.tracePath}, {"metrics", metricsJson(r.metrics)}, {"counters", c},
-                         {"supervisor_hand_overs", r.eventCount}, {"stabilizer_events", r.events}, {"via", r.via}});
+                         {"supervisor_hand_overs", r.events.size()}, {"stabilizer_events", r.events}, {"via", r.via}});
     }
     json verdicts = json::array();
     for (const auto& point : x.points) {
@@ -273,7 +273,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                 int ho = 0;
                 for (auto* r : rs) {
                     ++outcomes[r->outcome];
-                    ho += r->eventCount;
+                    ho += static_cast<int>(r->events.size());
                 }
                 std::string out;
                 for (const auto& [k, n] : outcomes) out += (out.empty() ? "" : ", ") + k + (rs.size() > 1 ? " " + std::to_string(n) : "");

@@ -32,8 +32,7 @@ struct RunRecord {
     double upssLimitPu = 0.0;
     RunMetrics metrics;
     std::string outcome, reason, tracePath;
-    std::vector<std::string> events;  // supervisor hand-overs (over DDS: their summary)
-    int eventCount = 0;
+    std::vector<std::string> events;  // the stabilizer's events (supervisor hand-overs), one text each
     std::string via;                  // direct, or the DDS services that ran it
     services::SampleCounters counters;
 };

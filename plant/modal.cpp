@@ -41,26 +41,37 @@ ModalResult analyseModes(solver::OdeSystem& system, const std::vector<double>& x
         const std::complex<double> lambda = es.eigenvalues()(k);
         if (lambda.imag() < 0.0) continue;  // report each conjugate pair once
         Mode m;
-        m.eigenvalue = lambda;
-        m.frequencyHz = lambda.imag() / (2.0 * M_PI);
-        const double mag = std::abs(lambda);
-        m.dampingRatio = mag > 0.0 ? -lambda.real() / mag : 1.0;
-        double sum = 0.0;
-        for (Eigen::Index i = 0; i < n; ++i) {
-            const double p = std::abs(w(k, i) * v(i, k));
-            m.participation.push_back(p);
-            sum += p;
-        }
-        for (double& p : m.participation) p = sum > 0.0 ? p / sum : 0.0;
+        setEigenvalue(m, lambda);
+        m.participation = participationFactors(w, v, k);
         r.modes.push_back(std::move(m));
     }
-    std::sort(r.modes.begin(), r.modes.end(), [](const Mode& a, const Mode& b) {
-        const bool ao = a.eigenvalue.imag() > 0.0, bo = b.eigenvalue.imag() > 0.0;
-        if (ao != bo) return ao;  // oscillatory modes first
-        if (ao) return a.dampingRatio < b.dampingRatio;
-        return a.eigenvalue.real() > b.eigenvalue.real();  // real modes: slowest (or unstable) first
-    });
+    std::sort(r.modes.begin(), r.modes.end(), listedBefore);
     return r;
+}
+
+void setEigenvalue(Mode& m, std::complex<double> s) {
+    m.eigenvalue = s;
+    m.frequencyHz = s.imag() / (2.0 * M_PI);
+    const double mag = std::abs(s);
+    m.dampingRatio = mag > 0.0 ? -s.real() / mag : 1.0;
+}
+
+std::vector<double> participationFactors(const Eigen::MatrixXcd& w, const Eigen::MatrixXcd& v, Eigen::Index k) {
+    std::vector<double> p;
+    double sum = 0.0;
+    for (Eigen::Index i = 0; i < v.rows(); ++i) {
+        p.push_back(std::abs(w(k, i) * v(i, k)));
+        sum += p.back();
+    }
+    for (double& x : p) x = sum > 0.0 ? x / sum : 0.0;
+    return p;
+}
+
+bool listedBefore(const Mode& a, const Mode& b) {
+    const bool ao = a.eigenvalue.imag() > 0.0, bo = b.eigenvalue.imag() > 0.0;
+    if (ao != bo) return ao;  // oscillatory modes first
+    if (ao) return a.dampingRatio < b.dampingRatio;
+    return a.eigenvalue.real() > b.eigenvalue.real();  // real modes: slowest (or unstable) first
 }
 
 const Mode* dominantMode(const ModalResult& r) {

@@ -35,6 +35,15 @@ Eigen::MatrixXd stateJacobian(solver::OdeSystem& system, const std::vector<doubl
 ModalResult analyseModes(solver::OdeSystem& system, const std::vector<double>& x0,
                          const std::vector<std::string>& stateNames, double t = 0.0);
 
+// Shared by the continuous and the sampled analysis: a mode's s-plane
+// eigenvalue with its frequency and damping ratio; the participation factors
+// of eigenvalue k from the right (v) and left (w = v^-1) eigenvectors; and
+// the order modes are listed in (oscillatory first, least damped first; then
+// real modes, slowest or unstable first).
+void setEigenvalue(Mode& m, std::complex<double> s);
+std::vector<double> participationFactors(const Eigen::MatrixXcd& w, const Eigen::MatrixXcd& v, Eigen::Index k);
+bool listedBefore(const Mode& a, const Mode& b);
+
 // The least-damped oscillatory mode (highest |participation| of speed if ties).
 const Mode* dominantMode(const ModalResult& r);
 

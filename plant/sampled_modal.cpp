@@ -117,26 +117,12 @@ SampledModalResult analyseSampledModes(const LinearPlant& plant, const control::
             mode.frequencyHz = 0.0;
             mode.dampingRatio = 1.0;
         } else {
-            mode.eigenvalue = std::log(z) / hS;
-            mode.frequencyHz = mode.eigenvalue.imag() / (2.0 * M_PI);
-            const double mag = std::abs(mode.eigenvalue);
-            mode.dampingRatio = mag > 0.0 ? -mode.eigenvalue.real() / mag : 1.0;
+            setEigenvalue(mode, std::log(z) / hS);
         }
-        double sum = 0.0;
-        for (Eigen::Index i = 0; i < N; ++i) {
-            const double p = std::abs(w(k, i) * v(i, k));
-            mode.participation.push_back(p);
-            sum += p;
-        }
-        for (double& p : mode.participation) p = sum > 0.0 ? p / sum : 0.0;
+        mode.participation = participationFactors(w, v, k);
         r.modes.push_back(std::move(mode));
     }
-    std::sort(r.modes.begin(), r.modes.end(), [](const SampledMode& a, const SampledMode& b) {
-        const bool ao = a.eigenvalue.imag() > 0.0, bo = b.eigenvalue.imag() > 0.0;
-        if (ao != bo) return ao;
-        if (ao) return a.dampingRatio < b.dampingRatio;
-        return a.eigenvalue.real() > b.eigenvalue.real();
-    });
+    std::sort(r.modes.begin(), r.modes.end(), [](const SampledMode& a, const SampledMode& b) { return listedBefore(a, b); });
     return r;
 }
 

@@ -43,7 +43,7 @@ RunRecord run(const std::string& stabilizer, const std::string& kind, std::uint6
     r.seed = seed;
     r.outcome = outcome;
     r.metrics.afterLast.settle2S = settle2S;
-    r.eventCount = handOvers;
+    for (int i = 0; i < handOvers; ++i) r.events.push_back("t=" + std::to_string(i + 1) + " s: hand-over to the fallback");
     return r;
 }
 
