@@ -84,6 +84,83 @@ bool isExperimentFile(const std::string& path) {
     }
 }
 
+namespace {
+
+SweepPoint readSweepPoint(const YAML::Node& node, const std::string& field, const std::string& path) {
+    MapReader p(node, field, path);
+    SweepPoint op;
+    op.label = p.text("label");
+    if (auto set = p.optionalChild("set"))
+        for (auto it = set->begin(); it != set->end(); ++it) {
+            try {
+                op.set[it->first.as<std::string>()] = it->second.as<double>();
+            } catch (const YAML::Exception&) {
+                p.fail(it->second.Mark(), field + ".set", "values must be numbers");
+            }
+        }
+    p.finish();
+    return op;
+}
+
+// method: horizon. Every key optional; the defaults are docs/ANN.md's.
+HorizonVariant readHorizonVariant(MapReader& v, const std::string& path) {
+    namespace ann = stabilizers::ann;
+    HorizonVariant h;
+    h.sampleTimeS = v.number("sample_time", h.sampleTimeS);
+    if (!(h.sampleTimeS > 0.0 && h.sampleTimeS <= 0.2)) v.failAt("sample_time", "must be in (0, 0.2] s");
+    auto& id = h.identifier;
+    id.structure.channels.clear();
+    if (v.has("channels")) {
+        const YAML::Node ch = v.child("channels");
+        if (!ch.IsSequence() || ch.size() == 0) v.failAt("channels", "must list the identifier's channels (omega, pe, vt)");
+        for (const auto& c : ch) {
+            try {
+                id.structure.channels.push_back(ann::channelFromString(lowerCase(c.as<std::string>())));
+            } catch (const std::exception& e) {
+                v.fail(c.Mark(), v.field("channels"), e.what());
+            }
+        }
+    } else {
+        id.structure.channels = {ann::Channel::Omega, ann::Channel::Pe, ann::Channel::Vt};
+    }
+    id.structure.increments = v.flag("increments", true);
+    id.structure.delays = static_cast<int>(v.number("delays", 2));
+    id.structure.hiddenNeurons = static_cast<int>(v.number("hidden", 10));
+    validateAt(v, [&] { id.structure.validate(); });
+    id.lm.maxEpochs = static_cast<int>(v.number("max_epochs", 200));
+    id.freeRun.enabled = v.flag("free_run", true);
+    id.freeRun.windowSteps = static_cast<int>(v.number("free_run_window", id.freeRun.windowSteps));
+    id.freeRun.windowStride = static_cast<int>(v.number("free_run_stride", id.freeRun.windowStride));
+    id.freeRun.lm.maxEpochs = static_cast<int>(v.number("free_run_epochs", id.freeRun.lm.maxEpochs));
+    if (id.freeRun.windowSteps < 1 || id.freeRun.windowSteps > 1000) v.failAt("free_run_window", "must be in 1..1000 samples");
+    if (id.freeRun.windowStride < 1) v.failAt("free_run_stride", "must be >= 1 sample");
+    auto& hz = h.horizon;
+    hz.horizon = static_cast<int>(v.number("horizon", hz.horizon));
+    if (hz.horizon < 1 || hz.horizon > 1000) v.failAt("horizon", "must be in 1..1000 samples");
+    hz.discount = v.number("discount", hz.discount);
+    if (!(hz.discount > 0.0 && hz.discount <= 1.0)) v.failAt("discount", "must be in (0, 1]");
+    hz.effortWeight = v.number("effort_weight", hz.effortWeight);
+    if (!(hz.effortWeight >= 0.0)) v.failAt("effort_weight", "must be >= 0");
+    hz.lm.maxEpochs = static_cast<int>(v.number("epochs_per_round", hz.lm.maxEpochs));
+    h.rounds = static_cast<int>(v.number("rounds", h.rounds));
+    if (h.rounds < 0 || h.rounds > 100) v.failAt("rounds", "must be in 0..100");
+    h.backtracks = static_cast<int>(v.number("backtracks", h.backtracks));
+    if (h.backtracks < 0 || h.backtracks > 10) v.failAt("backtracks", "must be in 0..10");
+    h.dwScalePu = v.number("dw_scale", h.dwScalePu);
+    if (!(h.dwScalePu > 0.0)) v.failAt("dw_scale", "must be > 0 pu");
+    if (v.has("training")) h.trainingScenarios = fileList(v, "training", path);
+    if (auto pts = v.optionalChild("training_points")) {
+        if (!pts->IsSequence() || pts->size() == 0) v.failAt("training_points", "must list operating points ({label, set})");
+        h.trainingPoints.clear();
+        for (std::size_t i = 0; i < pts->size(); ++i)
+            h.trainingPoints.push_back(
+                readSweepPoint((*pts)[i], v.field("training_points") + "[" + std::to_string(i + 1) + "]", path));
+    }
+    return h;
+}
+
+}  // namespace
+
 Experiment loadExperiment(const std::string& path) {
     Experiment x;
     x.sourceFile = path;
@@ -135,8 +212,18 @@ Experiment loadExperiment(const std::string& path) {
             MapReader v(vs[i], c.field("variants") + "[" + std::to_string(i + 1) + "]", path);
             ControllerVariant cv;
             cv.name = v.text("name");
-            cv.training = readControllerTraining(v);
-            if (cv.training.horizon > 1000) v.failAt("horizon", "must be in 1..1000");
+            const std::string method = lowerCase(v.text("method", "online"));
+            if (method == "horizon") {
+                cv.horizonMethod = readHorizonVariant(v, path);
+            } else if (method == "online") {
+                cv.training = readControllerTraining(v);
+                if (cv.training.horizon > 1000) v.failAt("horizon", "must be in 1..1000");
+            } else {
+                v.failAt("method", "must be online (the study's, trained in closed loop at every step) or horizon, got '" +
+                                       method + "'");
+            }
+            for (const auto& other : x.variants)
+                if (other.name == cv.name) v.failAt("name", "'" + cv.name + "' is listed twice");
             v.finish();
             x.variants.push_back(cv);
         }
@@ -193,15 +280,8 @@ Experiment loadExperiment(const std::string& path) {
         MapReader s(*sw, "sweep", path);
         x.points.clear();
         if (auto pts = s.optionalChild("points")) {
-            for (std::size_t i = 0; i < pts->size(); ++i) {
-                MapReader p((*pts)[i], "sweep.points[" + std::to_string(i + 1) + "]", path);
-                SweepPoint op;
-                op.label = p.text("label");
-                if (auto set = p.optionalChild("set"))
-                    for (auto it = set->begin(); it != set->end(); ++it) op.set[it->first.as<std::string>()] = it->second.as<double>();
-                p.finish();
-                x.points.push_back(op);
-            }
+            for (std::size_t i = 0; i < pts->size(); ++i)
+                x.points.push_back(readSweepPoint((*pts)[i], "sweep.points[" + std::to_string(i + 1) + "]", path));
         }
         if (auto grid = s.optionalChild("grid")) {
             // Cartesian product of the listed values.

@@ -11,17 +11,43 @@
 
 #include "config/scenario.h"
 #include "stabilizers/ann/excitation.h"
+#include "stabilizers/ann/free_run_training.h"
+#include "stabilizers/ann/horizon_training.h"
 #include "stabilizers/ann/identifier_training.h"
 
 namespace stabnet::config {
 
 using IdentificationSignal = stabilizers::ann::ExcitationSignal;
 
-// A neural controller trained one way (the published 1-step, an N-step):
-// a name and the keys of a scenario's cosim.stabilizer.training.
+// Values set in every scenario of one operating point, by dotted path
+// ("operating_point.P", "exciter.KA", "network.circuits.1.X").
+struct SweepPoint {
+    std::string label = "nominal";
+    std::map<std::string, double> set;
+};
+
+// The neural PSS trained over a horizon (method: horizon): its own sample
+// time, an identifier of several channels refined in free run, a controller
+// warm-started by imitating the CPSS and then trained through the frozen
+// identifier, each update kept only if the plant says it is better
+// (docs/ANN.md).
+struct HorizonVariant {
+    double sampleTimeS = 0.04;
+    stabilizers::ann::PlantModelTrainingSettings identifier;
+    stabilizers::ann::HorizonSettings horizon;
+    int rounds = 6;             // keep-if-better rounds
+    int backtracks = 2;         // halvings of a rejected update before a round gives up
+    double dwScalePu = 0.01;
+    std::vector<std::string> trainingScenarios;  // its training disturbances (resolved); empty: controller.training
+    std::vector<SweepPoint> trainingPoints = {SweepPoint{}};
+};
+
+// A neural controller trained one way (the published 1-step, an N-step
+// online; or over a horizon): a name and its settings.
 struct ControllerVariant {
     std::string name;
-    stabilizers::ann::ControllerTrainingSettings training;
+    stabilizers::ann::ControllerTrainingSettings training;  // online methods
+    std::optional<HorizonVariant> horizonMethod;            // method: horizon
 };
 
 // One entry of the comparison.
@@ -36,13 +62,6 @@ struct StabilizerEntry {
     // directory, or (over DDS) a model published under annModelId.
     stabilizers::StabilizerConfig stabilizerConfig(const std::string& annModelDir = "",
                                                    const std::string& annModelId = "") const;
-};
-
-// Values set in every scenario of one operating point, by dotted path
-// ("operating_point.P", "exciter.KA", "network.circuits.1.X").
-struct SweepPoint {
-    std::string label = "nominal";
-    std::map<std::string, double> set;
 };
 
 struct Experiment {

@@ -178,6 +178,11 @@ stabilizers::StabilizerConfig readStabilizerConfig(MapReader& st, std::size_t ru
         for (const auto& k : stabilizers::availableKinds()) kinds += (kinds.empty() ? "" : ", ") + k;
         st.failAt("kind", "unknown stabilizer kind '" + c.kind + "' (available: " + kinds + ")");
     }
+    // The stabilizer's own sample time: a new output every sample_time
+    // seconds, held in between (0: every exchange step; an ann without it:
+    // its model's).
+    c.sampleTimeS = st.number("sample_time", 0.0);
+    if (!(c.sampleTimeS >= 0.0)) st.failAt("sample_time", "must be >= 0 s (0: every exchange step)");
     if (auto signal = st.optionalChild("excitation")) {
         // The identification run: a signal added to this stabilizer's output.
         MapReader e(*signal, st.field("excitation"), st.file());
@@ -203,6 +208,7 @@ YAML::Node toYaml(const stabilizers::StabilizerConfig& c) {
         }
         n["assurance"] = toYaml(c.assurance);
     }
+    if (c.sampleTimeS > 0.0) n["sample_time"] = c.sampleTimeS;
     if (c.excitation) n["excitation"] = toYaml(*c.excitation);
     return n;
 }

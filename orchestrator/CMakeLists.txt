@@ -9,6 +9,6 @@ target_compile_definitions(stabnet_phases PRIVATE
 
 # The orchestrator: the pipeline of phases, on the in-process transport or
 # on DDS services (dds_transport).
-add_library(stabnet_orchestrator orchestrator.cpp pipeline.cpp dds_transport.cpp)
+add_library(stabnet_orchestrator orchestrator.cpp pipeline.cpp horizon_phase.cpp dds_transport.cpp)
 target_include_directories(stabnet_orchestrator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stabnet_orchestrator PUBLIC stabnet_phases stabnet_services PRIVATE stabnet_warnings)

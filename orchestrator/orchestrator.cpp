@@ -6,6 +6,7 @@
 
 #include "orchestrator/dds_transport.h"
 #include "orchestrator/direct_transport.h"
+#include "orchestrator/horizon_phase.h"
 #include "orchestrator/pipeline.h"
 
 namespace stabnet::orchestrator {
@@ -56,8 +57,13 @@ OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOp
         IdentifierPhase identifier(ctx, art, identification.settingsKey());
         runOrReuse(identifier, ctx);
         for (const auto& variant : x.variants) {
-            ControllerPhase controller(ctx, art, variant, identifier);
-            runOrReuse(controller, ctx);
+            if (variant.horizonMethod) {
+                HorizonControllerPhase controller(ctx, art, variant);
+                runOrReuse(controller, ctx);
+            } else {
+                ControllerPhase controller(ctx, art, variant, identifier);
+                runOrReuse(controller, ctx);
+            }
         }
     }
     ValidationPhase validation(ctx, report.seeds);

@@ -19,6 +19,8 @@ ann::Dataset datasetFromTrace(const std::vector<services::StepState>& states, do
         if (states[k].finalStep) break;
         d.timeS.push_back(states[k].outputs.tS);
         d.omegaPu.push_back(states[k].outputs.omegaPu);
+        d.pePu.push_back(states[k].outputs.pePu);
+        d.vtPu.push_back(states[k].outputs.vtPu);
         d.upssPu.push_back(states[k + 1].outputs.upssPu);
     }
     return d;

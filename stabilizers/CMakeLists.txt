@@ -3,6 +3,9 @@ add_library(stabnet_stabilizers
   ann/dense_network.cpp
   ann/narx_identifier.cpp
   ann/levenberg_marquardt.cpp
+  ann/least_squares.cpp
+  ann/free_run_training.cpp
+  ann/horizon_training.cpp
   ann/identifier_training.cpp
   ann/excitation.cpp
   ann/neural_controller.cpp

@@ -2,6 +2,8 @@
 
 #include "stabilizers/ann/ann_stabilizer.h"
 
+#include <cmath>
+
 namespace stabnet::stabilizers {
 
 namespace {
@@ -24,6 +26,46 @@ public:
 private:
     std::vector<double> signal_;
     std::unique_ptr<Stabilizer> base_;
+};
+
+// A stabilizer with a sample time of its own, `factor` exchange steps: it
+// computes a new output at every factor-th step (counted from its first
+// step after a reset) and the plant sees it held in between. The inner
+// stabilizer sees its own sample index as the step.
+class SampleAndHold : public Stabilizer {
+public:
+    SampleAndHold(std::uint64_t factor, std::unique_ptr<Stabilizer> inner) : factor_(factor), inner_(std::move(inner)) {}
+    std::string kind() const override { return inner_->kind(); }
+    void reset() override {
+        inner_->reset();
+        started_ = false;
+        held_ = 0.0;
+    }
+    double step(const StabilizerInput& in) override {
+        if (!started_) {
+            first_ = in.step;
+            next_ = in.step;
+            started_ = true;
+        }
+        if (in.step >= next_) {  // a sample instant (a repeated step keeps the held value)
+            StabilizerInput sampled = in;
+            sampled.step = (in.step - first_) / factor_;
+            held_ = inner_->step(sampled);
+            next_ = first_ + (sampled.step + 1) * factor_;
+        }
+        return held_;
+    }
+    std::vector<std::string> eventLog() const override { return inner_->eventLog(); }
+    // The hold changes the loop's discrete model (it is sampled at the
+    // slower rate): plant/sampled_modal.h does not model that yet.
+    std::optional<control::DiscreteStateSpace> smallSignalModel() const override { return std::nullopt; }
+
+private:
+    std::uint64_t factor_;
+    std::unique_ptr<Stabilizer> inner_;
+    bool started_ = false;
+    std::uint64_t first_ = 0, next_ = 0;
+    double held_ = 0.0;
 };
 
 // The stabilizer itself, before any identification signal is added.
@@ -54,10 +96,28 @@ std::unique_ptr<Stabilizer> makeBase(const StabilizerConfig& config, double step
 }  // namespace
 
 std::unique_ptr<Stabilizer> makeStabilizer(const StabilizerConfig& config, double stepS, const ann::AnnModel* annModel) {
-    auto base = makeBase(config, stepS, annModel);
-    if (!config.excitation) return base;
-    return std::make_unique<ExcitedStabilizer>(
-        ann::makeExcitation(*config.excitation, config.excitationSamples, stepS).values, std::move(base));
+    // The sample time: the section's, else an ann model's own, else the exchange step.
+    std::optional<ann::AnnModel> loaded;
+    if (config.kind == "ann" && !annModel && !config.annModelDir.empty()) {
+        loaded = ann::loadModelDirectory(config.annModelDir);
+        annModel = &*loaded;
+    }
+    double sampleS = config.sampleTimeS > 0.0 ? config.sampleTimeS : stepS;
+    if (config.kind == "ann" && config.sampleTimeS <= 0.0 && annModel) sampleS = annModel->controller.sampleTimeS();
+    const double ratio = sampleS / stepS;
+    const auto factor = static_cast<std::uint64_t>(std::llround(ratio));
+    if (factor < 1 || std::abs(ratio - static_cast<double>(factor)) > 1e-9 * ratio)
+        throw std::invalid_argument("the stabilizer's sample time (" + std::to_string(sampleS) +
+                                    " s) must be a whole multiple of the exchange step (" + std::to_string(stepS) + " s)");
+    auto base = makeBase(config, sampleS, annModel);
+    if (config.excitation) {
+        // Sample k of the signal at the stabilizer's sample k.
+        const std::size_t samples = factor == 1 ? config.excitationSamples : config.excitationSamples / factor + 1;
+        base = std::make_unique<ExcitedStabilizer>(ann::makeExcitation(*config.excitation, samples, sampleS).values,
+                                                   std::move(base));
+    }
+    if (factor > 1) return std::make_unique<SampleAndHold>(factor, std::move(base));
+    return base;
 }
 
 }  // namespace stabnet::stabilizers

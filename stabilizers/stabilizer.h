@@ -46,6 +46,9 @@ public:
 // What a scenario's cosim.stabilizer section asks for.
 struct StabilizerConfig {
     std::string kind = "none";                // "none", "cpss" or "ann"
+    // A new output every sampleTimeS, held in between (a multiple of the
+    // exchange step; 0: every step; an ann with 0: its model's sample time).
+    double sampleTimeS = 0.0;
     std::optional<LeadLagPssParams> leadLag;  // "cpss": its parameters; "ann": the fallback's
     std::string annModelDir;                  // "ann": identifier.json + controller.json (resolved path)
     std::string annModelId;                   // "ann": a model published on the model_parameters topic

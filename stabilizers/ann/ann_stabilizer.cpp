@@ -55,6 +55,21 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
     StabilizerInput in = inRaw;
     if (!inputFinite) in.dwPu = started_ ? history_.omega().front() - 1.0 : 0.0;
     const double omega = 1.0 + in.dwPu;
+    // The identifier's channels (speed, electrical power, terminal voltage):
+    // a non-finite one is replaced like the speed.
+    const auto& channels = model_.identifier.structure().channels;
+    const std::size_t depth = static_cast<std::size_t>(model_.identifier.structure().delays) + 1;
+    channelHistory_.resize(channels.size());
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+        double v = channels[c] == Channel::Omega ? omega : channels[c] == Channel::Pe ? in.pePu : in.vtPu;
+        std::deque<double>& h = channelHistory_[c];
+        if (!std::isfinite(v)) v = started_ && !h.empty() ? h.front() : 0.0;
+        if (!started_) h.assign(depth, v);
+        else {
+            h.push_front(v);
+            h.pop_back();
+        }
+    }
     if (!started_) {
         history_.reset(omega, 0.0);  // at rest before the first sample
         started_ = true;
@@ -114,13 +129,12 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
     lastOutput_ = u;
 
     // The NI's prediction of w(k+1) for the next residual.
-    const auto n = static_cast<std::size_t>(model_.identifier.structure().delays);
     std::vector<double>& w = dwScratch_;
     std::vector<double>& uu = pastUScratch_;
-    w.resize(n + 1);
-    uu.resize(n + 1);
-    for (std::size_t j = 0; j <= n; ++j) {
-        w[j] = history_.omega()[j];
+    w.resize(depth * channels.size());
+    uu.resize(depth);
+    for (std::size_t j = 0; j < depth; ++j) {
+        for (std::size_t c = 0; c < channels.size(); ++c) w[c * depth + j] = channelHistory_[c][j];
         uu[j] = j == 0 ? u : history_.upss()[j - 1];
     }
     predictedOmega_ = model_.identifier.predict(w.data(), uu.data());

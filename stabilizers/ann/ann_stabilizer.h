@@ -10,6 +10,7 @@
 // Optionally it keeps training online (the closed-loop training episodes).
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -61,6 +62,7 @@ private:
     bool started_ = false;
     std::vector<HandOver> handOvers_;
     std::vector<double> dwScratch_, pastUScratch_;  // per-step network inputs, reused
+    std::vector<std::deque<double>> channelHistory_;  // the identifier's channels, newest first
     std::vector<TrainingStep> trainingLog_;
 };
 

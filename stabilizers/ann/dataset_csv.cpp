@@ -61,8 +61,11 @@ Dataset readDatasetCsv(const std::string& path) {
     if (cT < 0) fail("no time column (time, time_s or t) in the header");
     if (cU < 0) fail("no UPSS column (upss, upss_pu, vs or u) in the header");
     if (cW < 0) fail("no speed column (omega, omega_pu, speed, speed_pu or w) in the header");
-    const std::string colName[3] = {"time", "upss", "omega"};
-    const int cols[3] = {cT, cU, cW};
+    // Optional: the electrical power and the terminal voltage (identifiers with those channels).
+    const int cP = findColumn(names, {"pe", "pe_pu", "p", "power"});
+    const int cV = findColumn(names, {"vt", "vt_pu", "voltage"});
+    const std::string colName[5] = {"time", "upss", "omega", "pe", "vt"};
+    const int cols[5] = {cT, cU, cW, cP, cV};
 
     Dataset d;
     while (std::getline(in, line)) {
@@ -70,8 +73,9 @@ Dataset readDatasetCsv(const std::string& path) {
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty() || line[0] == '#') continue;
         const auto cells = split(line, sep);
-        double v[3];
-        for (int c = 0; c < 3; ++c) {
+        double v[5] = {0, 0, 0, 0, 0};
+        for (int c = 0; c < 5; ++c) {
+            if (cols[c] < 0) continue;
             if (cols[c] >= static_cast<int>(cells.size())) fail("column '" + colName[c] + "' is missing on this row");
             const std::string& cell = cells[static_cast<std::size_t>(cols[c])];
             char* end = nullptr;
@@ -90,6 +94,8 @@ Dataset readDatasetCsv(const std::string& path) {
         d.timeS.push_back(v[0]);
         d.upssPu.push_back(v[1]);
         d.omegaPu.push_back(v[2]);
+        if (cP >= 0) d.pePu.push_back(v[3]);
+        if (cV >= 0) d.vtPu.push_back(v[4]);
     }
     if (d.size() < 10) throw DatasetError(path + ": only " + std::to_string(d.size()) + " data rows (at least 10 needed)");
     d.sampleTimeS = (d.timeS.back() - d.timeS.front()) / static_cast<double>(d.size() - 1);
@@ -99,8 +105,14 @@ Dataset readDatasetCsv(const std::string& path) {
 void writeDatasetCsv(const std::string& path, const Dataset& d) {
     std::FILE* f = std::fopen(path.c_str(), "w");
     if (!f) throw DatasetError(path + ": cannot write");
-    std::fprintf(f, "time_s,upss_pu,omega_pu\n");
-    for (std::size_t k = 0; k < d.size(); ++k) std::fprintf(f, "%.17g,%.17g,%.17g\n", d.timeS[k], d.upssPu[k], d.omegaPu[k]);
+    const bool pe = d.pePu.size() == d.size(), vt = d.vtPu.size() == d.size();
+    std::fprintf(f, "time_s,upss_pu,omega_pu%s%s\n", pe ? ",pe_pu" : "", vt ? ",vt_pu" : "");
+    for (std::size_t k = 0; k < d.size(); ++k) {
+        std::fprintf(f, "%.17g,%.17g,%.17g", d.timeS[k], d.upssPu[k], d.omegaPu[k]);
+        if (pe) std::fprintf(f, ",%.17g", d.pePu[k]);
+        if (vt) std::fprintf(f, ",%.17g", d.vtPu[k]);
+        std::fputc('\n', f);
+    }
     if (std::fclose(f) != 0) throw DatasetError(path + ": write failed");
 }
 

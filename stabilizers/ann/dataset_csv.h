@@ -6,6 +6,7 @@
 //   time:  time, time_s, t
 //   UPSS:  upss, upss_pu, vs, u
 //   speed: omega, omega_pu, speed, speed_pu, w
+//   optional: pe, pe_pu (electrical power), vt, vt_pu (terminal voltage)
 // Other columns are ignored. Separator ',', ';' or tab, taken from the
 // header. Lines starting with '#' are comments. Time must increase in
 // uniform steps (within 1e-6 of a step): the networks are discrete-time.

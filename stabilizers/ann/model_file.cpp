@@ -71,9 +71,9 @@ private:
 void checkHeader(const Fields& f, const std::string& role) {
     if (f.string("format") != kModelFormat) f.fail("must be \"" + std::string(kModelFormat) + "\"", "format");
     const int version = f.integer("version", 0, 1000000);
-    if (version != kModelVersion)
-        f.fail("version " + std::to_string(version) + " is not supported (this build reads version " +
-                   std::to_string(kModelVersion) + ")",
+    if (version < 1 || version > kModelVersionLatest)
+        f.fail("version " + std::to_string(version) + " is not supported (this build reads versions 1 to " +
+                   std::to_string(kModelVersionLatest) + ")",
                "version");
     const std::string r = f.string("role");
     if (r != role) f.fail("is \"" + r + "\", expected \"" + role + "\"", "role");
@@ -118,19 +118,34 @@ void readNetwork(const Fields& f, DenseNetwork& net) {
 }  // namespace
 
 json toJson(const NarxIdentifier& id, const json& training) {
+    const NarxStructure& st = id.structure();
+    json norm = json::object();
+    for (std::size_t c = 0; c < st.channels.size(); ++c)
+        norm[toString(st.channels[c]) + "_pu"] = {{"min", id.channelScales()[c].min}, {"max", id.channelScales()[c].max}};
+    norm["upss_pu"] = {{"min", id.upssScale().min}, {"max", id.upssScale().max}};
+    json ident = {{"model", "NARX"},
+                  {"delays", st.delays},
+                  {"hidden_neurons", st.hiddenNeurons},
+                  {"sample_time_s", id.sampleTimeS()},
+                  {"normalisation", norm},
+                  {"residual_sigma_pu", id.residualSigmaPu}};
+    // The study's speed-only form stays a version-1 document, byte for byte.
+    if (!st.speedOnly()) {
+        json channels = json::array();
+        for (Channel c : st.channels) channels.push_back(toString(c));
+        ident["channels"] = channels;
+        ident["increments"] = st.increments;
+        if (st.increments) {
+            json inc = json::object();
+            for (std::size_t c = 0; c < st.channels.size(); ++c) inc[toString(st.channels[c]) + "_pu"] = id.incrementScales()[c];
+            ident["increment_scale"] = inc;
+        }
+    }
     return {{"format", kModelFormat},
-            {"version", kModelVersion},
+            {"version", st.speedOnly() ? kModelVersion : kModelVersionLatest},
             {"role", "identifier"},
             {"network", networkJson(id.network())},
-            {"identifier",
-             {{"model", "NARX"},
-              {"delays", id.structure().delays},
-              {"hidden_neurons", id.structure().hiddenNeurons},
-              {"sample_time_s", id.sampleTimeS()},
-              {"normalisation",
-               {{"omega_pu", {{"min", id.omegaScale().min}, {"max", id.omegaScale().max}}},
-                {"upss_pu", {{"min", id.upssScale().min}, {"max", id.upssScale().max}}}}},
-              {"residual_sigma_pu", id.residualSigmaPu}}},
+            {"identifier", ident},
             {"training", training}};
 }
 
@@ -158,10 +173,43 @@ NarxIdentifier identifierFromJson(const json& j, const std::string& source) {
     NarxStructure st;
     st.delays = s.integer("delays", 0, 50);
     st.hiddenNeurons = s.integer("hidden_neurons", 1, 1000);
+    if (s.has("channels")) {
+        const json& ch = s.at("channels");
+        if (!ch.is_array() || ch.empty()) s.fail("must be a non-empty array of channel names (omega, pe, vt)", "channels");
+        st.channels.clear();
+        for (const auto& c : ch) {
+            if (!c.is_string()) s.fail("must be channel names (omega, pe, vt)", "channels");
+            try {
+                st.channels.push_back(channelFromString(c.get<std::string>()));
+            } catch (const std::invalid_argument& e) {
+                s.fail(e.what(), "channels");
+            }
+        }
+    }
+    if (s.has("increments")) {
+        if (!s.at("increments").is_boolean()) s.fail("must be true or false", "increments");
+        st.increments = s.at("increments").get<bool>();
+    }
+    try {
+        st.validate();
+    } catch (const std::invalid_argument& e) {
+        s.fail(e.what(), "channels");
+    }
     const double h = s.number("sample_time_s");
     if (!(h > 0.0)) s.fail("must be > 0", "sample_time_s");
     const Fields norm = s.object("normalisation");
-    NarxIdentifier id(st, h, norm.minMax("omega_pu"), norm.minMax("upss_pu"));
+    std::vector<MinMax> scales;
+    std::vector<double> increments;
+    for (Channel c : st.channels) scales.push_back(norm.minMax(toString(c) + "_pu"));
+    if (st.increments) {
+        const Fields inc = s.object("increment_scale");
+        for (Channel c : st.channels) {
+            const double v = inc.number(toString(c) + "_pu");
+            if (!(v > 0.0)) inc.fail("must be > 0", toString(c) + "_pu");
+            increments.push_back(v);
+        }
+    }
+    NarxIdentifier id(st, h, scales, norm.minMax("upss_pu"), increments);
     id.residualSigmaPu = s.number("residual_sigma_pu");
     if (id.residualSigmaPu < 0.0) s.fail("must be >= 0", "residual_sigma_pu");
     readNetwork(f, id.network());

@@ -21,6 +21,9 @@ namespace stabnet::stabilizers::ann {
 
 constexpr const char* kModelFormat = "stabnet-ann-model";
 constexpr int kModelVersion = 1;
+// Version 2 adds the identifier's channels, increments and increment scales
+// (written only for identifiers that use them).
+constexpr int kModelVersionLatest = 2;
 
 class ModelFileError : public std::runtime_error {
 public:

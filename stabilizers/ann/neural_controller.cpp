@@ -64,6 +64,9 @@ void SignalHistory::pushUpss(double upssPu) {
 ControllerTrainer::ControllerTrainer(const NarxIdentifier& identifier, NeuralController& controller,
                                      ControllerTrainingSettings settings)
     : ni_(identifier), nc_(controller), settings_(settings) {
+    if (!ni_.structure().speedOnly())
+        throw std::invalid_argument("online controller training needs a speed-only identifier (the study's form); "
+                                    "one with more channels or increments is trained over a horizon (horizon_training.h)");
     if (settings_.horizon < 1 || settings_.horizon > 1000) throw std::invalid_argument("training horizon must be in 1..1000");
     if (!(settings_.learningRate >= 0.0)) throw std::invalid_argument("learning rate must be >= 0");
     if (!(settings_.effortWeight >= 0.0)) throw std::invalid_argument("effort weight must be >= 0");

@@ -1,0 +1,393 @@
+#include "orchestrator/horizon_phase.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "common/ids.h"
+#include "common/text_file.h"
+#include "orchestrator/metrics.h"
+#include "orchestrator/phases.h"
+#include "stabilizers/ann/dataset_csv.h"
+#include "stabilizers/ann/free_run_training.h"
+#include "stabilizers/ann/horizon_training.h"
+#include "stabilizers/ann/model_file.h"
+
+namespace stabnet::orchestrator {
+
+namespace fs = std::filesystem;
+namespace ann = stabilizers::ann;
+using nlohmann::json;
+
+namespace {
+
+std::string exact(double v) {
+    std::ostringstream s;
+    s.precision(17);
+    s << v;
+    return s.str();
+}
+
+std::string keyOfParts(const std::vector<std::string>& parts) {
+    std::string k;
+    for (const auto& p : parts) k += p + "\n--\n";
+    return std::to_string(std::hash<std::string>{}(k));
+}
+
+// Where a record of `scenario` is free of unmodelled dynamics: between its
+// events, each segment starting one sample after its event, the fault-on
+// intervals left out (a fault is not an input of the identifier).
+std::vector<ann::Segment> recordSegments(const config::Scenario& sc, const ann::Dataset& d) {
+    std::vector<plant::Event> ev = sc.events;
+    std::sort(ev.begin(), ev.end(), [](const plant::Event& a, const plant::Event& b) { return a.tS < b.tS; });
+    std::vector<double> times;
+    for (const auto& e : ev) times.push_back(e.tS);
+    const double t0 = d.timeS.empty() ? 0.0 : d.timeS.front();
+    std::vector<ann::Segment> all = ann::segmentsBetweenEvents(d.size(), t0, d.sampleTimeS, times, 1);
+    std::vector<ann::Segment> out;
+    for (const auto& s : all) {
+        // The event just before this segment's first sample.
+        const double ts = t0 + static_cast<double>(s.first) * d.sampleTimeS;
+        const plant::Event* before = nullptr;
+        for (const auto& e : ev)
+            if (e.tS <= ts + 1e-9) before = &e;
+        if (before && before->type == plant::Event::Type::Fault) continue;
+        out.push_back(s);
+    }
+    return out;
+}
+
+RunTrace traceOf(const std::vector<services::StepState>& states) {
+    RunTrace t;
+    for (const auto& s : states) {
+        if (s.finalStep) break;
+        t.tS.push_back(s.outputs.tS);
+        t.dwPu.push_back(s.outputs.dwPu);
+        t.deltaDeg.push_back(s.outputs.deltaRad * 180.0 / M_PI);
+        t.upssPu.push_back(s.outputs.upssPu);
+    }
+    return t;
+}
+
+json errorJson(const ann::PredictionError& e) {
+    return {{"nrmse", std::isfinite(e.nrmse) ? json(e.nrmse) : json(nullptr)},
+            {"rmse_pu", std::isfinite(e.rmsePu) ? json(e.rmsePu) : json(nullptr)},
+            {"samples", e.samples},
+            {"diverged", e.diverged}};
+}
+
+json lmJson(const ann::LmResult& r) {
+    return {{"epochs", r.epochs}, {"best_epoch", r.bestEpoch}, {"stop", r.stopReason}, {"train_mse", r.trainMse},
+            {"validation_mse", r.validationMse}};
+}
+
+}  // namespace
+
+HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedArtifacts& seed,
+                                               const config::ControllerVariant& variant)
+    : ctx_(ctx), art_(seed), variant_(variant), h_(*variant.horizonMethod), dir_(fs::path(seed.dir) / variant.name) {
+    const config::Experiment& x = ctx.experiment;
+    std::vector<std::string> parts = {"horizon-v1", readTextFile(x.identificationScenario), std::to_string(seed.seed),
+                                      exact(h_.sampleTimeS), exact(x.upssLimitPu)};
+    for (auto c : h_.identifier.structure.channels) parts.push_back(ann::toString(c));
+    for (double v : {double(h_.identifier.structure.increments), double(h_.identifier.structure.delays),
+                     double(h_.identifier.structure.hiddenNeurons), double(h_.identifier.lm.maxEpochs),
+                     double(h_.identifier.freeRun.enabled), double(h_.identifier.freeRun.windowSteps),
+                     double(h_.identifier.freeRun.windowStride), double(h_.identifier.freeRun.lm.maxEpochs),
+                     double(h_.horizon.horizon), h_.horizon.discount, h_.horizon.effortWeight, double(h_.horizon.lm.maxEpochs),
+                     double(h_.rounds), double(h_.backtracks), h_.dwScalePu, x.signal.bandLowHz, x.signal.bandHighHz,
+                     x.signal.multisine.levelMinPu, x.signal.multisine.levelMaxPu, double(x.signal.multisine.sinusoids),
+                     double(x.signal.multisine.trials)})
+        parts.push_back(exact(v));
+    for (const auto& f : h_.trainingScenarios.empty() ? x.trainingScenarios : h_.trainingScenarios) parts.push_back(readTextFile(f));
+    for (const auto& p : h_.trainingPoints)
+        for (const auto& [k, v] : p.set) parts.push_back(k + "=" + exact(v));
+    if (!x.validationScenarios.empty()) parts.push_back(readTextFile(x.validationScenarios.front()));
+    key_ = keyOfParts(parts);
+    va_.name = variant.name;
+    va_.modelDir = dir_.string();
+    va_.trainingCsv = (dir_ / "controller_training.csv").string();
+}
+
+std::string HorizonControllerPhase::label() const { return "controller " + variant_.name + " seed " + std::to_string(art_.seed); }
+std::string HorizonControllerPhase::markerPath() const { return (dir_ / ".controller.done").string(); }
+bool HorizonControllerPhase::outputsPresent() const {
+    return fs::exists(dir_ / "controller.json") && fs::exists(dir_ / "identifier.json") && fs::exists(va_.trainingCsv);
+}
+
+void HorizonControllerPhase::reuse() {
+    ctx_.say("controller", variant_.name + " seed " + std::to_string(art_.seed) + ": trained in an earlier run, loaded");
+    ann::loadModelDirectory(dir_.string());
+    va_.training = ann::readModel((dir_ / "controller.json").string())["training"];
+    art_.variants.push_back(va_);
+}
+
+void HorizonControllerPhase::run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    const config::Experiment& x = ctx_.experiment;
+    Transport& transport = ctx_.transport;
+    fs::create_directories(dir_);
+    const std::string seedS = std::to_string(art_.seed);
+    const std::string what = variant_.name + " seed " + seedS;
+    int runCount = 0;
+    auto runName = [&](const std::string& tag) {
+        return boundedId("hz-" + seedS + "-" + variant_.name + "-" + tag + "-" + std::to_string(++runCount), 64);
+    };
+
+    // The identification scenario's CPSS: the record's, the one imitated.
+    const config::Scenario idScenario = config::loadScenario(x.identificationScenario);
+    if (idScenario.cosim.stabilizer.kind != "cpss" || !idScenario.cosim.stabilizer.leadLag)
+        throw std::invalid_argument(x.identificationScenario + ": cosim.stabilizer: the horizon method needs kind cpss (the "
+                                    "identification runs in closed loop with it, and the controller starts by imitating it)");
+    const control::LeadLagPssParams cpss = *idScenario.cosim.stabilizer.leadLag;
+    const double h = idScenario.cosim.exchangeStepS;
+    const double Ts = h_.sampleTimeS;
+    const auto factor = static_cast<std::size_t>(std::llround(Ts / h));
+    if (factor < 1 || std::abs(static_cast<double>(factor) * h - Ts) > 1e-9 * Ts)
+        throw std::invalid_argument(x.sourceFile + ": controller.variants " + variant_.name + ": sample_time (" + exact(Ts) +
+                                    " s) must be a whole multiple of the exchange step (" + exact(h) + " s)");
+
+    // A scenario's run with the CPSS held over Ts, recorded at Ts.
+    auto heldCpssRecord = [&](config::Scenario sc, const std::string& tag, std::optional<ann::ExcitationSignal> signal,
+                              std::vector<ann::Segment>& segments) {
+        stabilizers::StabilizerConfig st;
+        st.kind = "cpss";
+        st.leadLag = cpss;
+        st.sampleTimeS = Ts;
+        st.excitation = signal;
+        sc = config::withStabilizer(sc, st, "(CPSS held over " + exact(Ts) + " s)");
+        RunOutcome outcome;
+        const ann::Dataset full = recordRun(transport, sc, runName(tag), tag + " run", &outcome);
+        const ann::Dataset d = full.decimated(factor);
+        segments = recordSegments(sc, d);
+        return d;
+    };
+
+    // 1. Identification at Ts.
+    ctx_.say("controller", what + ": identification at Ts = " + exact(Ts) + " s " + transport.where());
+    ann::ExcitationSignal signal = x.signal;
+    signal.multisine.seed = art_.seed;
+    config::Scenario idPlain = idScenario;
+    idPlain.pss = plant::NoPss{};
+    std::vector<ann::Segment> idSegments;
+    const ann::Dataset idRecord = heldCpssRecord(idPlain, "ident", signal, idSegments);
+    ann::writeDatasetCsv((dir_ / "identification.csv").string(), idRecord);
+
+    // 2. The identifier.
+    ann::PlantModelTrainingSettings ids = h_.identifier;
+    ids.seed = art_.seed;
+    ann::PlantModelTrainingReport idr;
+    ctx_.say("controller", what + ": identifier (series-parallel, then free run)");
+    const ann::NarxIdentifier model = ann::trainPlantModel(idRecord, ids, idr, idSegments);
+    // Its checks: closed loop with the CPSS on the test block and on the
+    // first validation scenario (never trained on).
+    const std::size_t testFrom = idRecord.size() - (idRecord.size() - static_cast<std::size_t>(std::floor(
+                                                                          (ids.trainFraction + ids.validationFraction) *
+                                                                          static_cast<double>(idRecord.size()))));
+    std::vector<ann::Segment> testSegs;
+    for (const auto& s : idSegments) {
+        const std::size_t a = std::max(s.first, testFrom);
+        if (s.last > a) testSegs.push_back({a, s.last});
+    }
+    const ann::PredictionError closedTest = ann::closedLoopFreeRunError(model, idRecord, cpss, testSegs);
+    json validationCheck = json::object();
+    if (!x.validationScenarios.empty()) {
+        const std::string& vf = x.validationScenarios.front();
+        const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+        std::vector<ann::Segment> vs;
+        const ann::Dataset vd = heldCpssRecord(config::composeScenario(vf, config::SweepPoint{}, "idcheck", &none), "check",
+                                               std::nullopt, vs);
+        std::vector<double> free;
+        const ann::PredictionError closed = ann::closedLoopFreeRunError(model, vd, cpss, vs, &free);
+        const ann::PredictionError windows = ann::windowedFreeRunError(model, vd, vs, ids.freeRun.windowSteps, ids.freeRun.windowSteps);
+        validationCheck = {{"scenario", fs::path(vf).filename().string()},
+                           {"closed_loop_free_run", errorJson(closed)},
+                           {"windowed_free_run", errorJson(windows)},
+                           {"one_step", errorJson(model.oneStepError(vd))}};
+        ann::Dataset out = vd;
+        out.upssPu = free;  // the predicted speed in the second column: documented in docs/ANN.md
+        std::FILE* f = std::fopen((dir_ / "identifier_validation.csv").c_str(), "w");
+        if (f) {
+            std::fprintf(f, "time_s,omega_pu,omega_closed_loop_free_run_pu\n");
+            for (std::size_t k = 0; k < vd.size(); ++k) std::fprintf(f, "%.17g,%.17g,%.17g\n", vd.timeS[k], vd.omegaPu[k], free[k]);
+            std::fclose(f);
+        }
+    }
+    // Its input sensitivity against the plant's: a 0.001 pu Vref step at
+    // rest without a PSS (it enters the AVR's summing point, as UPSS does).
+    json sensitivity;
+    {
+        config::Scenario step = idPlain;
+        step.events.clear();
+        plant::Event e;
+        e.tS = 1.0;
+        e.type = plant::Event::Type::VoltageReferenceStep;
+        e.deltaPu = 0.001;
+        step.events.push_back(e);
+        step.simulation.tEndS = 1.0 + 8 * Ts + 2 * h;
+        stabilizers::StabilizerConfig none;
+        step = config::withStabilizer(step, none, "(Vref step for the sensitivity check)");
+        const ann::Dataset sd = recordRun(transport, step, runName("sens"), "sensitivity run").decimated(factor);
+        std::size_t at = 0;
+        while (at < sd.size() && sd.timeS[at] < 1.0 - 1e-9) ++at;
+        std::vector<double> plantResp, rest;
+        for (int j = 1; j <= 6 && at + static_cast<std::size_t>(j) < sd.size(); ++j)
+            plantResp.push_back((sd.omegaPu[at + static_cast<std::size_t>(j)] - sd.omegaPu[at]) / 0.001);
+        for (auto c : model.structure().channels) rest.push_back(sd.channel(c)[at]);
+        std::vector<double> modelResp = ann::modelStepResponse(model, rest, 0.001, static_cast<int>(plantResp.size()));
+        for (double& v : modelResp) v /= 0.001;
+        const double p = plantResp.empty() ? 0.0 : plantResp.back(), m = modelResp.empty() ? 0.0 : modelResp.back();
+        sensitivity = {{"samples_after_step", plantResp.size()},
+                       {"plant_dw_per_du", plantResp},
+                       {"model_dw_per_du", modelResp},
+                       {"sign_agrees", p * m > 0.0},
+                       {"size_ratio", p != 0.0 ? m / p : 0.0}};
+    }
+    const json idTraining = {{"method", "series-parallel then free run (Levenberg-Marquardt)"},
+                             {"sample_time_s", Ts},
+                             {"seed", idr.keptSeed},
+                             {"samples", {{"train", idr.trainSamples}, {"validation", idr.validationSamples}, {"test", idr.testSamples}}},
+                             {"series_parallel", lmJson(idr.seriesParallel)},
+                             {"free_run", lmJson(idr.freeRun)},
+                             {"free_run_validation_nrmse_before", idr.freeRunValidationBefore},
+                             {"free_run_validation_nrmse_after", idr.freeRunValidationAfter},
+                             {"one_step_test", errorJson(idr.oneStepTest)},
+                             {"windowed_free_run_test", errorJson(idr.windowedFreeRunTest)},
+                             {"closed_loop_free_run_test", errorJson(closedTest)},
+                             {"validation_check", validationCheck},
+                             {"sensitivity", sensitivity},
+                             {"wall_s", idr.wallS}};
+    ann::saveModel((dir_ / "identifier.json").string(), ann::toJson(model, idTraining));
+
+    // 3. The controller: imitation of the CPSS.
+    ann::NeuralController nc(ann::ControllerStructure{}, Ts, h_.dwScalePu, -x.upssLimitPu, x.upssLimitPu);
+    nc.network().initialise(art_.seed);
+    ann::LmSettings imitationLm;
+    imitationLm.maxEpochs = 200;
+    const ann::ImitationReport imitation = ann::imitateLeadLag(nc, {idRecord}, cpss, imitationLm);
+    ctx_.say("controller", what + ": imitation of the CPSS, held-out u NRMSE " + exact(imitation.heldOutNrmse));
+
+    // The training set: its disturbances at its operating points.
+    const std::vector<std::string>& files = h_.trainingScenarios.empty() ? x.trainingScenarios : h_.trainingScenarios;
+    config::StabilizerEntry learner{variant_.name, "ann", cpss, variant_.name, {}};
+    learner.assurance.supervisorEnabled = false;  // the controller itself is judged, not its fallback
+    int candidate = 0;
+    struct PlantCost {
+        double itae = 0.0;
+        bool feasible = true;
+        std::vector<ann::HorizonRecord> records;
+        json runs = json::array();
+    };
+    auto evaluate = [&](const ann::NeuralController& c, const std::string& tag) {
+        const fs::path cdir = dir_ / "candidates" / tag;
+        ann::saveModel((cdir / "identifier.json").string(), ann::toJson(model, idTraining));
+        ann::saveModel((cdir / "controller.json").string(), ann::toJson(c));
+        const std::string id = transport.publishModel(x.name + "/seed" + seedS + "/" + variant_.name + "/" + tag, cdir.string());
+        PlantCost pc;
+        for (const auto& point : h_.trainingPoints)
+            for (const auto& f : files) {
+                const config::Scenario sc = config::composeScenario(f, point, runName(tag), &learner, cdir.string(), id);
+                std::vector<services::StepState> states;
+                const RunOutcome r = transport.run(sc, sc.name, [&](const services::StepState& s) { states.push_back(s); });
+                MetricsSettings ms;
+                for (const auto& e : sc.events) ms.disturbanceTimesS.push_back(e.tS);
+                std::sort(ms.disturbanceTimesS.begin(), ms.disturbanceTimesS.end());
+                const RunMetrics m = computeMetrics(traceOf(states), ms);
+                const bool ok = r.outcome == "stable";
+                pc.feasible = pc.feasible && ok;
+                pc.itae += m.itae;
+                pc.runs.push_back({{"scenario", fs::path(f).stem().string()}, {"point", point.label}, {"itae", m.itae},
+                                   {"outcome", r.outcome}});
+                ann::HorizonRecord rec;
+                rec.data = datasetFromTrace(states, sc.cosim.exchangeStepS).decimated(factor);
+                rec.segments = recordSegments(sc, rec.data);
+                pc.records.push_back(std::move(rec));
+            }
+        if (!pc.feasible) pc.itae = std::numeric_limits<double>::infinity();
+        return pc;
+    };
+
+    PlantCost current = evaluate(nc, "imitation");
+    // The imitation's closed-loop records at Ts: the first round's start states.
+    for (std::size_t i = 0; i < current.records.size(); ++i)
+        ann::writeDatasetCsv((dir_ / ("training_record_" + std::to_string(i + 1) + ".csv")).string(), current.records[i].data);
+    ann::KeepIfBetter keep(nc.network().weights(), current.itae);
+    json rounds = json::array();
+    rounds.push_back({{"round", 0}, {"step", "imitation"}, {"plant_itae", current.itae}, {"kept", true}, {"runs", current.runs}});
+    ctx_.say("controller", what + ": imitation: training-set ITAE " + exact(current.itae));
+    std::vector<std::string> logLines;
+    for (int r = 1; r <= h_.rounds; ++r) {
+        ann::NeuralController trial = nc;
+        trial.network().setWeights(keep.best());
+        ann::HorizonReport hr;
+        try {
+            ann::HorizonTrainer trainer(model, trial, h_.horizon, current.records);
+            hr = trainer.train();
+        } catch (const std::invalid_argument& e) {
+            rounds.push_back({{"round", r}, {"step", "horizon"}, {"error", e.what()}});
+            break;
+        }
+        const Eigen::VectorXd proposed = trial.network().weights();
+        bool kept = false;
+        double scale = 1.0;
+        for (int b = 0; b <= h_.backtracks && !kept; ++b, scale *= 0.5) {
+            ann::NeuralController c = nc;
+            c.network().setWeights(keep.best() + scale * (proposed - keep.best()));
+            PlantCost pc = evaluate(c, "r" + std::to_string(r) + "b" + std::to_string(b));
+            kept = keep.offer(c.network().weights(), pc.itae);
+            rounds.push_back({{"round", r},
+                              {"step", scale},
+                              {"model_cost_before", hr.costBefore},
+                              {"model_cost_after", hr.costAfter},
+                              {"starts", hr.starts},
+                              {"untrusted_starts", hr.untrustedStarts},
+                              {"lm", lmJson(hr.lm)},
+                              {"plant_itae", std::isfinite(pc.itae) ? json(pc.itae) : json(nullptr)},
+                              {"kept", kept},
+                              {"runs", pc.runs}});
+            char line[240];
+            std::snprintf(line, sizeof line, "%s: round %d step %.3g: %zu starts (%zu untrusted), model cost %.4g -> %.4g, training-set ITAE %.5g (%s; best %.5g)",
+                          what.c_str(), r, scale, hr.starts, hr.untrustedStarts, hr.costBefore, hr.costAfter, pc.itae, kept ? "kept" : "rejected", keep.bestCost());
+            ctx_.say("controller", line, static_cast<double>(r) / h_.rounds);
+            logLines.push_back(line);
+            if (kept) current = std::move(pc);
+            ++candidate;
+        }
+        if (!kept) break;  // no step along this direction helps on the plant: stop
+    }
+    nc.network().setWeights(keep.best());
+    fs::remove_all(dir_ / "candidates");
+    va_.training = {{"variant", variant_.name},
+                    {"method", "horizon"},
+                    {"sample_time_s", Ts},
+                    {"seed", art_.seed},
+                    {"horizon", h_.horizon.horizon},
+                    {"discount", h_.horizon.discount},
+                    {"effort_weight", h_.horizon.effortWeight},
+                    {"imitation", {{"held_out_u_nrmse", imitation.heldOutNrmse}, {"samples", imitation.samples}, {"lm", lmJson(imitation.lm)}}},
+                    {"training_set_itae_start", rounds.front()["plant_itae"]},
+                    {"training_set_itae_final", keep.bestCost()},
+                    {"updates_kept", keep.accepted()},
+                    {"updates_rejected", keep.rejected()},
+                    {"rounds", rounds},
+                    {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+    ann::saveModel((dir_ / "controller.json").string(), ann::toJson(nc, va_.training));
+    {
+        std::ofstream csv(va_.trainingCsv);
+        csv << "round,step,model_cost_before,model_cost_after,plant_itae,kept\n";
+        for (const auto& r : rounds) {
+            if (!r.contains("plant_itae")) continue;
+            csv << r["round"] << "," << (r["step"].is_number() ? r["step"].dump() : "0") << ","
+                << (r.contains("model_cost_before") ? r["model_cost_before"].dump() : "") << ","
+                << (r.contains("model_cost_after") ? r["model_cost_after"].dump() : "") << "," << r["plant_itae"].dump() << ","
+                << (r["kept"].get<bool>() ? 1 : 0) << "\n";
+        }
+    }
+    art_.variants.push_back(va_);
+}
+
+}  // namespace stabnet::orchestrator

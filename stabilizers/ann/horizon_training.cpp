@@ -1,0 +1,305 @@
+#include "stabilizers/ann/horizon_training.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "stabilizers/ann/least_squares.h"
+
+namespace stabnet::stabilizers::ann {
+
+namespace {
+
+// The CPSS's output on a record's speed, from rest.
+std::vector<double> leadLagOutput(const Dataset& d, const LeadLagPssParams& p) {
+    LeadLagPss pss(p, d.sampleTimeS);
+    std::vector<double> u(d.size());
+    for (std::size_t k = 0; k < d.size(); ++k) u[k] = pss.step(d.omegaPu[k] - 1.0);
+    return u;
+}
+
+}  // namespace
+
+double imitationError(const NeuralController& nc, const Dataset& d, const LeadLagPssParams& cpss, std::size_t first,
+                      std::size_t last) {
+    const std::vector<double> target = leadLagOutput(d, cpss);
+    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays;
+    const std::size_t lag = static_cast<std::size_t>(std::max(m, p));
+    first = std::max(first, lag);
+    last = std::min(last, d.size());
+    if (last <= first + 1) throw std::invalid_argument("imitation error: too few samples");
+    // The controller's own past outputs, started from the CPSS's.
+    std::vector<double> own(target.begin(), target.begin() + static_cast<std::ptrdiff_t>(first));
+    std::vector<double> dw(static_cast<std::size_t>(m + 1)), past(static_cast<std::size_t>(std::max(p, 1)));
+    double se = 0.0, sum = 0.0, sumSq = 0.0;
+    for (std::size_t k = first; k < last; ++k) {
+        for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = d.omegaPu[k - static_cast<std::size_t>(j)] - 1.0;
+        for (int j = 0; j < p; ++j) past[static_cast<std::size_t>(j)] = own[k - 1 - static_cast<std::size_t>(j)];
+        own.push_back(nc.output(dw.data(), past.data()));
+        const double e = target[k] - own.back();
+        se += e * e;
+        sum += target[k];
+        sumSq += target[k] * target[k];
+    }
+    const double n = static_cast<double>(last - first);
+    const double var = sumSq - sum * sum / n;
+    return var > 0.0 ? std::sqrt(se / var) : std::numeric_limits<double>::infinity();
+}
+
+ImitationReport imitateLeadLag(NeuralController& nc, const std::vector<Dataset>& records, const LeadLagPssParams& cpss,
+                               const LmSettings& lm) {
+    if (records.empty()) throw std::invalid_argument("imitation: no records");
+    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays;
+    const std::size_t lag = static_cast<std::size_t>(std::max(m, p));
+    const double mid = 0.5 * (nc.upssMaxPu() + nc.upssMinPu()), half = 0.5 * (nc.upssMaxPu() - nc.upssMinPu());
+    std::vector<Eigen::VectorXd> xs;
+    std::vector<double> ts;
+    std::vector<bool> heldOut;
+    std::vector<double> dw(static_cast<std::size_t>(m + 1)), past(static_cast<std::size_t>(std::max(p, 1)));
+    for (const auto& d : records) {
+        if (std::abs(d.sampleTimeS - nc.sampleTimeS()) > 1e-9 * nc.sampleTimeS())
+            throw std::invalid_argument("imitation: a record's sample time differs from the controller's");
+        const std::vector<double> target = leadLagOutput(d, cpss);
+        const std::size_t split = d.size() - d.size() * 15 / 100;
+        for (std::size_t k = lag; k < d.size(); ++k) {
+            for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = d.omegaPu[k - static_cast<std::size_t>(j)] - 1.0;
+            for (int j = 0; j < p; ++j) past[static_cast<std::size_t>(j)] = target[k - 1 - static_cast<std::size_t>(j)];
+            xs.push_back(nc.regressor(dw.data(), past.data()));
+            // The tanh output reaches the limits only asymptotically.
+            ts.push_back(std::clamp((target[k] - mid) / half, -0.99, 0.99));
+            heldOut.push_back(k >= split);
+        }
+    }
+    RegressionBlocks b;
+    const auto nv = static_cast<Eigen::Index>(std::count(heldOut.begin(), heldOut.end(), true));
+    const auto nt = static_cast<Eigen::Index>(xs.size()) - nv;
+    b.trainInputs.resize(nt, nc.structure().numInputs());
+    b.trainTargets.resize(nt);
+    b.validationInputs.resize(nv, nc.structure().numInputs());
+    b.validationTargets.resize(nv);
+    Eigen::Index it = 0, iv = 0;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+        if (heldOut[i]) {
+            b.validationInputs.row(iv) = xs[i].transpose();
+            b.validationTargets[iv++] = ts[i];
+        } else {
+            b.trainInputs.row(it) = xs[i].transpose();
+            b.trainTargets[it++] = ts[i];
+        }
+    }
+    ImitationReport r;
+    r.lm = trainLevenbergMarquardt(nc.network(), b, lm);
+    r.samples = xs.size();
+    double worst = 0.0;
+    for (const auto& d : records) {
+        const std::size_t split = d.size() - d.size() * 15 / 100;
+        worst = std::max(worst, imitationError(nc, d, cpss, split, d.size()));
+    }
+    r.heldOutNrmse = worst;
+    return r;
+}
+
+HorizonTrainer::HorizonTrainer(const NarxIdentifier& identifier, NeuralController& controller, HorizonSettings settings,
+                               std::vector<HorizonRecord> records)
+    : ni_(identifier), nc_(controller), s_(settings), records_(std::move(records)) {
+    if (s_.horizon < 1 || s_.horizon > 1000) throw std::invalid_argument("horizon training: horizon must be in 1..1000");
+    if (!(s_.discount > 0.0 && s_.discount <= 1.0)) throw std::invalid_argument("horizon training: discount must be in (0, 1]");
+    if (!(s_.effortWeight >= 0.0)) throw std::invalid_argument("horizon training: effort weight must be >= 0");
+    if (s_.startStride < 1) throw std::invalid_argument("horizon training: start stride must be >= 1");
+    if (std::abs(ni_.sampleTimeS() - nc_.sampleTimeS()) > 1e-9 * nc_.sampleTimeS())
+        throw std::invalid_argument("horizon training: the identifier's sample time differs from the controller's");
+    const int n = ni_.structure().delays, m = nc_.structure().speedDelays, p = nc_.structure().outputDelays;
+    history_ = std::max({n + 1, m + 1, p + 1});
+    const auto span = static_cast<std::size_t>(std::llround(s_.startSpanS / nc_.sampleTimeS()));
+    for (std::size_t r = 0; r < records_.size(); ++r) {
+        for (Channel c : ni_.structure().channels) records_[r].data.channel(c);  // throws when a channel is missing
+        for (const auto& sg : records_[r].segments) {
+            const std::size_t from = sg.first + static_cast<std::size_t>(history_);
+            const std::size_t to = std::min(sg.last, sg.first + span);
+            for (std::size_t k = from; k < to; k += static_cast<std::size_t>(s_.startStride)) {
+                // Trusted only where the model reproduces the record.
+                const Start st{r, k};
+                const std::vector<double> w = rollout(st);
+                const Dataset& d = records_[r].data;
+                double se = 0.0, sd = 0.0;
+                std::size_t count = 0;
+                for (std::size_t i = 0; i < w.size() && k + 1 + i < sg.last; ++i, ++count) {
+                    const double e = w[i] - d.omegaPu[k + 1 + i];
+                    se += e * e;
+                    sd += (d.omegaPu[k + 1 + i] - 1.0) * (d.omegaPu[k + 1 + i] - 1.0);
+                }
+                const bool trusted = count > 0 && w.size() == static_cast<std::size_t>(s_.horizon) &&
+                                     std::sqrt(se / static_cast<double>(count)) <=
+                                         s_.trustRatio * std::sqrt(sd / static_cast<double>(count)) + s_.trustFloorPu;
+                if (trusted) starts_.push_back(st);
+                else ++untrusted_;
+            }
+        }
+    }
+    if (starts_.empty()) throw std::invalid_argument("horizon training: no start states in the records' segments where the identifier reproduces the record");
+}
+
+std::vector<double> HorizonTrainer::rollout(const Start& start) const {
+    const auto& st = ni_.structure();
+    const int n = st.delays, nc = st.numChannels(), m = nc_.structure().speedDelays, p = nc_.structure().outputDelays;
+    const int H = history_;
+    const Dataset& d = records_[start.record].data;
+    std::vector<double> y(static_cast<std::size_t>(nc * H)), uPast(static_cast<std::size_t>(H));
+    for (int c = 0; c < nc; ++c) {
+        const std::vector<double>& v = d.channel(st.channels[static_cast<std::size_t>(c)]);
+        for (int i = 0; i < H; ++i) y[static_cast<std::size_t>(c * H + i)] = v[start.sample - static_cast<std::size_t>(i)];
+    }
+    for (int i = 0; i < H; ++i) uPast[static_cast<std::size_t>(i)] = d.upssPu[start.sample - 1 - static_cast<std::size_t>(i)];
+    std::vector<double> yIn(static_cast<std::size_t>(nc * (n + 1))), uIn(static_cast<std::size_t>(n + 1));
+    std::vector<double> dw(static_cast<std::size_t>(m + 1)), pu(static_cast<std::size_t>(std::max(p, 1)));
+    std::vector<double> out;
+    for (int i = 0; i < s_.horizon; ++i) {
+        for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = y[static_cast<std::size_t>(j)] - 1.0;
+        for (int j = 0; j < p; ++j) pu[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j)];
+        const double u = nc_.output(dw.data(), pu.data());
+        for (int c = 0; c < nc; ++c)
+            for (int j = 0; j <= n; ++j) yIn[static_cast<std::size_t>(c * (n + 1) + j)] = y[static_cast<std::size_t>(c * H + j)];
+        uIn[0] = u;
+        for (int j = 1; j <= n; ++j) uIn[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j - 1)];
+        const Eigen::VectorXd next = ni_.predictNext(yIn.data(), uIn.data());
+        if (!next.allFinite() || std::abs(next[0] - 1.0) > 1.0) break;
+        out.push_back(next[0]);
+        for (int c = 0; c < nc; ++c) {
+            for (int j = H - 1; j > 0; --j) y[static_cast<std::size_t>(c * H + j)] = y[static_cast<std::size_t>(c * H + j - 1)];
+            y[static_cast<std::size_t>(c * H)] = next[c];
+        }
+        for (int j = H - 1; j > 0; --j) uPast[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j - 1)];
+        uPast[0] = u;
+    }
+    return out;
+}
+
+double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
+    const auto& st = ni_.structure();
+    const int n = st.delays, nc = st.numChannels(), m = nc_.structure().speedDelays, p = nc_.structure().outputDelays;
+    const int H = history_;
+    const Eigen::Index np = nc_.network().numWeights();
+    const bool jac = jtj != nullptr;
+    if (jac) {
+        jtj->setZero(np, np);
+        jte->setZero(np);
+    }
+    const double uLimit = std::max(std::abs(nc_.upssMinPu()), std::abs(nc_.upssMaxPu()));
+    const double dwScale = nc_.dwScalePu();
+    // Histories, newest first: y[c][0..H), uPast[0..H) = u(k-1), u(k-2), ...
+    std::vector<double> y(static_cast<std::size_t>(nc * H)), uPast(static_cast<std::size_t>(H));
+    std::vector<double> yIn(static_cast<std::size_t>(nc * (n + 1))), uIn(static_cast<std::size_t>(n + 1));
+    std::vector<double> dw(static_cast<std::size_t>(m + 1)), pu(static_cast<std::size_t>(std::max(p, 1)));
+    Eigen::MatrixXd Sy, Su, dY, dU;  // sensitivities d(history)/d(weights)
+    Eigen::VectorXd gW, gDw, gPu, du, dNext;
+    Eigen::MatrixXd rows;
+    Eigen::VectorXd errs;
+    DenseNetwork::Trace trace;
+    double sse = 0.0;
+    auto Y = [&](int c, int i) -> double& { return y[static_cast<std::size_t>(c * H + i)]; };
+    for (const Start& start : starts_) {
+        const Dataset& d = records_[start.record].data;
+        const std::size_t k0 = start.sample;
+        for (int c = 0; c < nc; ++c) {
+            const std::vector<double>& v = d.channel(st.channels[static_cast<std::size_t>(c)]);
+            for (int i = 0; i < H; ++i) Y(c, i) = v[k0 - static_cast<std::size_t>(i)];
+        }
+        for (int i = 0; i < H; ++i) uPast[static_cast<std::size_t>(i)] = d.upssPu[k0 - 1 - static_cast<std::size_t>(i)];
+        if (jac) {
+            Sy.setZero(nc * H, np);
+            Su.setZero(H, np);
+        }
+        double weight = 1.0;
+        for (int i = 0; i < s_.horizon; ++i, weight *= s_.discount) {
+            for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = Y(0, j) - 1.0;
+            for (int j = 0; j < p; ++j) pu[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j)];
+            const double u = nc_.output(dw.data(), pu.data(), trace);
+            if (jac) {
+                gW.setZero(np);
+                nc_.backward(trace, 1.0, gW, gDw, gPu);
+                du = gW;
+                for (int j = 0; j <= m; ++j) du.noalias() += gDw[j] * Sy.row(j).transpose();
+                for (int j = 0; j < p; ++j) du.noalias() += gPu[j] * Su.row(j).transpose();
+            }
+            for (int c = 0; c < nc; ++c)
+                for (int j = 0; j <= n; ++j) yIn[static_cast<std::size_t>(c * (n + 1) + j)] = Y(c, j);
+            uIn[0] = u;
+            for (int j = 1; j <= n; ++j) uIn[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j - 1)];
+            const Eigen::VectorXd next = ni_.predictNext(yIn.data(), uIn.data(), dY, dU, nullptr);
+            if (!next.allFinite() || !std::isfinite(u) || std::abs(next[0] - 1.0) > 1.0) return std::numeric_limits<double>::infinity();
+            const double wSpeed = std::sqrt(weight) / dwScale, wEffort = std::sqrt(weight * s_.effortWeight) / uLimit;
+            const double eSpeed = -(next[0] - 1.0) * wSpeed, eEffort = -u * wEffort;
+            sse += eSpeed * eSpeed + eEffort * eEffort;
+            Eigen::MatrixXd dNextAll;
+            if (jac) {
+                dNextAll = dU.col(0) * du.transpose();
+                for (int c = 0; c < nc; ++c)
+                    for (int j = 0; j <= n; ++j) dNextAll.noalias() += dY.col(c * (n + 1) + j) * Sy.row(c * H + j);
+                for (int j = 1; j <= n; ++j) dNextAll.noalias() += dU.col(j) * Su.row(j - 1);
+                jtj->selfadjointView<Eigen::Lower>().rankUpdate(dNextAll.row(0).transpose() * wSpeed);
+                jtj->selfadjointView<Eigen::Lower>().rankUpdate(du * wEffort);
+                jte->noalias() += dNextAll.row(0).transpose() * (wSpeed * eSpeed) + du * (wEffort * eEffort);
+            }
+            // Shift: the prediction and the output become the newest samples.
+            for (int c = 0; c < nc; ++c) {
+                for (int j = H - 1; j > 0; --j) {
+                    Y(c, j) = Y(c, j - 1);
+                    if (jac) Sy.row(c * H + j) = Sy.row(c * H + j - 1);
+                }
+                Y(c, 0) = next[c];
+                if (jac) Sy.row(c * H) = dNextAll.row(c);
+            }
+            for (int j = H - 1; j > 0; --j) {
+                uPast[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j - 1)];
+                if (jac) Su.row(j) = Su.row(j - 1);
+            }
+            uPast[0] = u;
+            if (jac) Su.row(0) = du.transpose();
+        }
+    }
+    if (jac) jtj->triangularView<Eigen::StrictlyUpper>() = jtj->transpose();
+    return sse;
+}
+
+namespace {
+class HorizonProblem : public LeastSquaresProblem {
+public:
+    HorizonProblem(const HorizonTrainer& t, NeuralController& nc, double residuals) : t_(t), nc_(nc), residuals_(residuals) {}
+    Eigen::VectorXd parameters() const override { return nc_.network().weights(); }
+    void setParameters(const Eigen::VectorXd& p) override { nc_.network().setWeights(p); }
+    double evaluate(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) override { return t_.cost(jtj, jte); }
+    double residualCount() const override { return residuals_; }
+
+private:
+    const HorizonTrainer& t_;
+    NeuralController& nc_;
+    double residuals_;
+};
+}  // namespace
+
+HorizonReport HorizonTrainer::train() {
+    HorizonReport r;
+    r.starts = starts_.size();
+    r.untrustedStarts = untrusted_;
+    r.costBefore = cost(nullptr, nullptr) / static_cast<double>(starts_.size());
+    HorizonProblem problem(*this, nc_, static_cast<double>(starts_.size()) * s_.horizon * 2.0);
+    r.lm = minimiseLevenbergMarquardt(problem, s_.lm);
+    r.costAfter = cost(nullptr, nullptr) / static_cast<double>(starts_.size());
+    return r;
+}
+
+KeepIfBetter::KeepIfBetter(Eigen::VectorXd start, double startCost) : best_(std::move(start)), bestCost_(startCost) {}
+
+bool KeepIfBetter::offer(const Eigen::VectorXd& candidate, double cost) {
+    if (std::isfinite(cost) && candidate.allFinite() && (cost < bestCost_ || !std::isfinite(bestCost_))) {
+        best_ = candidate;
+        bestCost_ = cost;
+        ++accepted_;
+        return true;
+    }
+    ++rejected_;
+    return false;
+}
+
+}  // namespace stabnet::stabilizers::ann

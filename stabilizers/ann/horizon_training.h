@@ -1,0 +1,124 @@
+// The neural controller trained so that it starts where the CPSS is and can
+// only get better:
+//
+// 1. Imitation (warm start): supervised Levenberg-Marquardt fit of the
+//    controller to a lead-lag CPSS's output on recorded speed (the CPSS's
+//    own past outputs in the regressor, teacher forcing).
+// 2. Horizon training through the frozen identifier: from states of
+//    recorded closed-loop runs, the identifier and the controller unrolled
+//    `horizon` samples, discounted cost
+//        J = sum_starts sum_i gamma^i [ (dw^(k+i+1) / dwScale)^2 + lambda (u(k+i) / uLimit)^2 ],
+//    minimised by Levenberg-Marquardt with the Jacobian through the loop
+//    (forward sensitivities: the controller's feedback of its past outputs
+//    and the identifier's of its predictions included).
+// 3. KeepIfBetter: an update is kept only when a cost measured on the plant
+//    (the orchestrator's closed-loop runs) is lower than the best so far.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "stabilizers/ann/free_run_training.h"
+#include "stabilizers/ann/narx_identifier.h"
+#include "stabilizers/ann/neural_controller.h"
+#include "stabilizers/lead_lag_pss.h"
+
+namespace stabnet::stabilizers::ann {
+
+struct ImitationReport {
+    LmResult lm;
+    std::size_t samples = 0;
+    // The controller run on its own past outputs against the CPSS on the
+    // held-out last 15 % of the samples: NRMSE of u.
+    double heldOutNrmse = 0.0;
+};
+
+// Fits `controller` (weights initialised by the caller) to the CPSS at the
+// records' sample time (= the controller's).
+ImitationReport imitateLeadLag(NeuralController& controller, const std::vector<Dataset>& records, const LeadLagPssParams& cpss,
+                               const LmSettings& lm);
+
+// u NRMSE of the controller (own past outputs fed back) against the CPSS on
+// the record's speed, samples [first, last).
+double imitationError(const NeuralController& controller, const Dataset& record, const LeadLagPssParams& cpss,
+                      std::size_t first, std::size_t last);
+
+struct HorizonSettings {
+    int horizon = 30;          // samples (at Ts); at least one swing period
+    double discount = 0.97;    // gamma
+    double effortWeight = 0.01;  // lambda
+    int startStride = 2;       // a start every this many samples in the segments
+    double startSpanS = 6.0;   // starts within this time from a segment's beginning
+    // A start is used only where the identifier, run free with the current
+    // controller from it, reproduces the record (made with that controller)
+    // over the horizon: rms speed error <= trustRatio x the record's rms
+    // speed deviation + trustFloorPu. Elsewhere the identifier is out of its
+    // depth, and the optimiser would tune the controller to the model's
+    // error rather than to the plant.
+    double trustRatio = 0.3;
+    double trustFloorPu = 2e-4;
+    LmSettings lm = [] {
+        LmSettings s;
+        s.maxEpochs = 8;
+        s.maxValidationFailures = 1000;  // no validation set: the plant decides (KeepIfBetter)
+        return s;
+    }();
+};
+
+// Closed-loop records of the plant at Ts (u: what the controller applied),
+// with the segments where starts may lie (after each disturbance is cleared).
+struct HorizonRecord {
+    Dataset data;
+    std::vector<Segment> segments;
+};
+
+struct HorizonReport {
+    LmResult lm;
+    std::size_t starts = 0, untrustedStarts = 0;
+    double costBefore = 0.0, costAfter = 0.0;  // J / starts, model-predicted
+};
+
+class HorizonTrainer {
+public:
+    HorizonTrainer(const NarxIdentifier& identifier, NeuralController& controller, HorizonSettings settings,
+                   std::vector<HorizonRecord> records);
+    std::size_t starts() const { return starts_.size(); }
+    std::size_t untrustedStarts() const { return untrusted_; }
+    // J at the controller's current weights; with jtj/jte not null, J'J and J'e.
+    double cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const;
+    // Levenberg-Marquardt from the current weights for settings.lm.maxEpochs.
+    HorizonReport train();
+
+private:
+    struct Start {
+        std::size_t record, sample;
+    };
+    const NarxIdentifier& ni_;
+    NeuralController& nc_;
+    HorizonSettings s_;
+    std::vector<HorizonRecord> records_;
+    std::vector<Start> starts_;
+    std::size_t untrusted_ = 0;
+    int history_ = 1;
+    // The predicted speed of a free run with the current controller from a start.
+    std::vector<double> rollout(const Start& s) const;
+};
+
+// The rule that training never makes the PSS worse than where it started:
+// an offered candidate replaces the best only with a finite, lower cost.
+class KeepIfBetter {
+public:
+    KeepIfBetter(Eigen::VectorXd start, double startCost);
+    bool offer(const Eigen::VectorXd& candidate, double cost);  // true: kept
+    const Eigen::VectorXd& best() const { return best_; }
+    double bestCost() const { return bestCost_; }
+    int accepted() const { return accepted_; }
+    int rejected() const { return rejected_; }
+
+private:
+    Eigen::VectorXd best_;
+    double bestCost_;
+    int accepted_ = 0, rejected_ = 0;
+};
+
+}  // namespace stabnet::stabilizers::ann
