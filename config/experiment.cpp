@@ -2,11 +2,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
 #include "common/text_file.h"
 #include "config/map_reader.h"
+#include "config/stabilizer_file.h"
 #include "config/stabilizer_yaml.h"
 
 namespace stabnet::config {
@@ -58,6 +61,39 @@ YAML::Node walk(YAML::Node root, const std::string& path, const std::string& whe
         }
     }
     return n;
+}
+
+analysis::Bounds readBounds(MapReader& b, const std::string& key, analysis::Bounds fallback) {
+    const auto n = b.optionalChild(key);
+    if (!n) return fallback;
+    if (!n->IsSequence() || n->size() != 2) b.failAt(key, "must be [lower, upper]");
+    try {
+        return {(*n)[0].as<double>(), (*n)[1].as<double>()};
+    } catch (const YAML::Exception&) {
+        b.failAt(key, "must be [lower, upper], two numbers");
+    }
+}
+
+// A cpss entry's tune section (the tuning phase's settings).
+CpssTuning readCpssTuning(MapReader& t) {
+    CpssTuning c;
+    c.from = t.text("from");
+    auto& s = c.settings;
+    s.minDampingRatio = t.number("min_damping", s.minDampingRatio);
+    const double evals = t.number("max_evaluations", s.maxEvaluations);
+    if (evals != std::floor(evals)) t.failAt("max_evaluations", "must be an integer");
+    s.maxEvaluations = static_cast<int>(std::clamp(evals, -1.0, 1e6));
+    if (auto bn = t.optionalChild("bounds")) {
+        MapReader b(*bn, t.field("bounds"), t.file());
+        s.gain = readBounds(b, "K", s.gain);
+        s.t1S = readBounds(b, "T1", s.t1S);
+        s.t2S = readBounds(b, "T2", s.t2S);
+        b.finish();
+    }
+    s.penaltyWeight = t.number("penalty_weight", s.penaltyWeight);
+    s.initialStepLog = t.number("initial_step", s.initialStepLog);
+    validateAt(t, [&] { s.validate(); });
+    return c;
 }
 
 }  // namespace
@@ -150,9 +186,23 @@ Experiment loadExperiment(const std::string& path) {
         for (std::size_t i = 0; i < ss.size(); ++i) {
             MapReader s(ss[i], v.field("stabilizers") + "[" + std::to_string(i + 1) + "]", path);
             StabilizerEntry e;
+            std::optional<CpssTuning> tune;
             e.kind = s.text("kind");
             e.name = s.text("name", e.kind);
-            if (e.kind == "cpss") {
+            if (e.kind == "cpss" && s.has("tune")) {
+                // Its parameters come from tune.from (resolved below), then the tuning phase.
+                for (const char* k : {"file", "K", "Tw", "T1", "T2", "T3", "T4", "VSmax", "VSmin"})
+                    if (s.has(k)) s.failAt(k, "a tuned entry takes its parameters from the entry named by tune.from");
+                MapReader t(s.child("tune"), s.field("tune"), path);
+                tune = readCpssTuning(t);
+                t.finish();
+            } else if (e.kind == "cpss" && s.has("file")) {
+                for (const char* k : {"K", "Tw", "T1", "T2", "T3", "T4", "VSmax", "VSmin"})
+                    if (s.has(k)) s.failAt(k, "the parameters are in the stabilizer file (file:), not beside it");
+                const std::string file = resolve(path, s.text("file"));
+                if (!fs::exists(file)) s.failAt("file", "no such file: " + file);
+                e.leadLag = loadCpssStabilizerFile(file).leadLag;
+            } else if (e.kind == "cpss") {
                 e.leadLag = readLeadLagPss(s);
             } else if (e.kind == "ann") {
                 e.variant = s.text("variant");
@@ -173,7 +223,28 @@ Experiment loadExperiment(const std::string& path) {
             for (const auto& other : x.stabilizers)
                 if (other.name == e.name) s.failAt("name", "'" + e.name + "' is listed twice");
             s.finish();
+            if (tune) x.cpssTunings[e.name] = *tune;
             x.stabilizers.push_back(e);
+        }
+        // A tuned entry starts from the cpss entry it names.
+        for (std::size_t i = 0; i < x.stabilizers.size(); ++i) {
+            StabilizerEntry& e = x.stabilizers[i];
+            const auto tune = x.cpssTunings.find(e.name);
+            if (tune == x.cpssTunings.end()) continue;
+            const std::string& wanted = tune->second.from;
+            const StabilizerEntry* from = nullptr;
+            for (const auto& o : x.stabilizers)
+                if (o.name == wanted && o.kind == "cpss" && !x.cpssTunings.count(o.name)) from = &o;
+            if (!from) {
+                std::string names;
+                for (const auto& o : x.stabilizers)
+                    if (o.kind == "cpss" && !x.cpssTunings.count(o.name)) names += (names.empty() ? "" : ", ") + o.name;
+                MapReader s(ss[i], v.field("stabilizers") + "[" + std::to_string(i + 1) + "]", path);
+                MapReader t(s.child("tune"), s.field("tune"), path);
+                t.failAt("from", "no cpss entry with its parameters named '" + wanted + "' (cpss entries: " +
+                                     (names.empty() ? "none" : names) + ")");
+            }
+            e.leadLag = from->leadLag;
         }
         v.finish();
     }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/cpss_tuning.h"
 #include "config/scenario.h"
 #include "stabilizers/ann/excitation.h"
 #include "stabilizers/ann/identifier_training.h"
@@ -24,11 +25,19 @@ struct ControllerVariant {
     stabilizers::ann::ControllerTrainingSettings training;
 };
 
+// A cpss entry the orchestrator tunes (its tuning phase) before validation:
+// K, T1, T2 from the entry named `from`, optimised on the experiment's
+// training scenarios (analysis/cpss_tuning.h).
+struct CpssTuning {
+    std::string from;  // a cpss entry with its parameters given (inline or in a file)
+    analysis::CpssTuningSettings settings;
+};
+
 // One entry of the comparison.
 struct StabilizerEntry {
     std::string name;   // column in the report
     std::string kind;   // none, cpss, ann
-    std::optional<control::LeadLagPssParams> leadLag;  // cpss; the fallback for ann
+    std::optional<control::LeadLagPssParams> leadLag;  // cpss; the fallback for ann; a tuned entry: its start until tuned
     std::string variant;  // ann: which controller variant
     stabilizers::ann::AssuranceSettings assurance;
 
@@ -57,6 +66,7 @@ struct Experiment {
     std::vector<ControllerVariant> variants;
     std::vector<std::string> validationScenarios;
     std::vector<StabilizerEntry> stabilizers;
+    std::map<std::string, CpssTuning> cpssTunings;  // by entry name: the cpss entries with a tune section
     std::vector<std::uint64_t> seeds = {1, 2, 3};
     std::vector<SweepPoint> points = {SweepPoint{}};
     std::string text;  // the file as read

@@ -1,10 +1,15 @@
 #include "config/sampled_modal.h"
 
+#include <optional>
+
 #include "stabilizers/registry.h"
 
 namespace stabnet::config {
 
-plant::SampledModalResult analyseSampledStabilizer(const Scenario& s, const std::string& kind) {
+namespace {
+
+// The checks and the stabilizer's model; the plant linearised here unless given.
+plant::SampledModalResult analyse(const Scenario& s, const std::string& kind, const plant::LinearPlant* linearised) {
     auto fail = [&](const std::string& field, const std::string& why) {
         throw ScenarioError(s.sourceFile + ": " + field + ": " + why);
     };
@@ -30,8 +35,24 @@ plant::SampledModalResult analyseSampledStabilizer(const Scenario& s, const std:
         fail("cosim.stabilizer", e.what());
     }
     if (!controller) fail("cosim.stabilizer.kind", "kind '" + kind + "' has no small-signal model");
+    if (linearised) return plant::analyseSampledModes(*linearised, *controller, h, s.cosim.computationDelaySteps);
+    return plant::analyseSampledModes(lineariseScenarioPlant(s), *controller, h, s.cosim.computationDelaySteps);
+}
+
+}  // namespace
+
+plant::LinearPlant lineariseScenarioPlant(const Scenario& s) {
     auto plant = buildPlant(s);
-    return plant::analyseSampledModes(plant::linearisePlant(*plant), *controller, h, s.cosim.computationDelaySteps);
+    return plant::linearisePlant(*plant);
+}
+
+plant::SampledModalResult analyseSampledStabilizer(const Scenario& s, const std::string& kind) {
+    return analyse(s, kind, nullptr);
+}
+
+plant::SampledModalResult analyseSampledStabilizer(const Scenario& s, const std::string& kind,
+                                                   const plant::LinearPlant& linearised) {
+    return analyse(s, kind, &linearised);
 }
 
 }  // namespace stabnet::config

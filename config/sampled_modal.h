@@ -16,5 +16,11 @@ namespace stabnet::config {
 // the file and the field: an embedded PSS (pss.model), no such
 // cosim.stabilizer section, a kind without a small-signal model.
 plant::SampledModalResult analyseSampledStabilizer(const Scenario& s, const std::string& kind);
+// The same with the plant linearised already (lineariseScenarioPlant(s)):
+// the linearisation does not depend on the stabilizer, so a search over a
+// stabilizer's parameters (orchestrator/cpss_tuning.h) does it once.
+plant::SampledModalResult analyseSampledStabilizer(const Scenario& s, const std::string& kind,
+                                                   const plant::LinearPlant& linearised);
+plant::LinearPlant lineariseScenarioPlant(const Scenario& s);
 
 }  // namespace stabnet::config

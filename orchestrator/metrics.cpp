@@ -131,4 +131,15 @@ RunMetrics computeMetrics(const RunTrace& tr, const MetricsSettings& s) {
     return m;
 }
 
+MetricsSettings metricsSettingsFor(const config::Scenario& sc, double upssLimitPu) {
+    MetricsSettings ms;
+    for (const auto& e : sc.events)
+        if (e.type != plant::Event::Type::ClearFault &&
+            (ms.disturbanceTimesS.empty() || e.tS > ms.disturbanceTimesS.back() + 1e-9))
+            ms.disturbanceTimesS.push_back(e.tS);
+    ms.windowStartS = ms.disturbanceTimesS.empty() ? 0.0 : ms.disturbanceTimesS.front();
+    ms.upssLimitPu = upssLimitPu;
+    return ms;
+}
+
 }  // namespace stabnet::orchestrator

@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "config/scenario.h"
+
 namespace stabnet::orchestrator {
 
 struct RunTrace {
@@ -51,6 +53,10 @@ struct RunMetrics {
 };
 
 RunMetrics computeMetrics(const RunTrace& trace, const MetricsSettings& settings);
+
+// The settings for a run of `scenario`: its disturbances (every event but a
+// fault's clearing, simultaneous ones once), the window from the first.
+MetricsSettings metricsSettingsFor(const config::Scenario& scenario, double upssLimitPu);
 
 // Settling of |x| into `fraction` of its peak since index `from`, up to index `to`
 // (exclusive); NaN if not settled. Exposed for the tests.

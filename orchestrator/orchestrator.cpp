@@ -7,6 +7,7 @@
 #include "orchestrator/dds_transport.h"
 #include "orchestrator/direct_transport.h"
 #include "orchestrator/pipeline.h"
+#include "common/ids.h"
 
 namespace stabnet::orchestrator {
 
@@ -35,6 +36,19 @@ std::unique_ptr<Transport> makeTransport(const config::Experiment& x, const Orch
 
 }  // namespace
 
+CpssTuningOutcome tuneCpss(const config::Experiment& x, const config::StabilizerEntry& entry, const config::CpssTuning& tuning,
+                           const OrchestratorOptions& o,
+                           const ProgressSink& progress,
+                           const std::function<void(const analysis::CpssEvaluation&, int index)>& onEvaluation) {
+    std::unique_ptr<Transport> transport;
+    if (o.mode == OrchestratorOptions::Mode::Direct) transport = std::make_unique<DirectTransport>(o.jobs);
+    else transport = std::make_unique<DdsTransport>(o, std::vector<std::string>{"cpss"}, std::vector<std::string>{"cpss"}, progress);
+    CpssTuningOutcome out = tuneCpssOnTransport(*transport, entry, tuning, x.trainingScenarios, {config::SweepPoint{}},
+                                                boundedId(x.name + "__" + entry.name, 40), onEvaluation);
+    transport->finish();
+    return out;
+}
+
 OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOptions& o, const ProgressSink& progress) {
     OrchestratorResult result;
     const fs::path dir(o.runDir);
@@ -44,7 +58,7 @@ OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOp
     const PipelineContext ctx{x, *transport, dir, progress, result};
 
     ReportData report;
-    report.experiment = &x;
+    report.experiment = &x;  // the tuned entries' parameters: below, once tuned
     report.runDir = o.runDir;
     for (const std::uint64_t seed : x.seeds) {
         SeedArtifacts& art = report.seeds.emplace_back();
@@ -60,10 +74,21 @@ OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOp
             runOrReuse(controller, ctx);
         }
     }
-    ValidationPhase validation(ctx, report.seeds);
-    runOrReuse(validation, ctx);
+    // The tuned CPSS baselines; validation runs them with the tuned parameters.
+    config::Experiment validated = x;
+    for (auto& e : validated.stabilizers) {
+        const auto t = x.cpssTunings.find(e.name);
+        if (t == x.cpssTunings.end()) continue;
+        CpssTuningPhase tuning(ctx, e, t->second);
+        runOrReuse(tuning, ctx);
+        e.leadLag = tuning.tuned();
+    }
+    const PipelineContext validationCtx{validated, *transport, dir, progress, result};
+    ValidationPhase validation(validationCtx, report.seeds);
+    runOrReuse(validation, validationCtx);
     transport->finish();  // the services it started stop here; their first error is thrown
     report.runs = std::move(validation.records());
+    report.experiment = &validated;
     result.runs = static_cast<int>(report.runs.size());
 
     ctx.say("report", "metrics, figures, report");

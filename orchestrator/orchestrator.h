@@ -24,6 +24,7 @@
 #include <string>
 
 #include "config/experiment.h"
+#include "orchestrator/cpss_tuning.h"
 #include "services/dds/participant.h"
 
 namespace stabnet::orchestrator {
@@ -53,5 +54,13 @@ struct OrchestratorResult {
 using ProgressSink = std::function<void(const std::string& phase, const std::string& detail, double fraction)>;
 
 OrchestratorResult orchestrate(const config::Experiment& experiment, const OrchestratorOptions& options, const ProgressSink& progress);
+
+// The tuning phase's work alone (`stabnet tune-cpss`): `entry` (a cpss entry,
+// its parameters the start) tuned with `tuning`'s settings on the experiment's training scenarios at their
+// own operating points, on a transport of options.mode (direct, or embedded
+// / external services of kind cpss).
+CpssTuningOutcome tuneCpss(const config::Experiment& experiment, const config::StabilizerEntry& entry,
+                           const config::CpssTuning& tuning, const OrchestratorOptions& options, const ProgressSink& progress,
+                           const std::function<void(const analysis::CpssEvaluation&, int index)>& onEvaluation = {});
 
 }  // namespace stabnet::orchestrator

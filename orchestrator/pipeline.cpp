@@ -9,6 +9,7 @@
 
 #include "common/ids.h"
 #include "common/text_file.h"
+#include "config/stabilizer_file.h"
 #include "orchestrator/phases.h"
 #include "plant/trace_csv.h"
 #include "stabilizers/ann/dataset_csv.h"
@@ -205,16 +206,60 @@ void ControllerPhase::run() {
     art_.variants.push_back(va_);
 }
 
-// 4. Closed-loop validation: a work queue of runs ---------------------------
+// 4. The tuned CPSS baseline --------------------------------------------------
+
+CpssTuningPhase::CpssTuningPhase(const PipelineContext& ctx, const config::StabilizerEntry& entry, const config::CpssTuning& tuning)
+    : ctx_(ctx), entry_(entry), tuning_(tuning) {
+    if (!entry.leadLag) throw std::invalid_argument("cpss tuning: entry '" + entry.name + "' has no parameters to start from");
+    std::vector<std::string> parts;
+    for (const auto& f : ctx.experiment.trainingScenarios) parts.push_back(f + "\n" + readTextFile(f));
+    const control::LeadLagPssParams& p = *entry.leadLag;
+    for (double v : {p.gain, p.tWashoutS, p.t1S, p.t2S, p.t3S, p.t4S, p.vsMaxPu, p.vsMinPu}) parts.push_back(fmt(v));
+    const analysis::CpssTuningSettings& t = tuning.settings;
+    for (double v : {t.minDampingRatio, t.gain.lower, t.gain.upper, t.t1S.lower, t.t1S.upper, t.t2S.lower, t.t2S.upper,
+                     t.penaltyWeight, t.initialStepLog})
+        parts.push_back(fmt(v));
+    parts.push_back(std::to_string(t.maxEvaluations));
+    key_ = keyOf(parts);
+}
+
+std::string CpssTuningPhase::filePath() const { return (ctx_.runDir / (entry_.name + ".yaml")).string(); }
+std::string CpssTuningPhase::markerPath() const { return (ctx_.runDir / ("." + entry_.name + ".tuning.done")).string(); }
+bool CpssTuningPhase::outputsPresent() const { return fs::exists(filePath()); }
+
+void CpssTuningPhase::reuse() {
+    ctx_.say("cpss tuning", entry_.name + ": tuned in an earlier run, loaded");
+    tuned_ = config::loadCpssStabilizerFile(filePath()).leadLag;  // a corrupt file stops here with its path and field
+}
+
+void CpssTuningPhase::run() {
+    const config::Experiment& x = ctx_.experiment;
+    const int budget = tuning_.settings.maxEvaluations;
+    ctx_.say("cpss tuning", entry_.name + ": from " + tuning_.from + " on " + std::to_string(x.trainingScenarios.size()) +
+                                " training scenario(s) " + ctx_.transport.where());
+    const CpssTuningOutcome o = tuneCpssOnTransport(
+        ctx_.transport, entry_, tuning_, x.trainingScenarios, {config::SweepPoint{}}, boundedId(x.name + "__" + entry_.name, 40),
+        [&](const analysis::CpssEvaluation& e, int i) {
+            char line[200];
+            std::snprintf(line, sizeof line, "%s evaluation %d: K %.4g T1 %.4g T2 %.4g: ITAE %.4g, min damping %.4f%s",
+                          entry_.name.c_str(), i + 1, e.params.gain, e.params.t1S, e.params.t2S, e.candidate.cost,
+                          e.candidate.minDampingRatio, e.feasible ? "" : " (infeasible)");
+            ctx_.say("cpss tuning", line, static_cast<double>(i + 1) / budget);
+        });
+    tuned_ = o.result.best.params;
+    std::ofstream(filePath()) << config::cpssStabilizerFileText(tuned_, tuningRecord(o, tuning_));
+    char line[240];
+    std::snprintf(line, sizeof line, "%s: K %.4g T1 %.4g T2 %.4g, ITAE %.4g -> %.4g, min damping %.4f -> %.4f, %zu evaluations, %.1f s%s",
+                  entry_.name.c_str(), tuned_.gain, tuned_.t1S, tuned_.t2S, o.result.start.candidate.cost,
+                  o.result.best.candidate.cost, o.result.start.candidate.minDampingRatio,
+                  o.result.best.candidate.minDampingRatio, o.result.evaluations.size(), o.wallS,
+                  o.result.best.feasible ? "" : " (NO FEASIBLE POINT FOUND)");
+    ctx_.say("cpss tuning", line);
+}
+
+// 5. Closed-loop validation: a work queue of runs ---------------------------
 
 namespace {
-
-std::vector<double> disturbanceTimes(const config::Scenario& sc) {
-    std::vector<double> t;
-    for (const auto& e : sc.events)
-        if (e.type != plant::Event::Type::ClearFault && (t.empty() || e.tS > t.back() + 1e-9)) t.push_back(e.tS);
-    return t;
-}
 
 double limitOf(const config::StabilizerEntry& e, double annLimit) {
     if (e.kind == "cpss") return std::max(std::abs(e.leadLag->vsMaxPu), std::abs(e.leadLag->vsMinPu));
@@ -293,11 +338,7 @@ void ValidationPhase::run() {
                     throw std::runtime_error("run " + job.record.name + " (" + job.record.via + ") recorded " +
                                              std::to_string(tr.tS.size()) + " states: " + job.record.outcome + ", " +
                                              job.record.reason);
-                MetricsSettings ms;
-                ms.disturbanceTimesS = disturbanceTimes(job.scenario);
-                ms.windowStartS = ms.disturbanceTimesS.empty() ? 0.0 : ms.disturbanceTimesS.front();
-                ms.upssLimitPu = job.record.upssLimitPu;
-                job.record.metrics = computeMetrics(tr, ms);
+                job.record.metrics = computeMetrics(tr, metricsSettingsFor(job.scenario, job.record.upssLimitPu));
                 job.record.tracePath = csvPath;
             } catch (...) {
                 std::lock_guard<std::mutex> lock(mu);

@@ -5,6 +5,9 @@
 //   IdentifierPhase       the NARX identifier trained (LM) on that record and
 //                         checked on the first validation scenario
 //   ControllerPhase       the neural controller trained online, per variant
+//   CpssTuningPhase       a cpss entry with a tune section: K, T1, T2
+//                         optimised on the training scenarios (the tuned
+//                         CPSS baseline, orchestrator/cpss_tuning.h)
 //   ValidationPhase       every operating point x scenario x stabilizer
 //                         (neural ones once per seed), a work queue over the
 //                         transport's workers
@@ -19,6 +22,7 @@
 #include <vector>
 
 #include "config/experiment.h"
+#include "orchestrator/cpss_tuning.h"
 #include "orchestrator/orchestrator.h"
 #include "orchestrator/report.h"
 #include "orchestrator/transport.h"
@@ -113,6 +117,30 @@ private:
     std::filesystem::path dir_;
     std::string key_;
     VariantArtifacts va_;
+};
+
+// Tunes one cpss entry with a tune section on the experiment's training
+// scenarios at their own operating points; writes <entry name>.yaml (a
+// stabilizer file, config/stabilizer_file.h) into the run directory. Its key:
+// the training files' text, the start parameters and the tune settings.
+class CpssTuningPhase : public Phase {
+public:
+    CpssTuningPhase(const PipelineContext& ctx, const config::StabilizerEntry& entry, const config::CpssTuning& tuning);
+    std::string label() const override { return "cpss tuning " + entry_.name; }
+    std::string markerPath() const override;
+    std::string settingsKey() const override { return key_; }
+    bool outputsPresent() const override;
+    void reuse() override;
+    void run() override;
+    const control::LeadLagPssParams& tuned() const { return tuned_; }
+    std::string filePath() const;
+
+private:
+    const PipelineContext& ctx_;
+    const config::StabilizerEntry& entry_;
+    const config::CpssTuning& tuning_;
+    std::string key_;
+    control::LeadLagPssParams tuned_;
 };
 
 class ValidationPhase : public Phase {

@@ -28,6 +28,7 @@ validation:
   stabilizers:
     - {name: none, kind: none}
     - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, T3: 0, T4: 0, VSmax: 0.1, VSmin: -0.1}
+    - {name: cpss_tuned, kind: cpss, tune: {from: cpss, min_damping: 0.1, max_evaluations: 60}}   # K, T1, T2 tuned on controller.training
     - {name: neural_1step, kind: ann, variant: neural_1step}
     - {name: neural_n30, kind: ann, variant: neural_n30}
 
