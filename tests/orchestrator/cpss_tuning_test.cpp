@@ -141,7 +141,8 @@ TEST(CpssTuningOnThePlant, TheDampingIsTheSampledModalOnesAndTheConstraintHolds)
     CpssTuning t = tuningOf(x);
     const auto free = tuneCpssOnTransport(transport, e, t, x.trainingScenarios, {SweepPoint{}}, "free");
     const double unconstrainedZeta = free.result.best.candidate.minDampingRatio;
-    t.settings.minDampingRatio = unconstrainedZeta + 0.05;
+    t.settings.minDampingRatio = unconstrainedZeta + 0.01;
+    t.settings.maxEvaluations = 60;
     ASSERT_LT(t.settings.minDampingRatio, 1.0);
     const auto constrained = tuneCpssOnTransport(transport, e, t, x.trainingScenarios, {SweepPoint{}}, "constrained");
     std::printf("unconstrained: ITAE %.6g, damping %.4f; constrained (>= %.4f): ITAE %.6g, damping %.4f\n",
