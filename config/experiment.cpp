@@ -20,7 +20,9 @@ std::string resolve(const std::string& base, const std::string& p) {
     return path.is_absolute() ? p : (fs::path(base).parent_path() / path).lexically_normal().string();
 }
 
-std::vector<std::string> fileList(MapReader& r, const std::string& key, const std::string& file) {
+// `marks`, when given, gets where each item is in the file (for errors found later).
+std::vector<std::string> fileList(MapReader& r, const std::string& key, const std::string& file,
+                                  std::vector<YAML::Mark>* marks = nullptr) {
     const YAML::Node n = r.child(key);
     if (!n.IsSequence() || n.size() == 0) r.failAt(key, "must be a non-empty list of scenario files");
     std::vector<std::string> out;
@@ -29,8 +31,16 @@ std::vector<std::string> fileList(MapReader& r, const std::string& key, const st
         const std::string p = resolve(file, item.as<std::string>());
         if (!fs::exists(p)) r.fail(item.Mark(), r.field(key), "no such file: " + p);
         out.push_back(p);
+        if (marks) marks->push_back(item.Mark());
     }
     return out;
+}
+
+// The same file under two spellings (a/../b.yaml, a symbolic link) counts as the same.
+bool sameFile(const std::string& a, const std::string& b) {
+    std::error_code ec;
+    const bool same = fs::equivalent(a, b, ec);
+    return ec ? fs::path(a).lexically_normal() == fs::path(b).lexically_normal() : same;
 }
 
 // Walks a dotted path ("network.circuits.1.X") to the node it names.
@@ -144,7 +154,32 @@ Experiment loadExperiment(const std::string& path) {
     }
     {
         MapReader v(top.child("validation"), "validation", path);
-        x.validationScenarios = fileList(v, "scenarios", path);
+        std::vector<YAML::Mark> studyMarks, heldOutMarks;
+        x.validationScenarios = fileList(v, "scenarios", path, &studyMarks);
+        if (v.has("held_out")) x.heldOutScenarios = fileList(v, "held_out", path, &heldOutMarks);
+        // Training set and test set are disjoint: no file validates what it trained.
+        auto checkDisjoint = [&](const std::vector<std::string>& files, const std::vector<YAML::Mark>& marks,
+                                 const std::string& field) {
+            for (std::size_t i = 0; i < files.size(); ++i) {
+                auto clash = [&](const std::string& other, const std::string& otherField, const std::string& use) {
+                    if (sameFile(files[i], other))
+                        v.fail(marks[i], v.field(field),
+                               fs::path(files[i]).filename().string() + " (" + files[i] + ") is also " + use + " (" +
+                                   otherField + "): a validation case must not be one the networks were " +
+                                   "trained or identified on");
+                };
+                clash(x.identificationScenario, "identification.scenario", "the identification scenario");
+                for (const auto& t : x.trainingScenarios) clash(t, "controller.training", "a training scenario");
+            }
+        };
+        checkDisjoint(x.validationScenarios, studyMarks, "scenarios");
+        checkDisjoint(x.heldOutScenarios, heldOutMarks, "held_out");
+        for (std::size_t i = 0; i < x.heldOutScenarios.size(); ++i)
+            for (const auto& s : x.validationScenarios)
+                if (sameFile(x.heldOutScenarios[i], s))
+                    v.fail(heldOutMarks[i], v.field("held_out"),
+                           fs::path(s).filename().string() + " (" + s + ") is also listed in validation.scenarios: a case " +
+                               "is either one of the study's or held out, not both");
         const YAML::Node ss = v.child("stabilizers");
         if (!ss.IsSequence() || ss.size() == 0) v.failAt("stabilizers", "must list the stabilizers to compare");
         for (std::size_t i = 0; i < ss.size(); ++i) {
@@ -176,6 +211,17 @@ Experiment loadExperiment(const std::string& path) {
             x.stabilizers.push_back(e);
         }
         v.finish();
+    }
+    if (auto rep = top.optionalChild("report")) {
+        MapReader r(*rep, "report", path);
+        x.report.baseline = r.text("baseline", "");
+        x.report.tunedBaseline = r.text("tuned_baseline", "");
+        x.report.candidate = r.text("candidate", "");
+        x.report.settlingRatioMax = r.number("settling_ratio_max", x.report.settlingRatioMax);
+        x.report.itaeRatioMax = r.number("itae_ratio_max", x.report.itaeRatioMax);
+        if (!(x.report.settlingRatioMax > 0.0)) r.failAt("settling_ratio_max", "must be > 0");
+        if (!(x.report.itaeRatioMax > 0.0)) r.failAt("itae_ratio_max", "must be > 0");
+        r.finish();
     }
     if (top.has("seeds")) {
         const YAML::Node s = top.child("seeds");
@@ -235,8 +281,10 @@ Experiment loadExperiment(const std::string& path) {
     }
     top.finish();
     // Every operating point must apply to the files (a misspelt path fails now, not mid-run).
-    for (const auto& p : x.points)
+    for (const auto& p : x.points) {
         for (const auto& f : x.validationScenarios) composeScenario(f, p, "check");
+        for (const auto& f : x.heldOutScenarios) composeScenario(f, p, "check");
+    }
     return x;
 }
 

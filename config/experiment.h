@@ -45,6 +45,18 @@ struct SweepPoint {
     std::map<std::string, double> set;
 };
 
+// What the report compares (the `report` section; every entry optional: an
+// empty name, or a name that is not among the validation stabilizers, gives
+// no column). The thresholds are the targets the candidate is checked
+// against (docs/EXPERIMENTS.md).
+struct ReportSettings {
+    std::string baseline;        // the reference CPSS (Kundur's settings)
+    std::string tunedBaseline;   // the CPSS tuned on the training data
+    std::string candidate;       // the stabilizer the targets table is about
+    double settlingRatioMax = 0.6;  // candidate / baseline, settling into 2 %, each study scenario, every seed
+    double itaeRatioMax = 0.5;      // candidate / baseline, ITAE, each study scenario, every seed
+};
+
 struct Experiment {
     std::string sourceFile;
     std::string name, description;
@@ -55,14 +67,22 @@ struct Experiment {
     int episodes = 3;
     double upssLimitPu = 0.1;
     std::vector<ControllerVariant> variants;
-    std::vector<std::string> validationScenarios;
+    std::vector<std::string> validationScenarios;  // the study's disturbances (validation.scenarios)
+    std::vector<std::string> heldOutScenarios;     // held-out cases (validation.held_out), none used in training
     std::vector<StabilizerEntry> stabilizers;
+    ReportSettings report;
     std::vector<std::uint64_t> seeds = {1, 2, 3};
     std::vector<SweepPoint> points = {SweepPoint{}};
     std::string text;  // the file as read
 };
 
-// Throws ScenarioError naming file, line and field.
+// A validation file's role, as the report and metrics.json name it.
+inline constexpr const char* kRoleStudy = "study";
+inline constexpr const char* kRoleHeldOut = "held_out";
+
+// Throws ScenarioError naming file, line and field; also when a validation
+// or held-out file is a training or identification file, or is listed both
+// as a study scenario and as a held-out case.
 Experiment loadExperiment(const std::string& path);
 // Whether a YAML file is an experiment (has a top-level `experiment` key).
 bool isExperimentFile(const std::string& path);

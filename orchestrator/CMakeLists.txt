@@ -1,6 +1,6 @@
 # The phases' building blocks, the metrics and the report, and the
 # in-process transport: no DDS (the command line's identify / train-* use them).
-add_library(stabnet_phases phases.cpp direct_transport.cpp metrics.cpp report.cpp)
+add_library(stabnet_phases phases.cpp direct_transport.cpp metrics.cpp report.cpp comparison.cpp damping.cpp)
 target_include_directories(stabnet_phases PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stabnet_phases PUBLIC stabnet_lockstep stabnet_stabilizers stabnet_analysis PRIVATE stabnet_warnings yaml-cpp)
 # The versions the report states.

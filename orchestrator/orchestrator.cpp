@@ -6,6 +6,7 @@
 
 #include "orchestrator/dds_transport.h"
 #include "orchestrator/direct_transport.h"
+#include "orchestrator/damping.h"
 #include "orchestrator/pipeline.h"
 
 namespace stabnet::orchestrator {
@@ -66,7 +67,8 @@ OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOp
     report.runs = std::move(validation.records());
     result.runs = static_cast<int>(report.runs.size());
 
-    ctx.say("report", "metrics, figures, report");
+    ctx.say("report", "closed-loop damping, metrics, figures, report");
+    report.damping = closedLoopDamping(x, report.seeds);
     writeReport(report, o.figures, result.metricsJson, result.reportMarkdown, result.reportHtml);
     return result;
 }

@@ -238,15 +238,20 @@ void ValidationPhase::run() {
             modelIds[{art.seed, va.name}] =
                 ctx_.transport.publishModel(x.name + "/seed" + seedText(art.seed) + "/" + va.name, va.modelDir);
 
+    // The study's disturbances, then the held-out cases, each run marked with its role.
+    std::vector<std::pair<std::string, const char*>> files;
+    for (const auto& f : x.validationScenarios) files.emplace_back(f, config::kRoleStudy);
+    for (const auto& f : x.heldOutScenarios) files.emplace_back(f, config::kRoleHeldOut);
     std::vector<ValidationJob> jobs;
     for (const auto& point : x.points)
-        for (const auto& file : x.validationScenarios)
+        for (const auto& [file, role] : files)
             for (const auto& st : x.stabilizers) {
                 const std::string base = fs::path(file).stem().string();
                 auto add = [&](std::uint64_t seed, const std::string& modelDir, const std::string& modelId) {
                     RunRecord r;
                     r.point = point.label;
                     r.scenario = base;
+                    r.role = role;
                     r.stabilizer = st.name;
                     r.kind = st.kind;
                     r.seed = seed;

@@ -1,14 +1,18 @@
 #include "orchestrator/report.h"
 
+#include "orchestrator/comparison.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <limits>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 namespace stabnet::orchestrator {
 
@@ -141,6 +145,234 @@ std::string whereTheRunsRan(const std::vector<RunRecord>& runs) {
     return "Where the closed-loop runs ran, from their records: " + s + ".";
 }
 
+
+using Rows = std::vector<std::vector<std::string>>;
+
+json orNullJ(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// "0.83 (0.71-0.95)"; the seeds without a ratio and why.
+std::string ratioCell(const RatioStat& s) {
+    std::string t;
+    if (s.values.empty()) t = "—";
+    else if (s.values.size() == 1) t = num(s.mean()) + (s.seeds.size() > 1 || s.seeds.front() ? " (1 seed)" : "");
+    else t = num(s.mean()) + " (" + num(s.min()) + "–" + num(s.max()) + ")";
+    if (!s.undefined.empty()) {
+        t += "; " + std::to_string(s.undefined.size()) + "/" + std::to_string(s.seeds.size()) + " without a ratio:";
+        for (const auto& u : s.undefined) t += " " + u + ";";
+        t.pop_back();
+    }
+    return t;
+}
+
+json ratioJson(const RatioStat& s) {
+    json v = json::array();
+    for (std::size_t i = 0; i < s.values.size(); ++i) v.push_back({{"seed", s.definedSeeds[i]}, {"ratio", s.values[i]}});
+    return {{"mean", orNullJ(s.mean())}, {"min", orNullJ(s.min())}, {"max", orNullJ(s.max())}, {"per_seed", v},
+            {"undefined", s.undefined}};
+}
+
+bool hasRunsOf(const std::vector<RunRecord>& runs, const std::string& name) {
+    if (name.empty()) return false;
+    for (const auto& r : runs)
+        if (r.stabilizer == name) return true;
+    return false;
+}
+
+// The comparison sections (ratios, held-out ITAE, synchronism and hand-overs,
+// targets, closed-loop damping); returns them as metrics.json's "comparison".
+json writeComparison(const config::Experiment& x, const ReportData& d,
+                     const std::function<void(const std::string&, int)>& heading,
+                     const std::function<void(const std::string&)>& para, const std::function<void(Rows)>& table) {
+    const config::ReportSettings& rs = x.report;
+    json out = {{"settings", {{"baseline", rs.baseline}, {"tuned_baseline", rs.tunedBaseline}, {"candidate", rs.candidate},
+                              {"settling_ratio_max", rs.settlingRatioMax}, {"itae_ratio_max", rs.itaeRatioMax}}}};
+    const bool manyPoints = x.points.size() > 1;
+    heading("Comparison with the baselines", 2);
+    {
+        std::string s;
+        for (const auto& [key, name] : {std::pair<std::string, std::string>{"baseline", rs.baseline},
+                                        {"tuned_baseline", rs.tunedBaseline}, {"candidate", rs.candidate}}) {
+            s += (s.empty() ? "" : "; ") + std::string("report.") + key + ": ";
+            if (name.empty()) s += "not set (no column)";
+            else if (!hasRunsOf(d.runs, name)) s += "'" + name + "', which has no validation runs (no column)";
+            else s += name;
+        }
+        para("From the experiment file: " + s + ".");
+    }
+    // Ratios per study scenario.
+    std::vector<std::string> refs;
+    for (const auto& r : {rs.baseline, rs.tunedBaseline})
+        if (hasRunsOf(d.runs, r) && std::find(refs.begin(), refs.end(), r) == refs.end()) refs.push_back(r);
+    json ratiosJ = json::array();
+    if (!refs.empty()) {
+        heading("Ratios on the study's scenarios", 3);
+        Rows rows = {{"stabilizer", "scenario"}};
+        if (manyPoints) rows[0].insert(rows[0].begin() + 1, "operating point");
+        for (const auto& ref : refs) {
+            rows[0].push_back("settling 2 % / " + ref);
+            rows[0].push_back("ITAE / " + ref);
+        }
+        std::vector<std::vector<RatioRow>> byRef;
+        for (const auto& ref : refs) byRef.push_back(ratioRows(x, d.runs, ref));
+        for (std::size_t i = 0; i < byRef.front().size(); ++i) {
+            const RatioRow& first = byRef.front()[i];
+            std::vector<std::string> row = {first.stabilizer, first.scenario};
+            if (manyPoints) row.insert(row.begin() + 1, first.point);
+            for (const auto& rowsOfRef : byRef) {
+                const RatioRow* m = nullptr;
+                for (const auto& r : rowsOfRef)
+                    if (r.point == first.point && r.scenario == first.scenario && r.stabilizer == first.stabilizer) m = &r;
+                row.push_back(m ? ratioCell(m->settling2) : "—");
+                row.push_back(m ? ratioCell(m->itae) : "—");
+                if (m)
+                    ratiosJ.push_back({{"point", m->point}, {"scenario", m->scenario}, {"stabilizer", m->stabilizer},
+                                       {"reference", m->reference}, {"settling_2pct", ratioJson(m->settling2)},
+                                       {"itae", ratioJson(m->itae)}});
+            }
+            rows.push_back(row);
+        }
+        if (rows.size() > 1) {
+            table(rows);
+            para("Each neural variant's value over the reference's in the same scenario, per seed (settling into 2 % after "
+                 "the last disturbance; ITAE from the first): the mean over the seeds and, in brackets, the lowest and the "
+                 "highest. Below 1 is better than the reference. A seed whose run or whose reference's run is not stable, or "
+                 "does not settle, has no ratio and is listed.");
+        } else {
+            para("No neural variant has runs on the study's scenarios: no ratios.");
+        }
+    }
+    out["ratios"] = ratiosJ;
+    // Held-out ITAE.
+    json heldJ = json::array();
+    const auto held = heldOutItae(x, d.runs);
+    if (!held.empty()) {
+        heading("Mean ITAE over the held-out cases", 3);
+        Rows rows = {{"stabilizer", "held-out cases", "mean ITAE (pu s²)", "lowest–highest over seeds", "seeds without a mean"}};
+        for (const auto& h : held) {
+            double lo = NAN, hi = NAN;
+            std::string missing;
+            json per = json::array();
+            for (std::size_t i = 0; i < h.seeds.size(); ++i) {
+                const double v = h.meanItae[i];
+                per.push_back({{"seed", h.seeds[i]}, {"mean_itae_pus2", orNullJ(v)}, {"why", h.why[i]}});
+                if (std::isfinite(v)) {
+                    lo = std::isfinite(lo) ? std::min(lo, v) : v;
+                    hi = std::isfinite(hi) ? std::max(hi, v) : v;
+                } else {
+                    missing += (missing.empty() ? "" : "; ") + (h.seeds[i] ? "seed " + std::to_string(h.seeds[i]) : std::string("run")) +
+                               ": " + h.why[i];
+                }
+            }
+            rows.push_back({h.stabilizer, std::to_string(h.cases), num(h.mean(), 3, "—"),
+                            h.seeds.size() > 1 && std::isfinite(lo) ? num(lo) + "–" + num(hi) : "—", missing.empty() ? "—" : missing});
+            heldJ.push_back({{"stabilizer", h.stabilizer}, {"cases", h.cases}, {"mean_itae_pus2", orNullJ(h.mean())}, {"per_seed", per}});
+        }
+        table(rows);
+        para("Per seed, the mean of the ITAE over the held-out cases (every operating point); a seed with a run that is not "
+             "stable has no mean. The column is the mean over the seeds that have one.");
+    }
+    out["held_out_itae"] = heldJ;
+    // Synchronism and hand-overs per stabilizer and scenario.
+    {
+        heading("Loss of synchronism and supervisor hand-overs", 3);
+        std::vector<std::tuple<std::string, std::string, std::string>> cases;  // point, scenario, role
+        for (const auto& r : d.runs)
+            if (std::find(cases.begin(), cases.end(), std::make_tuple(r.point, r.scenario, r.role)) == cases.end())
+                cases.emplace_back(r.point, r.scenario, r.role);
+        Rows rows = {{"stabilizer"}};
+        for (const auto& [p, s, role] : cases)
+            rows[0].push_back(s + (manyPoints ? " at " + p : "") + (role == config::kRoleHeldOut ? " (held out)" : ""));
+        json lj = json::array();
+        for (const auto& st : x.stabilizers) {
+            std::vector<std::string> row = {st.name};
+            bool any = false;
+            for (const auto& [p, s, role] : cases) {
+                int n = 0, lost = 0, handed = 0, events = 0;
+                for (const auto& r : d.runs)
+                    if (r.point == p && r.scenario == s && r.stabilizer == st.name) {
+                        ++n;
+                        lost += r.outcome != "stable";
+                        handed += !r.events.empty();
+                        events += static_cast<int>(r.events.size());
+                    }
+                any = any || n > 0;
+                row.push_back(n == 0 ? "—" : std::to_string(lost) + "/" + std::to_string(n) + " lost, " + std::to_string(handed) +
+                                                  "/" + std::to_string(n) + " handed over");
+                if (n) lj.push_back({{"stabilizer", st.name}, {"point", p}, {"scenario", s}, {"role", role}, {"runs", n},
+                                     {"not_stable", lost}, {"runs_with_hand_over", handed}, {"hand_overs", events}});
+            }
+            if (any) rows.push_back(row);
+        }
+        table(rows);
+        para("Per cell: runs that did not stay stable (pole slip or aborted) / runs, and runs in which the supervisor handed "
+             "over to the fallback CPSS at least once / runs.");
+        out["synchronism_and_hand_overs"] = lj;
+    }
+    // Targets.
+    json targetsJ = json::array();
+    if (!rs.candidate.empty()) {
+        const auto targets = candidateTargets(x, d.runs);
+        heading("Targets: " + rs.candidate, 3);
+        if (targets.empty()) {
+            para("report.candidate names '" + rs.candidate + "', which has no validation runs: no targets table.");
+        } else {
+            Rows rows = {{"target", "measured", "status"}};
+            int met = 0;
+            for (const auto& t : targets) {
+                rows.push_back({t.what, t.measured, statusText(t.status)});
+                met += t.status == Target::Status::Met;
+                targetsJ.push_back({{"target", t.what}, {"measured", t.measured}, {"status", statusText(t.status)}});
+            }
+            table(rows);
+            para(std::to_string(met) + " of " + std::to_string(targets.size()) + " targets met, from the run records above.");
+        }
+    }
+    out["targets"] = targetsJ;
+    // Closed-loop damping.
+    json dampJ = json::array();
+    if (!d.damping.empty()) {
+        heading("Closed-loop damping of the electromechanical mode", 3);
+        Rows rows = {{"operating point", "scenarios"}};
+        if (manyPoints) rows[0].insert(rows[0].begin(), "sweep point");
+        for (const auto& st : x.stabilizers) rows[0].push_back(st.name + ": ζ (f)");
+        for (const auto& r : d.damping) {
+            std::string scs;
+            for (const auto& s : r.scenarios) scs += (scs.empty() ? "" : ", ") + s;
+            std::vector<std::string> row = {r.operatingPoint, scs};
+            if (manyPoints) row.insert(row.begin(), r.point);
+            json cellsJ = json::array();
+            for (const auto& st : x.stabilizers) {
+                std::string cell;
+                std::string sharedNote;
+                bool allSameNote = true;
+                int n = 0;
+                for (const auto& c : r.cells) {
+                    if (c.stabilizer != st.name) continue;
+                    if (n == 0) sharedNote = c.note;
+                    allSameNote = allSameNote && !c.available && c.note == sharedNote;
+                    ++n;
+                    const std::string v = c.available ? num(c.dampingRatio) + " (" + num(c.frequencyHz) + " Hz)" : c.note;
+                    cell += (cell.empty() ? "" : "; ") + (c.seed ? "seed " + std::to_string(c.seed) + ": " : std::string()) + v;
+                    cellsJ.push_back({{"stabilizer", c.stabilizer}, {"seed", c.seed}, {"available", c.available},
+                                      {"damping_ratio", c.available ? json(c.dampingRatio) : json(nullptr)},
+                                      {"frequency_Hz", c.available ? json(c.frequencyHz) : json(nullptr)}, {"note", c.note}});
+                }
+                if (n > 1 && allSameNote) cell = sharedNote + " (" + std::to_string(n) + " seeds)";
+                row.push_back(n == 0 ? "—" : cell);
+            }
+            rows.push_back(row);
+            dampJ.push_back({{"point", r.point}, {"operating_point", r.operatingPoint}, {"scenarios", r.scenarios}, {"cells", cellsJ}});
+        }
+        table(rows);
+        para("The electromechanical mode (the oscillatory mode with the largest participation of the speed) of the plant "
+             "closed through each stabilizer as the validation runs had it: sampled at the exchange step, output held, the "
+             "computation delay as delay states (as `stabnet modal SCENARIO --stabilizer cpss`); damping ratio ζ and "
+             "frequency of s = ln(z)/h, at the operating point before the first disturbance.");
+    }
+    out["damping"] = dampJ;
+    return out;
+}
+
 }  // namespace
 
 void writeReport(const ReportData& d, bool figures, std::string& metricsPath, std::string& markdownPath,
@@ -230,18 +462,26 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                   {"dropped_future", r.counters.droppedFuture},      {"dropped_duplicate", r.counters.droppedDuplicate},
                   {"dropped_unknown_sender", r.counters.droppedUnknownSender}, {"bad_values", r.counters.badValues},
                   {"retransmitted_states", r.counters.retransmittedStates}};
-        runsJ.push_back({{"run", r.name}, {"point", r.point}, {"scenario", r.scenario}, {"stabilizer", r.stabilizer},
+        runsJ.push_back({{"run", r.name}, {"point", r.point}, {"scenario", r.scenario}, {"role", r.role}, {"stabilizer", r.stabilizer},
                          {"kind", r.kind}, {"seed", r.seed}, {"outcome", r.outcome}, {"reason", r.reason},
                          {"trace_csv", r.tracePath}, {"metrics", metricsJson(r.metrics)}, {"counters", c},
                          {"supervisor_hand_overs", r.events.size()}, {"stabilizer_events", r.events}, {"via", r.via}});
     }
     json verdicts = json::array();
-    for (const auto& point : x.points) {
-        heading("Closed-loop validation" + (x.points.size() > 1 ? ": operating point " + point.label : std::string()));
+    for (const auto& point : x.points)
+      for (const std::string role : {config::kRoleStudy, config::kRoleHeldOut}) {
         std::vector<std::string> scenarios;
         for (const auto& r : d.runs)
-            if (r.point == point.label && std::find(scenarios.begin(), scenarios.end(), r.scenario) == scenarios.end())
+            if (r.point == point.label && r.role == role && std::find(scenarios.begin(), scenarios.end(), r.scenario) == scenarios.end())
                 scenarios.push_back(r.scenario);
+        if (scenarios.empty()) continue;
+        const std::string where = x.points.size() > 1 ? ": operating point " + point.label : std::string();
+        if (role == config::kRoleStudy) heading("Closed-loop validation" + where);
+        else {
+            heading("Held-out cases" + where);
+            para("Validation cases listed under validation.held_out in the experiment file: the loader checked that none of "
+                 "them is an identification or training file.");
+        }
         for (const auto& sc : scenarios) {
             heading(sc, 3);
             std::vector<std::vector<std::string>> rows = {
@@ -327,11 +567,12 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                     v += "; but the supervisor handed over to the CPSS in " + std::to_string(handOvers[st.name]) +
                          " run(s), so those results are partly the CPSS's";
                 para("**Verdict, " + st.name + " vs " + cpss->name + "**: does the neural PSS settle faster? " + v + ".");
-                verdicts.push_back({{"point", point.label}, {"scenario", sc}, {"neural", st.name}, {"cpss", cpss->name},
+                verdicts.push_back({{"point", point.label}, {"scenario", sc}, {"role", role}, {"neural", st.name}, {"cpss", cpss->name},
                                     {"settles_faster", faster}, {"hand_overs", handOvers[st.name]}, {"text", v}});
             }
         }
-    }
+      }
+    const json comparison = writeComparison(x, d, heading, para, table);
     // Across operating points: a summary table and a heat-map of the mean ITAE.
     if (x.points.size() > 1) {
         heading("Summary across operating points");
@@ -373,7 +614,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
     metricsPath = (dir / "metrics.json").string();
     std::ofstream(metricsPath) << std::setw(1)
                                << json{{"experiment", x.name}, {"file", x.sourceFile}, {"runs", runsJ}, {"verdicts", verdicts},
-                                       {"software", STABNET_VERSION_INFO}}
+                                       {"comparison", comparison}, {"software", STABNET_VERSION_INFO}}
                                << "\n";
 
     // Markdown.

@@ -24,11 +24,24 @@ controller:
     - {name: neural_n30, horizon: 30, learning_rate: 0.05, effort_weight: 0.1}    # N-step predictive
 
 validation:
-  scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]
+  scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]   # the study's (a), (b), (c)
+  # Held out: disturbances and operating points no identification or training
+  # run has (the loader rejects a file that is also one of those).
+  held_out:
+    - kharrazi2015_heldout_trip.yaml   # bolted fault at the middle of circuit 2, cleared by tripping it
+    - kharrazi2015_heldout_p07.yaml    # disturbance (a) at P = 0.7 pu
+    - kharrazi2015_heldout_p10.yaml    # disturbance (a) at P = 1.0 pu
+    - kharrazi2015_heldout_weak.yaml   # weak line (circuit reactances doubled), 200 ms fault
+    - kharrazi2015_heldout_vref.yaml   # +0.05 pu Vref step
   stabilizers:
     - {name: none, kind: none}
     - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, T3: 0, T4: 0, VSmax: 0.1, VSmin: -0.1}
     - {name: neural_1step, kind: ann, variant: neural_1step}
     - {name: neural_n30, kind: ann, variant: neural_n30}
+
+# What the report compares: ratios over the Kundur CPSS and the tuned CPSS,
+# and the targets for the candidate (a name not among the stabilizers above
+# gives no column).
+report: {baseline: cpss, tuned_baseline: cpss_tuned, candidate: neural_n30}
 
 seeds: [1, 2, 3]

@@ -60,7 +60,7 @@ set_tests_properties(ann_pipeline PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 # The command line's tests (tests/app/cli_test.cpp, Cli.*) run the stabnet
 # executable; they are the cli_* entries here, not discovered one by one.
 add_executable(stabnet_orchestrator_tests orchestrator/metrics_test.cpp orchestrator/orchestrator_test.cpp orchestrator/report_test.cpp
-               app/cli_test.cpp)
+               orchestrator/comparison_test.cpp app/cli_test.cpp)
 target_include_directories(stabnet_orchestrator_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_orchestrator_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            STABNET_EXE="$<TARGET_FILE:stabnet>")
