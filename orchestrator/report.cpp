@@ -250,12 +250,14 @@ json writeComparison(const config::Experiment& x, const ReportData& d,
         Rows rows = {{"stabilizer", "held-out cases", "mean ITAE (pu s²)", "lowest–highest over seeds", "seeds without a mean"}};
         for (const auto& h : held) {
             double lo = NAN, hi = NAN;
+            int defined = 0;
             std::string missing;
             json per = json::array();
             for (std::size_t i = 0; i < h.seeds.size(); ++i) {
                 const double v = h.meanItae[i];
                 per.push_back({{"seed", h.seeds[i]}, {"mean_itae_pus2", orNullJ(v)}, {"why", h.why[i]}});
                 if (std::isfinite(v)) {
+                    ++defined;
                     lo = std::isfinite(lo) ? std::min(lo, v) : v;
                     hi = std::isfinite(hi) ? std::max(hi, v) : v;
                 } else {
@@ -264,7 +266,7 @@ json writeComparison(const config::Experiment& x, const ReportData& d,
                 }
             }
             rows.push_back({h.stabilizer, std::to_string(h.cases), num(h.mean(), 3, "—"),
-                            h.seeds.size() > 1 && std::isfinite(lo) ? num(lo) + "–" + num(hi) : "—", missing.empty() ? "—" : missing});
+                            defined > 1 ? num(lo) + "–" + num(hi) : "—", missing.empty() ? "—" : missing});
             heldJ.push_back({{"stabilizer", h.stabilizer}, {"cases", h.cases}, {"mean_itae_pus2", orNullJ(h.mean())}, {"per_seed", per}});
         }
         table(rows);

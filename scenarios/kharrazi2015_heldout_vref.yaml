@@ -1,5 +1,5 @@
 # Held-out validation case: a +0.05 pu step of the AVR voltage reference at
-# 0.5 s (no fault): a small disturbance that enters at the PSS's summing point.
+# 0.2 s (no fault): a small disturbance that enters at the PSS's summing point.
 # The plant of the study scenarios (kharrazi2015_a.yaml: GENROU, static exciter
 # KA = 200, TGOV1, double circuit with a local load). Held out: no training or
 # identification run (kharrazi2015_training.yaml, kharrazi2015_identification.yaml)
@@ -7,7 +7,7 @@
 # the experiment lists it under validation.held_out. The orchestrator replaces the
 # embedded CPSS with the stabilizer under test.
 name: kharrazi2015_heldout_vref
-description: "Held-out: +5 % step of the AVR voltage reference at 0.5 s"
+description: "Held-out: +0.05 pu step of the AVR voltage reference at 0.2 s"
 frequency_Hz: 60
 
 operating_point: {P: 0.9, Q: 0.3, Et: 1.0}   # pu on 2220 MVA
@@ -44,5 +44,5 @@ network:
   load: {P: 0.2, Q: 0.05}     # local load at the HV bus, constant impedance
 
 events:
-  - {t: 0.5, type: vref_step, dV: 0.05}
+  - {t: 0.2, type: vref_step, dV: 0.05}
 simulation: {t_end: 10, output_step: 0.01}

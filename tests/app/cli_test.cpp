@@ -182,8 +182,16 @@ TEST(Cli, DefaultExperimentRunsHaveOutcomesAndMetricsThatTheirTracesConfirm) {
     if (dir.empty()) GTEST_SKIP() << "run by ctest cli_default_experiment_values after cli_run_default_experiment";
     const json m = json::parse(slurp(dir / "metrics.json"));
     EXPECT_EQ(m["experiment"], "kharrazi2015");
-    // scenarios/kharrazi2015.yaml: 3 scenarios x (none + CPSS + 2 neural variants x 3 seeds) = 24 runs.
-    ASSERT_EQ(m["runs"].size(), 24u);
+    // scenarios/kharrazi2015.yaml: (3 study + 5 held-out scenarios) x (none + CPSS + 2 neural variants x 3 seeds) = 64 runs.
+    ASSERT_EQ(m["runs"].size(), 64u);
+    std::map<std::string, int> byRole;
+    for (const auto& run : m["runs"]) {
+        const std::string sc = run["scenario"];
+        EXPECT_EQ(run["role"], sc.rfind("kharrazi2015_heldout_", 0) == 0 ? "held_out" : "study") << run["run"];
+        ++byRole[run["role"]];
+    }
+    EXPECT_EQ(byRole["study"], 24);
+    EXPECT_EQ(byRole["held_out"], 40);
     std::map<std::string, int> cpssStable;
     for (const auto& run : m["runs"]) {
         const std::string name = run["run"];
@@ -199,7 +207,7 @@ TEST(Cli, DefaultExperimentRunsHaveOutcomesAndMetricsThatTheirTracesConfirm) {
         }
         // Recomputed from the trace it names: peak |dw| exactly (17 digits in
         // the CSV), ITAE by the trapezoidal rule from the first disturbance
-        // (0.2 s in every scenario) within 1 % on stable runs (the program
+        // (0.2 s in every scenario, held-out ones included) within 1 % on stable runs (the program
         // uses rectangles).
         const auto trace = readTrace(run["trace_csv"].get<std::string>());
         const auto& t = trace.at("time_s");
@@ -224,7 +232,10 @@ TEST(Cli, DefaultExperimentRunsHaveOutcomesAndMetricsThatTheirTracesConfirm) {
             EXPECT_GT(maxU, 0.0) << name;
         }
     }
-    for (const char* sc : {"kharrazi2015_a", "kharrazi2015_b", "kharrazi2015_c"}) EXPECT_EQ(cpssStable[sc], 1) << sc;
+    // The held-out cases were chosen so that the sampled CPSS keeps it there too.
+    for (const char* sc : {"kharrazi2015_a", "kharrazi2015_b", "kharrazi2015_c", "kharrazi2015_heldout_trip", "kharrazi2015_heldout_p07",
+                           "kharrazi2015_heldout_p10", "kharrazi2015_heldout_weak", "kharrazi2015_heldout_vref"})
+        EXPECT_EQ(cpssStable[sc], 1) << sc;
 }
 
 TEST(Cli, DefaultExperimentReportSaysWhatMetricsJsonHolds) {
@@ -233,8 +244,8 @@ TEST(Cli, DefaultExperimentReportSaysWhatMetricsJsonHolds) {
     const json m = json::parse(slurp(dir / "metrics.json"));
     const std::string md = slurp(dir / "report.md");
     EXPECT_NE(md.find(std::to_string(m["runs"].size()) + " closed-loop runs"), std::string::npos);
-    // Two neural variants on three scenarios: six verdicts, each sentence in the report.
-    ASSERT_EQ(m["verdicts"].size(), 6u);
+    // Two neural variants on eight scenarios (three study, five held out): 16 verdicts, each sentence in the report.
+    ASSERT_EQ(m["verdicts"].size(), 16u);
     for (const auto& v : m["verdicts"]) {
         const std::string sentence = "**Verdict, " + v["neural"].get<std::string>() + " vs " + v["cpss"].get<std::string>() +
                                      "**: does the neural PSS settle faster? " + v["text"].get<std::string>() + ".";

@@ -179,7 +179,8 @@ TEST(Comparison, WhereTheBaselineLosesSynchronismTheCandidateIsNotHeldToIt) {
     auto runs = goodRuns();
     find(runs, "h2", "cpss", 0).outcome = "pole_slip";
     find(runs, "h2", "nn", 1).outcome = "pole_slip";
-    const Target& sync = targetContaining(candidateTargets(experiment(), runs), "synchronism");
+    const auto ts = candidateTargets(experiment(), runs);
+    const Target& sync = targetContaining(ts, "synchronism");
     EXPECT_EQ(sync.status, Target::Status::Met);
     EXPECT_NE(sync.measured.find("0 of 9 runs"), std::string::npos) << sync.measured;
 }
