@@ -10,20 +10,20 @@ namespace stabnet::orchestrator {
 
 namespace {
 
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kNoFigure = std::numeric_limits<double>::quiet_NaN();
 
-std::string fmt(double v, int digits = 3) {
+std::string figureText(double v, int digits = 3) {
     std::ostringstream s;
     s.precision(digits);
     s << v;
     return s.str();
 }
 
-std::string seedName(std::uint64_t s) { return s ? "seed " + std::to_string(s) : "the run"; }
+std::string seedLabel(std::uint64_t s) { return s ? "seed " + std::to_string(s) : "the run"; }
 
-bool stable(const RunRecord& r) { return r.outcome == "stable"; }
+bool isStable(const RunRecord& r) { return r.outcome == "stable"; }
 
-std::vector<const RunRecord*> select(const std::vector<RunRecord>& runs, const std::string& point, const std::string& scenario,
+std::vector<const RunRecord*> runsOf(const std::vector<RunRecord>& runs, const std::string& point, const std::string& scenario,
                                      const std::string& stabilizer) {
     std::vector<const RunRecord*> out;
     for (const auto& r : runs)
@@ -41,7 +41,7 @@ const RunRecord* referenceFor(const std::vector<const RunRecord*>& ref, std::uin
 }
 
 // The (point, scenario) pairs of one role, in run order.
-std::vector<std::pair<std::string, std::string>> cases(const std::vector<RunRecord>& runs, const std::string& role) {
+std::vector<std::pair<std::string, std::string>> casesOfRole(const std::vector<RunRecord>& runs, const std::string& role) {
     std::vector<std::pair<std::string, std::string>> out;
     for (const auto& r : runs)
         if (r.role == role && std::find(out.begin(), out.end(), std::make_pair(r.point, r.scenario)) == out.end())
@@ -49,24 +49,24 @@ std::vector<std::pair<std::string, std::string>> cases(const std::vector<RunReco
     return out;
 }
 
-bool hasRuns(const std::vector<RunRecord>& runs, const std::string& stabilizer) {
+bool hasRunsNamed(const std::vector<RunRecord>& runs, const std::string& stabilizer) {
     if (stabilizer.empty()) return false;
     for (const auto& r : runs)
         if (r.stabilizer == stabilizer) return true;
     return false;
 }
 
-std::string where(const std::string& point, const std::string& scenario, bool manyPoints) {
+std::string caseName(const std::string& point, const std::string& scenario, bool manyPoints) {
     return manyPoints ? scenario + " at " + point : scenario;
 }
 
 template <typename Metric>
 void addRatio(RatioStat& st, const RunRecord& r, const RunRecord* ref, const std::string& refName, Metric metric) {
     st.seeds.push_back(r.seed);
-    const std::string who = seedName(r.seed);
+    const std::string who = seedLabel(r.seed);
     if (!ref) return st.undefined.push_back(who + ": no " + refName + " run");
-    if (!stable(*ref)) return st.undefined.push_back(who + ": " + refName + " " + ref->outcome);
-    if (!stable(r)) return st.undefined.push_back(who + ": " + r.outcome);
+    if (!isStable(*ref)) return st.undefined.push_back(who + ": " + refName + " " + ref->outcome);
+    if (!isStable(r)) return st.undefined.push_back(who + ": " + r.outcome);
     const double a = metric(r.metrics), b = metric(ref->metrics);
     if (!std::isfinite(b)) return st.undefined.push_back(who + ": " + refName + " not settled");
     if (!std::isfinite(a)) return st.undefined.push_back(who + ": not settled");
@@ -78,22 +78,22 @@ void addRatio(RatioStat& st, const RunRecord& r, const RunRecord* ref, const std
 }  // namespace
 
 double RatioStat::mean() const {
-    if (values.empty()) return kNaN;
+    if (values.empty()) return kNoFigure;
     double s = 0.0;
     for (double v : values) s += v;
     return s / static_cast<double>(values.size());
 }
-double RatioStat::min() const { return values.empty() ? kNaN : *std::min_element(values.begin(), values.end()); }
-double RatioStat::max() const { return values.empty() ? kNaN : *std::max_element(values.begin(), values.end()); }
+double RatioStat::min() const { return values.empty() ? kNoFigure : *std::min_element(values.begin(), values.end()); }
+double RatioStat::max() const { return values.empty() ? kNoFigure : *std::max_element(values.begin(), values.end()); }
 
 std::vector<RatioRow> ratioRows(const config::Experiment& x, const std::vector<RunRecord>& runs, const std::string& reference) {
     std::vector<RatioRow> rows;
-    if (!hasRuns(runs, reference)) return rows;
-    for (const auto& [point, scenario] : cases(runs, config::kRoleStudy)) {
-        const auto ref = select(runs, point, scenario, reference);
+    if (!hasRunsNamed(runs, reference)) return rows;
+    for (const auto& [point, scenario] : casesOfRole(runs, config::kRoleStudy)) {
+        const auto ref = runsOf(runs, point, scenario, reference);
         for (const auto& st : x.stabilizers) {
             if (st.kind != "ann" || st.name == reference) continue;
-            const auto mine = select(runs, point, scenario, st.name);
+            const auto mine = runsOf(runs, point, scenario, st.name);
             if (mine.empty()) continue;
             RatioRow row{point, scenario, st.name, reference, {}, {}};
             for (auto* r : mine) {
@@ -112,12 +112,12 @@ double HeldOutItae::mean() const {
     int n = 0;
     for (double v : meanItae)
         if (std::isfinite(v)) s += v, ++n;
-    return n ? s / n : kNaN;
+    return n ? s / n : kNoFigure;
 }
 
 std::vector<HeldOutItae> heldOutItae(const config::Experiment& x, const std::vector<RunRecord>& runs) {
     std::vector<HeldOutItae> out;
-    const auto held = cases(runs, config::kRoleHeldOut);
+    const auto held = casesOfRole(runs, config::kRoleHeldOut);
     if (held.empty()) return out;
     std::map<std::string, bool> points;
     for (const auto& r : runs) points[r.point] = true;
@@ -134,12 +134,12 @@ std::vector<HeldOutItae> heldOutItae(const config::Experiment& x, const std::vec
             double sum = 0.0;
             std::string why;
             for (auto* r : rs) {
-                if (!stable(*r)) why += (why.empty() ? "" : ", ") + where(r->point, r->scenario, manyPoints) + ": " + r->outcome;
+                if (!isStable(*r)) why += (why.empty() ? "" : ", ") + caseName(r->point, r->scenario, manyPoints) + ": " + r->outcome;
                 else sum += r->metrics.itae;
             }
             if (rs.size() < held.size()) why += (why.empty() ? "" : ", ") + std::to_string(held.size() - rs.size()) + " case(s) not run";
             h.seeds.push_back(seed);
-            h.meanItae.push_back(why.empty() ? sum / static_cast<double>(rs.size()) : kNaN);
+            h.meanItae.push_back(why.empty() ? sum / static_cast<double>(rs.size()) : kNoFigure);
             h.why.push_back(why);
         }
         out.push_back(std::move(h));
@@ -160,8 +160,8 @@ std::vector<Target> candidateTargets(const config::Experiment& x, const std::vec
     std::vector<Target> out;
     const config::ReportSettings& rs = x.report;
     const std::string& c = rs.candidate;
-    if (!hasRuns(runs, c)) return out;
-    const bool haveBase = hasRuns(runs, rs.baseline), haveTuned = hasRuns(runs, rs.tunedBaseline);
+    if (!hasRunsNamed(runs, c)) return out;
+    const bool haveBase = hasRunsNamed(runs, rs.baseline), haveTuned = hasRunsNamed(runs, rs.tunedBaseline);
     std::map<std::string, bool> points;
     for (const auto& r : runs) points[r.point] = true;
     const bool manyPoints = points.size() > 1;
@@ -179,15 +179,15 @@ std::vector<Target> candidateTargets(const config::Experiment& x, const std::vec
             std::string lost;
             int nLost = 0;
             for (const auto& role : {config::kRoleStudy, config::kRoleHeldOut})
-                for (const auto& [point, scenario] : cases(runs, role)) {
-                    const auto ref = select(runs, point, scenario, rs.baseline);
-                    const bool kept = !ref.empty() && std::all_of(ref.begin(), ref.end(), [](auto* r) { return stable(*r); });
+                for (const auto& [point, scenario] : casesOfRole(runs, role)) {
+                    const auto ref = runsOf(runs, point, scenario, rs.baseline);
+                    const bool kept = !ref.empty() && std::all_of(ref.begin(), ref.end(), [](auto* r) { return isStable(*r); });
                     if (!kept) continue;
-                    for (auto* r : select(runs, point, scenario, c)) {
+                    for (auto* r : runsOf(runs, point, scenario, c)) {
                         ++considered;
-                        if (stable(*r)) continue;
+                        if (isStable(*r)) continue;
                         ++nLost;
-                        lost += (lost.empty() ? "" : "; ") + where(point, scenario, manyPoints) + " " + seedName(r->seed) + " (" + r->outcome + ")";
+                        lost += (lost.empty() ? "" : "; ") + caseName(point, scenario, manyPoints) + " " + seedLabel(r->seed) + " (" + r->outcome + ")";
                     }
                 }
             t.status = considered == 0 ? Target::Status::NotEvaluated : nLost == 0 ? Target::Status::Met : Target::Status::Missed;
@@ -207,7 +207,7 @@ std::vector<Target> candidateTargets(const config::Experiment& x, const std::vec
                 ++n;
                 if (r.events.empty()) continue;
                 ++with;
-                list += (list.empty() ? "" : "; ") + where(r.point, r.scenario, manyPoints) + " " + seedName(r.seed) + " (" +
+                list += (list.empty() ? "" : "; ") + caseName(r.point, r.scenario, manyPoints) + " " + seedLabel(r.seed) + " (" +
                         std::to_string(r.events.size()) + ")";
             }
         t.status = n == 0 ? Target::Status::NotEvaluated : with == 0 ? Target::Status::Met : Target::Status::Missed;
@@ -218,10 +218,10 @@ std::vector<Target> candidateTargets(const config::Experiment& x, const std::vec
     const std::vector<RatioRow> ratios = haveBase ? ratioRows(x, runs, rs.baseline) : std::vector<RatioRow>{};
     auto ratioTarget = [&](const std::string& metric, double limit, const RatioStat& s, const std::string& at) {
         Target t;
-        t.what = metric + " <= " + fmt(limit) + " x " + base + "'s on " + at + ", every seed";
+        t.what = metric + " <= " + figureText(limit) + " x " + base + "'s on " + at + ", every seed";
         std::string vals;
         for (std::size_t i = 0; i < s.values.size(); ++i)
-            vals += (vals.empty() ? "" : ", ") + seedName(s.definedSeeds[i]) + " " + fmt(s.values[i]);
+            vals += (vals.empty() ? "" : ", ") + seedLabel(s.definedSeeds[i]) + " " + figureText(s.values[i]);
         std::string undef;
         for (const auto& u : s.undefined) undef += (undef.empty() ? "" : "; ") + u;
         bool refProblem = false;
@@ -230,19 +230,19 @@ std::vector<Target> candidateTargets(const config::Experiment& x, const std::vec
         else if (refProblem) t.status = Target::Status::NotEvaluated;
         else if (!s.undefined.empty()) t.status = Target::Status::Missed;
         else t.status = s.max() <= limit ? Target::Status::Met : Target::Status::Missed;
-        t.measured = (vals.empty() ? std::string("no ratio") : "ratio " + vals + " (max " + fmt(s.max()) + ")") +
+        t.measured = (vals.empty() ? std::string("no ratio") : "ratio " + vals + " (max " + figureText(s.max()) + ")") +
                      (undef.empty() ? "" : "; undefined: " + undef);
         return t;
     };
-    for (const auto& [point, scenario] : cases(runs, config::kRoleStudy)) {
+    for (const auto& [point, scenario] : casesOfRole(runs, config::kRoleStudy)) {
         const RatioRow* row = nullptr;
         for (const auto& r : ratios)
             if (r.point == point && r.scenario == scenario && r.stabilizer == c) row = &r;
-        const std::string at = where(point, scenario, manyPoints);
+        const std::string at = caseName(point, scenario, manyPoints);
         if (!row) {
             for (const char* m : {"settling into 2 %", "ITAE"}) {
                 Target t;
-                t.what = std::string(m) + " <= " + fmt(std::string(m) == "ITAE" ? rs.itaeRatioMax : rs.settlingRatioMax) + " x " +
+                t.what = std::string(m) + " <= " + figureText(std::string(m) == "ITAE" ? rs.itaeRatioMax : rs.settlingRatioMax) + " x " +
                          base + "'s on " + at + ", every seed";
                 t.measured = haveBase ? c + " has no runs here" : "no runs of " + base + " in this experiment";
                 out.push_back(t);
@@ -273,11 +273,11 @@ std::vector<Target> candidateTargets(const config::Experiment& x, const std::vec
             std::string vals;
             for (std::size_t i = 0; i < mine->seeds.size(); ++i) {
                 const double v = mine->meanItae[i];
-                vals += (vals.empty() ? "" : ", ") + seedName(mine->seeds[i]) + " " + (std::isfinite(v) ? fmt(v) : mine->why[i]);
+                vals += (vals.empty() ? "" : ", ") + seedLabel(mine->seeds[i]) + " " + (std::isfinite(v) ? figureText(v) : mine->why[i]);
                 all = all && std::isfinite(v) && v <= limit;
             }
             t.status = all ? Target::Status::Met : Target::Status::Missed;
-            t.measured = c + ": " + vals + " pu s² against " + rs.tunedBaseline + "'s " + fmt(limit) + " pu s²";
+            t.measured = c + ": " + vals + " pu s² against " + rs.tunedBaseline + "'s " + figureText(limit) + " pu s²";
         }
         out.push_back(t);
     }

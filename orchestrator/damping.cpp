@@ -25,7 +25,7 @@ std::string linearisationKey(const config::Scenario& sc) {
            std::to_string(sc.cosim.computationDelaySteps);
 }
 
-std::string describe(const config::Scenario& sc) {
+std::string describeOperatingPoint(const config::Scenario& sc) {
     std::ostringstream s;
     s.precision(4);
     const auto& op = sc.operatingPoint;
@@ -42,7 +42,7 @@ std::string describe(const config::Scenario& sc) {
     return s.str();
 }
 
-DampingCell analyse(const config::Scenario& sc, const config::StabilizerEntry& st, std::uint64_t seed,
+DampingCell dampingCellOf(const config::Scenario& sc, const config::StabilizerEntry& st, std::uint64_t seed,
                     const StabilizerFactory& factory) {
     DampingCell c;
     c.stabilizer = st.name;
@@ -97,18 +97,18 @@ std::vector<DampingRow> closedLoopDamping(const config::Experiment& x, const std
             keys.push_back(key);
             DampingRow row;
             row.point = point.label;
-            row.operatingPoint = describe(plain);
+            row.operatingPoint = describeOperatingPoint(plain);
             row.scenarios = {stem};
             for (const auto& st : x.stabilizers) {
                 if (st.kind != "ann") {
-                    row.cells.push_back(analyse(config::composeScenario(file, point, "modal_" + stem, &st), st, 0, factory));
+                    row.cells.push_back(dampingCellOf(config::composeScenario(file, point, "modal_" + stem, &st), st, 0, factory));
                     continue;
                 }
                 for (const auto& art : seeds)
                     for (const auto& va : art.variants)
                         if (va.name == st.variant)
                             row.cells.push_back(
-                                analyse(config::composeScenario(file, point, "modal_" + stem, &st, va.modelDir), st, art.seed, factory));
+                                dampingCellOf(config::composeScenario(file, point, "modal_" + stem, &st, va.modelDir), st, art.seed, factory));
             }
             rows.push_back(std::move(row));
         }

@@ -23,10 +23,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kScenarios = STABNET_SOURCE_DIR "/scenarios/";
-const double kNaN = std::nan("");
+const std::string kScenarioDir = STABNET_SOURCE_DIR "/scenarios/";
+const double kNotSettledHere = std::nan("");
 
-Experiment experiment(bool withTuned = true) {
+Experiment ratioExperiment(bool withTuned = true) {
     Experiment x;
     x.name = "ratios";
     x.sourceFile = "ratios.yaml";
@@ -40,7 +40,7 @@ Experiment experiment(bool withTuned = true) {
     return x;
 }
 
-RunRecord run(const std::string& scenario, const std::string& role, const std::string& stabilizer, std::uint64_t seed,
+RunRecord record(const std::string& scenario, const std::string& role, const std::string& stabilizer, std::uint64_t seed,
               double settle2S, double itae, const std::string& outcome = "stable", int handOvers = 0) {
     RunRecord r;
     r.name = scenario + "_" + stabilizer + "_" + std::to_string(seed);
@@ -60,24 +60,24 @@ RunRecord run(const std::string& scenario, const std::string& role, const std::s
 // Study scenarios a and b, held-out h1 and h2; the candidate's figures chosen
 // so every ratio is a round number against the CPSS's.
 std::vector<RunRecord> goodRuns() {
-    std::vector<RunRecord> v = {run("a", kRoleStudy, "cpss", 0, 2.0, 0.010), run("b", kRoleStudy, "cpss", 0, 4.0, 0.020),
-                                run("a", kRoleStudy, "tuned", 0, 1.6, 0.008), run("b", kRoleStudy, "tuned", 0, 3.2, 0.016),
-                                run("h1", kRoleHeldOut, "cpss", 0, 3.0, 0.030), run("h2", kRoleHeldOut, "cpss", 0, 3.0, 0.050),
-                                run("h1", kRoleHeldOut, "tuned", 0, 3.0, 0.020), run("h2", kRoleHeldOut, "tuned", 0, 3.0, 0.040)};
+    std::vector<RunRecord> v = {record("a", kRoleStudy, "cpss", 0, 2.0, 0.010), record("b", kRoleStudy, "cpss", 0, 4.0, 0.020),
+                                record("a", kRoleStudy, "tuned", 0, 1.6, 0.008), record("b", kRoleStudy, "tuned", 0, 3.2, 0.016),
+                                record("h1", kRoleHeldOut, "cpss", 0, 3.0, 0.030), record("h2", kRoleHeldOut, "cpss", 0, 3.0, 0.050),
+                                record("h1", kRoleHeldOut, "tuned", 0, 3.0, 0.020), record("h2", kRoleHeldOut, "tuned", 0, 3.0, 0.040)};
     // nn on a: settling 1.0, 1.1, 0.9 s (ratios 0.5, 0.55, 0.45); ITAE 0.004, 0.003, 0.002 (0.4, 0.3, 0.2).
     const double sa[] = {1.0, 1.1, 0.9}, ia[] = {0.004, 0.003, 0.002};
     // on b: settling 2.0 s every seed (0.5); ITAE 0.008 (0.4).
     // held out: h1 0.01, h2 0.03 -> mean 0.02 per seed, tuned's mean 0.03.
     for (std::uint64_t s = 1; s <= 3; ++s) {
-        v.push_back(run("a", kRoleStudy, "nn", s, sa[s - 1], ia[s - 1]));
-        v.push_back(run("b", kRoleStudy, "nn", s, 2.0, 0.008));
-        v.push_back(run("h1", kRoleHeldOut, "nn", s, 2.0, 0.01));
-        v.push_back(run("h2", kRoleHeldOut, "nn", s, 2.0, 0.03));
+        v.push_back(record("a", kRoleStudy, "nn", s, sa[s - 1], ia[s - 1]));
+        v.push_back(record("b", kRoleStudy, "nn", s, 2.0, 0.008));
+        v.push_back(record("h1", kRoleHeldOut, "nn", s, 2.0, 0.01));
+        v.push_back(record("h2", kRoleHeldOut, "nn", s, 2.0, 0.03));
     }
     return v;
 }
 
-RunRecord& find(std::vector<RunRecord>& v, const std::string& scenario, const std::string& st, std::uint64_t seed) {
+RunRecord& findRun(std::vector<RunRecord>& v, const std::string& scenario, const std::string& st, std::uint64_t seed) {
     for (auto& r : v)
         if (r.scenario == scenario && r.stabilizer == st && r.seed == seed) return r;
     throw std::runtime_error("no run " + scenario + " " + st);
@@ -92,7 +92,7 @@ const Target& targetContaining(const std::vector<Target>& ts, const std::string&
 }  // namespace
 
 TEST(Comparison, RatiosAreTheSeedsValuesOverTheReferencesWithMeanAndRange) {
-    const Experiment x = experiment();
+    const Experiment x = ratioExperiment();
     const auto rows = ratioRows(x, goodRuns(), "cpss");
     ASSERT_EQ(rows.size(), 2u);  // nn on a and on b; the CPSS entries are not ratioed
     EXPECT_EQ(rows[0].scenario, "a");
@@ -113,9 +113,9 @@ TEST(Comparison, RatiosAreTheSeedsValuesOverTheReferencesWithMeanAndRange) {
 
 TEST(Comparison, ASeedThatLosesSynchronismOrDoesNotSettleHasNoRatioAndIsNamed) {
     auto runs = goodRuns();
-    find(runs, "a", "nn", 2).outcome = "pole_slip";
-    find(runs, "a", "nn", 3).metrics.afterLast.settle2S = kNaN;
-    const auto rows = ratioRows(experiment(), runs, "cpss");
+    findRun(runs, "a", "nn", 2).outcome = "pole_slip";
+    findRun(runs, "a", "nn", 3).metrics.afterLast.settle2S = kNotSettledHere;
+    const auto rows = ratioRows(ratioExperiment(), runs, "cpss");
     const RatioStat& s = rows[0].settling2;
     ASSERT_EQ(s.values.size(), 1u);
     EXPECT_NEAR(s.mean(), 0.5, 1e-12);
@@ -126,7 +126,7 @@ TEST(Comparison, ASeedThatLosesSynchronismOrDoesNotSettleHasNoRatioAndIsNamed) {
 }
 
 TEST(Comparison, AReferenceThatIsNotInTheExperimentGivesNoRatios) {
-    const Experiment x = experiment(false);
+    const Experiment x = ratioExperiment(false);
     std::vector<RunRecord> runs;
     for (const auto& r : goodRuns())
         if (r.stabilizer != "tuned") runs.push_back(r);
@@ -140,7 +140,7 @@ TEST(Comparison, AReferenceThatIsNotInTheExperimentGivesNoRatios) {
 }
 
 TEST(Comparison, EveryTargetIsMetWhenTheFiguresAreWithinTheThresholds) {
-    const auto ts = candidateTargets(experiment(), goodRuns());
+    const auto ts = candidateTargets(ratioExperiment(), goodRuns());
     ASSERT_EQ(ts.size(), 2u + 2u * 2u + 1u);  // synchronism, hand-overs, (settling, ITAE) x (a, b), held out
     for (const auto& t : ts) EXPECT_EQ(t.status, Target::Status::Met) << t.what << ": " << t.measured;
     EXPECT_NE(targetContaining(ts, "settling into 2 % <= 0.6 x cpss's on a").measured.find("max 0.55"), std::string::npos);
@@ -151,12 +151,12 @@ TEST(Comparison, EveryTargetIsMetWhenTheFiguresAreWithinTheThresholds) {
 
 TEST(Comparison, EachTargetIsMissedWhenItsFigureIsOutside) {
     auto runs = goodRuns();
-    find(runs, "a", "nn", 2).metrics.afterLast.settle2S = 1.3;  // 0.65 > 0.6
-    find(runs, "b", "nn", 1).metrics.itae = 0.011;              // 0.55 > 0.5
-    find(runs, "b", "nn", 3).events = {"hand-over at 1 s"};
-    find(runs, "h2", "nn", 1).outcome = "pole_slip";            // the CPSS keeps synchronism there
-    find(runs, "h1", "nn", 3).metrics.itae = 0.05;              // seed 3's mean 0.04 > 0.03
-    const auto ts = candidateTargets(experiment(), runs);
+    findRun(runs, "a", "nn", 2).metrics.afterLast.settle2S = 1.3;  // 0.65 > 0.6
+    findRun(runs, "b", "nn", 1).metrics.itae = 0.011;              // 0.55 > 0.5
+    findRun(runs, "b", "nn", 3).events = {"hand-over at 1 s"};
+    findRun(runs, "h2", "nn", 1).outcome = "pole_slip";            // the CPSS keeps synchronism there
+    findRun(runs, "h1", "nn", 3).metrics.itae = 0.05;              // seed 3's mean 0.04 > 0.03
+    const auto ts = candidateTargets(ratioExperiment(), runs);
     const Target& sync = targetContaining(ts, "synchronism");
     EXPECT_EQ(sync.status, Target::Status::Missed);
     EXPECT_NE(sync.measured.find("1 of 12 runs"), std::string::npos) << sync.measured;
@@ -177,9 +177,9 @@ TEST(Comparison, EachTargetIsMissedWhenItsFigureIsOutside) {
 
 TEST(Comparison, WhereTheBaselineLosesSynchronismTheCandidateIsNotHeldToIt) {
     auto runs = goodRuns();
-    find(runs, "h2", "cpss", 0).outcome = "pole_slip";
-    find(runs, "h2", "nn", 1).outcome = "pole_slip";
-    const auto ts = candidateTargets(experiment(), runs);
+    findRun(runs, "h2", "cpss", 0).outcome = "pole_slip";
+    findRun(runs, "h2", "nn", 1).outcome = "pole_slip";
+    const auto ts = candidateTargets(ratioExperiment(), runs);
     const Target& sync = targetContaining(ts, "synchronism");
     EXPECT_EQ(sync.status, Target::Status::Met);
     EXPECT_NE(sync.measured.find("0 of 9 runs"), std::string::npos) << sync.measured;
@@ -187,8 +187,8 @@ TEST(Comparison, WhereTheBaselineLosesSynchronismTheCandidateIsNotHeldToIt) {
 
 TEST(Comparison, HeldOutItaeIsTheMeanOverTheCasesPerSeedThenOverTheSeeds) {
     auto runs = goodRuns();
-    find(runs, "h1", "nn", 2).metrics.itae = 0.05;  // seed 2: (0.05 + 0.03) / 2 = 0.04
-    const auto h = heldOutItae(experiment(), runs);
+    findRun(runs, "h1", "nn", 2).metrics.itae = 0.05;  // seed 2: (0.05 + 0.03) / 2 = 0.04
+    const auto h = heldOutItae(ratioExperiment(), runs);
     ASSERT_EQ(h.size(), 3u);
     EXPECT_EQ(h[0].stabilizer, "cpss");
     EXPECT_NEAR(h[0].mean(), 0.04, 1e-12);
@@ -200,13 +200,13 @@ TEST(Comparison, HeldOutItaeIsTheMeanOverTheCasesPerSeedThenOverTheSeeds) {
     std::vector<RunRecord> study;
     for (const auto& r : runs)
         if (r.role == kRoleStudy) study.push_back(r);
-    EXPECT_TRUE(heldOutItae(experiment(), study).empty());
+    EXPECT_TRUE(heldOutItae(ratioExperiment(), study).empty());
 }
 
 TEST(Report, MetricsJsonMarksEachRunStudyOrHeldOutAndHeldOutCasesHaveTheirSection) {
     const fs::path dir = fs::temp_directory_path() / ("stabnet_comparison_" + std::to_string(::getpid()));
     fs::remove_all(dir);
-    const Experiment x = experiment();
+    const Experiment x = ratioExperiment();
     ReportData d;
     d.experiment = &x;
     d.runDir = dir.string();
@@ -256,8 +256,8 @@ TEST(Report, MetricsJsonMarksEachRunStudyOrHeldOutAndHeldOutCasesHaveTheirSectio
 // none says "not available" until it gets one, which then fills the cell.
 TEST(Damping, TheTableHoldsEachStabilizersModeAndSaysWhereAKindHasNoModel) {
     Experiment x;
-    x.validationScenarios = {kScenarios + "kharrazi2015_a.yaml", kScenarios + "kharrazi2015_b.yaml"};
-    x.heldOutScenarios = {kScenarios + "kharrazi2015_c.yaml"};
+    x.validationScenarios = {kScenarioDir + "kharrazi2015_a.yaml", kScenarioDir + "kharrazi2015_b.yaml"};
+    x.heldOutScenarios = {kScenarioDir + "kharrazi2015_c.yaml"};
     const stabilizers::LeadLagPssParams kundur;  // the defaults are Kundur's settings, as in cosim_cpss_a.yaml
     x.stabilizers = {StabilizerEntry{"none", "none", std::nullopt, "", {}}, StabilizerEntry{"cpss", "cpss", kundur, "", {}}};
     const auto rows = closedLoopDamping(x, {});
@@ -266,7 +266,7 @@ TEST(Damping, TheTableHoldsEachStabilizersModeAndSaysWhereAKindHasNoModel) {
     EXPECT_EQ(rows[1].scenarios, (std::vector<std::string>{"kharrazi2015_c"}));
     EXPECT_NE(rows[1].operatingPoint.find("P = 1 pu"), std::string::npos) << rows[1].operatingPoint;
     // The CPSS cell against the sampled modal analysis of the cosim scenario (cosim_cpss_a.yaml: the same plant and CPSS).
-    const auto direct = analyseSampledStabilizer(loadScenario(kScenarios + "cosim_cpss_a.yaml"), "cpss");
+    const auto direct = analyseSampledStabilizer(loadScenario(kScenarioDir + "cosim_cpss_a.yaml"), "cpss");
     const auto* em = plant::dominantMode(direct);
     ASSERT_NE(em, nullptr);
     ASSERT_EQ(rows[0].cells.size(), 2u);
@@ -295,12 +295,12 @@ TEST(Damping, TheTableHoldsEachStabilizersModeAndSaysWhereAKindHasNoModel) {
 namespace {
 
 // An experiment file with the given validation section (the rest fixed).
-std::string experimentFile(const fs::path& dir, const std::string& validation, const std::string& extra = "") {
+std::string splitExperimentFile(const fs::path& dir, const std::string& validation, const std::string& extra = "") {
     fs::create_directories(dir);
     const fs::path p = dir / "split.yaml";
     std::ofstream(p) << "experiment: split\n"
-                        "identification: {scenario: " << kScenarios << "kharrazi2015_identification.yaml}\n"
-                        "controller:\n  training: [" << kScenarios << "kharrazi2015_training.yaml]\n"
+                        "identification: {scenario: " << kScenarioDir << "kharrazi2015_identification.yaml}\n"
+                        "controller:\n  training: [" << kScenarioDir << "kharrazi2015_training.yaml]\n"
                         "  variants:\n    - {name: n1, horizon: 1}\n"
                         "validation:\n" << validation
                      << "  stabilizers:\n    - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}\n"
@@ -309,7 +309,7 @@ std::string experimentFile(const fs::path& dir, const std::string& validation, c
     return p.string();
 }
 
-std::string loadError(const std::string& file) {
+std::string loadErrorOf(const std::string& file) {
     try {
         loadExperiment(file);
     } catch (const ScenarioError& e) {
@@ -322,14 +322,14 @@ std::string loadError(const std::string& file) {
 
 TEST(Experiment, HeldOutCasesAndReportKeysAreReadAndTheOldKeysStillWork) {
     const fs::path dir = fs::temp_directory_path() / ("stabnet_split_" + std::to_string(::getpid()));
-    const Experiment old = loadExperiment(experimentFile(dir, "  scenarios: [" + kScenarios + "kharrazi2015_a.yaml]\n"));
+    const Experiment old = loadExperiment(splitExperimentFile(dir, "  scenarios: [" + kScenarioDir + "kharrazi2015_a.yaml]\n"));
     EXPECT_EQ(old.validationScenarios.size(), 1u);
     EXPECT_TRUE(old.heldOutScenarios.empty());
     EXPECT_TRUE(old.report.baseline.empty());
     EXPECT_DOUBLE_EQ(old.report.settlingRatioMax, 0.6);
-    const Experiment x = loadExperiment(experimentFile(
-        dir, "  scenarios: [" + kScenarios + "kharrazi2015_a.yaml]\n  held_out: [" + kScenarios + "kharrazi2015_heldout_vref.yaml, " +
-                 kScenarios + "kharrazi2015_heldout_trip.yaml]\n",
+    const Experiment x = loadExperiment(splitExperimentFile(
+        dir, "  scenarios: [" + kScenarioDir + "kharrazi2015_a.yaml]\n  held_out: [" + kScenarioDir + "kharrazi2015_heldout_vref.yaml, " +
+                 kScenarioDir + "kharrazi2015_heldout_trip.yaml]\n",
         "report: {baseline: cpss, tuned_baseline: cpss_tuned, candidate: n1, itae_ratio_max: 0.4}\n"));
     ASSERT_EQ(x.heldOutScenarios.size(), 2u);
     EXPECT_EQ(fs::path(x.heldOutScenarios[1]).filename(), "kharrazi2015_heldout_trip.yaml");
@@ -338,7 +338,7 @@ TEST(Experiment, HeldOutCasesAndReportKeysAreReadAndTheOldKeysStillWork) {
     EXPECT_EQ(x.report.candidate, "n1");
     EXPECT_DOUBLE_EQ(x.report.itaeRatioMax, 0.4);
     EXPECT_DOUBLE_EQ(x.report.settlingRatioMax, 0.6);
-    const std::string bad = loadError(experimentFile(dir, "  scenarios: [" + kScenarios + "kharrazi2015_a.yaml]\n", "report: {basline: cpss}\n"));
+    const std::string bad = loadErrorOf(splitExperimentFile(dir, "  scenarios: [" + kScenarioDir + "kharrazi2015_a.yaml]\n", "report: {basline: cpss}\n"));
     EXPECT_NE(bad.find("report.basline"), std::string::npos) << bad;
     fs::remove_all(dir);
 }
@@ -346,31 +346,31 @@ TEST(Experiment, HeldOutCasesAndReportKeysAreReadAndTheOldKeysStillWork) {
 TEST(Experiment, AValidationOrHeldOutFileThatIsATrainingOrIdentificationFileIsAnError) {
     const fs::path dir = fs::temp_directory_path() / ("stabnet_split2_" + std::to_string(::getpid()));
     // A held-out case that is the training file, written another way (through ../scenarios/).
-    const std::string training = kScenarios + "../scenarios/kharrazi2015_training.yaml";
-    std::string e = loadError(experimentFile(
-        dir, "  scenarios: [" + kScenarios + "kharrazi2015_a.yaml]\n  held_out: [" + kScenarios + "kharrazi2015_heldout_vref.yaml, " +
+    const std::string training = kScenarioDir + "../scenarios/kharrazi2015_training.yaml";
+    std::string e = loadErrorOf(splitExperimentFile(
+        dir, "  scenarios: [" + kScenarioDir + "kharrazi2015_a.yaml]\n  held_out: [" + kScenarioDir + "kharrazi2015_heldout_vref.yaml, " +
                  training + "]\n"));
     EXPECT_NE(e.find("split.yaml:"), std::string::npos) << e;
     EXPECT_NE(e.find("validation.held_out: kharrazi2015_training.yaml"), std::string::npos) << e;
     EXPECT_NE(e.find("(controller.training)"), std::string::npos) << e;
     // A study scenario that is the identification file.
-    e = loadError(experimentFile(dir, "  scenarios: [" + kScenarios + "kharrazi2015_identification.yaml]\n"));
+    e = loadErrorOf(splitExperimentFile(dir, "  scenarios: [" + kScenarioDir + "kharrazi2015_identification.yaml]\n"));
     EXPECT_NE(e.find("validation.scenarios: kharrazi2015_identification.yaml"), std::string::npos) << e;
     EXPECT_NE(e.find("(identification.scenario)"), std::string::npos) << e;
     // A file both the study's and held out.
-    e = loadError(experimentFile(dir, "  scenarios: [" + kScenarios + "kharrazi2015_a.yaml]\n  held_out: [" + kScenarios +
+    e = loadErrorOf(splitExperimentFile(dir, "  scenarios: [" + kScenarioDir + "kharrazi2015_a.yaml]\n  held_out: [" + kScenarioDir +
                                           "kharrazi2015_a.yaml]\n"));
     EXPECT_NE(e.find("validation.held_out: kharrazi2015_a.yaml"), std::string::npos) << e;
     EXPECT_NE(e.find("also listed in validation.scenarios"), std::string::npos) << e;
     // The same check passes for disjoint files (the message is not there by accident).
-    EXPECT_EQ(loadError(experimentFile(dir, "  scenarios: [" + kScenarios + "kharrazi2015_a.yaml]\n  held_out: [" + kScenarios +
+    EXPECT_EQ(loadErrorOf(splitExperimentFile(dir, "  scenarios: [" + kScenarioDir + "kharrazi2015_a.yaml]\n  held_out: [" + kScenarioDir +
                                                 "kharrazi2015_heldout_p07.yaml]\n")),
               "");
     fs::remove_all(dir);
 }
 
 TEST(Experiment, TheShippedExperimentSplitsTheStudyFromTheHeldOutCases) {
-    const Experiment x = loadExperiment(kScenarios + "kharrazi2015.yaml");
+    const Experiment x = loadExperiment(kScenarioDir + "kharrazi2015.yaml");
     EXPECT_EQ(x.validationScenarios.size(), 3u);
     EXPECT_EQ(x.heldOutScenarios.size(), 5u);
     EXPECT_EQ(x.report.baseline, "cpss");
