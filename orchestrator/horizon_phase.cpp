@@ -103,8 +103,8 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
                      x.signal.multisine.levelMinPu, x.signal.multisine.levelMaxPu, double(x.signal.multisine.sinusoids),
                      double(x.signal.multisine.trials)})
         parts.push_back(exact(v));
-    for (const auto& f : h_.trainingScenarios.empty() ? x.trainingScenarios : h_.trainingScenarios) parts.push_back(readTextFile(f));
-    for (const auto& p : h_.trainingPoints)
+    for (const auto& f : x.trainingScenarios) parts.push_back(readTextFile(f));
+    for (const auto& p : x.trainingPoints)
         for (const auto& [k, v] : p.set) parts.push_back(k + "=" + exact(v));
     if (!x.validationScenarios.empty()) parts.push_back(readTextFile(x.validationScenarios.front()));
     key_ = keyOfParts(parts);
@@ -272,7 +272,7 @@ void HorizonControllerPhase::run() {
     ctx_.say("controller", what + ": imitation of the CPSS, held-out u NRMSE " + exact(imitation.heldOutNrmse));
 
     // The training set: its disturbances at its operating points.
-    const std::vector<std::string>& files = h_.trainingScenarios.empty() ? x.trainingScenarios : h_.trainingScenarios;
+    const std::vector<std::string>& files = x.trainingScenarios;
     config::StabilizerEntry learner{variant_.name, "ann", cpss, variant_.name, {}};
     learner.assurance.supervisorEnabled = false;  // the controller itself is judged, not its fallback
     int candidate = 0;
@@ -288,7 +288,7 @@ void HorizonControllerPhase::run() {
         ann::saveModel((cdir / "controller.json").string(), ann::toJson(c));
         const std::string id = transport.publishModel(x.name + "/seed" + seedS + "/" + variant_.name + "/" + tag, cdir.string());
         PlantCost pc;
-        for (const auto& point : h_.trainingPoints)
+        for (const auto& point : x.trainingPoints)
             for (const auto& f : files) {
                 const config::Scenario sc = config::composeScenario(f, point, runName(tag), &learner, cdir.string(), id);
                 std::vector<services::StepState> states;

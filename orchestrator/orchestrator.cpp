@@ -6,6 +6,7 @@
 
 #include "orchestrator/dds_transport.h"
 #include "orchestrator/direct_transport.h"
+#include "orchestrator/damping.h"
 #include "orchestrator/horizon_phase.h"
 #include "orchestrator/pipeline.h"
 #include "common/ids.h"
@@ -44,7 +45,7 @@ CpssTuningOutcome tuneCpss(const config::Experiment& x, const config::Stabilizer
     std::unique_ptr<Transport> transport;
     if (o.mode == OrchestratorOptions::Mode::Direct) transport = std::make_unique<DirectTransport>(o.jobs);
     else transport = std::make_unique<DdsTransport>(o, std::vector<std::string>{"cpss"}, std::vector<std::string>{"cpss"}, progress);
-    CpssTuningOutcome out = tuneCpssOnTransport(*transport, entry, tuning, x.trainingScenarios, {config::SweepPoint{}},
+    CpssTuningOutcome out = tuneCpssOnTransport(*transport, entry, tuning, x.trainingScenarios, x.trainingPoints,
                                                 boundedId(x.name + "__" + entry.name, 40), onEvaluation);
     transport->finish();
     return out;
@@ -97,7 +98,8 @@ OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOp
     report.experiment = &validated;
     result.runs = static_cast<int>(report.runs.size());
 
-    ctx.say("report", "metrics, figures, report");
+    ctx.say("report", "closed-loop damping, metrics, figures, report");
+    report.damping = closedLoopDamping(validated, report.seeds);
     writeReport(report, o.figures, result.metricsJson, result.reportMarkdown, result.reportHtml);
     return result;
 }

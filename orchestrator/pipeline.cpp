@@ -213,6 +213,8 @@ CpssTuningPhase::CpssTuningPhase(const PipelineContext& ctx, const config::Stabi
     if (!entry.leadLag) throw std::invalid_argument("cpss tuning: entry '" + entry.name + "' has no parameters to start from");
     std::vector<std::string> parts;
     for (const auto& f : ctx.experiment.trainingScenarios) parts.push_back(f + "\n" + readTextFile(f));
+    for (const auto& pt : ctx.experiment.trainingPoints)
+        for (const auto& [k, v] : pt.set) parts.push_back(pt.label + ":" + k + "=" + fmt(v));
     const control::LeadLagPssParams& p = *entry.leadLag;
     for (double v : {p.gain, p.tWashoutS, p.t1S, p.t2S, p.t3S, p.t4S, p.vsMaxPu, p.vsMinPu}) parts.push_back(fmt(v));
     const analysis::CpssTuningSettings& t = tuning.settings;
@@ -238,7 +240,7 @@ void CpssTuningPhase::run() {
     ctx_.say("cpss tuning", entry_.name + ": from " + tuning_.from + " on " + std::to_string(x.trainingScenarios.size()) +
                                 " training scenario(s) " + ctx_.transport.where());
     const CpssTuningOutcome o = tuneCpssOnTransport(
-        ctx_.transport, entry_, tuning_, x.trainingScenarios, {config::SweepPoint{}}, boundedId(x.name + "__" + entry_.name, 40),
+        ctx_.transport, entry_, tuning_, x.trainingScenarios, x.trainingPoints, boundedId(x.name + "__" + entry_.name, 40),
         [&](const analysis::CpssEvaluation& e, int i) {
             char line[200];
             std::snprintf(line, sizeof line, "%s evaluation %d: K %.4g T1 %.4g T2 %.4g: ITAE %.4g, min damping %.4f%s",
@@ -283,15 +285,20 @@ void ValidationPhase::run() {
             modelIds[{art.seed, va.name}] =
                 ctx_.transport.publishModel(x.name + "/seed" + seedText(art.seed) + "/" + va.name, va.modelDir);
 
+    // The study's disturbances, then the held-out cases, each run marked with its role.
+    std::vector<std::pair<std::string, const char*>> files;
+    for (const auto& f : x.validationScenarios) files.emplace_back(f, config::kRoleStudy);
+    for (const auto& f : x.heldOutScenarios) files.emplace_back(f, config::kRoleHeldOut);
     std::vector<ValidationJob> jobs;
     for (const auto& point : x.points)
-        for (const auto& file : x.validationScenarios)
+        for (const auto& [file, role] : files)
             for (const auto& st : x.stabilizers) {
                 const std::string base = fs::path(file).stem().string();
                 auto add = [&](std::uint64_t seed, const std::string& modelDir, const std::string& modelId) {
                     RunRecord r;
                     r.point = point.label;
                     r.scenario = base;
+                    r.role = role;
                     r.stabilizer = st.name;
                     r.kind = st.kind;
                     r.seed = seed;

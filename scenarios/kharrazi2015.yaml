@@ -21,15 +21,37 @@ controller:
   umax: 0.1                 # pu, the NC's output limits +/- umax
   variants:
     - {name: neural_1step, horizon: 1, learning_rate: 0.05}                # the published scheme
-    - {name: neural_n30, horizon: 30, learning_rate: 0.05, effort_weight: 0.1}    # N-step predictive
+    # The neural PSS that is trained to work (docs/ANN.md "Over a horizon"):
+    # networks at Ts = 40 ms, identifier of speed, Pe and Vt increments refined
+    # in free run, controller imitating the CPSS and then trained through the
+    # identifier over 30 samples (1.2 s), each update kept only if the plant's
+    # training-set ITAE falls.
+    - {name: neural_horizon, method: horizon, sample_time: 0.04, horizon: 30, discount: 0.97, effort_weight: 0.01,
+       epochs_per_round: 2, rounds: 8, backtracks: 3}
 
 validation:
-  scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]
+  scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]   # the study's (a), (b), (c)
+  # Held out: disturbances and operating points no identification or training
+  # run has (the loader rejects a file that is also one of those).
+  held_out:
+    - kharrazi2015_heldout_trip.yaml   # bolted fault at the middle of circuit 2, cleared by tripping it
+    - kharrazi2015_heldout_p07.yaml    # disturbance (a) at P = 0.7 pu
+    - kharrazi2015_heldout_p10.yaml    # disturbance (a) at P = 1.0 pu
+    - kharrazi2015_heldout_weak.yaml   # weak line (circuit reactances doubled), 200 ms fault
+    - kharrazi2015_heldout_vref.yaml   # +0.05 pu Vref step
   stabilizers:
     - {name: none, kind: none}
     - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, T3: 0, T4: 0, VSmax: 0.1, VSmin: -0.1}
     - {name: cpss_tuned, kind: cpss, tune: {from: cpss, min_damping: 0.1, max_evaluations: 60}}   # K, T1, T2 tuned on controller.training
     - {name: neural_1step, kind: ann, variant: neural_1step}
-    - {name: neural_n30, kind: ann, variant: neural_n30}
+    # A fault is not an input of the identifier: its residual is large while
+    # a fault is on. The hold must outlast the longest fault to ride through
+    # (1 s in (b)), else the supervisor hands over at every fault.
+    - {name: neural_horizon, kind: ann, variant: neural_horizon, assurance: {residual_hold: 1.5}}
+
+# What the report compares: ratios over the Kundur CPSS and the tuned CPSS,
+# and the targets for the candidate (a name not among the stabilizers above
+# gives no column).
+report: {baseline: cpss, tuned_baseline: cpss_tuned, candidate: neural_horizon}
 
 seeds: [1, 2, 3]

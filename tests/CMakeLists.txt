@@ -17,6 +17,7 @@ add_executable(stabnet_unit_tests
   stabilizers/lead_lag_pss_test.cpp
   stabilizers/ann_network_test.cpp
   stabilizers/ann_pss_test.cpp
+  stabilizers/ann_horizon_test.cpp
 )
 target_include_directories(stabnet_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_unit_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -62,7 +63,7 @@ set_tests_properties(ann_pipeline PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 # executable; they are the cli_* entries here, not discovered one by one.
 add_executable(stabnet_orchestrator_tests orchestrator/metrics_test.cpp orchestrator/orchestrator_test.cpp orchestrator/report_test.cpp
                orchestrator/cpss_tuning_test.cpp
-               app/cli_test.cpp)
+               orchestrator/comparison_test.cpp app/cli_test.cpp)
 target_include_directories(stabnet_orchestrator_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_orchestrator_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            STABNET_EXE="$<TARGET_FILE:stabnet>")

@@ -139,7 +139,7 @@ TEST(Orchestrator, RunsEveryPhaseAndWritesTheReport) {
     const fs::path sd = dir / "run" / "seed_7";
     {
         const Csv c = readCsv(sd / "identification.csv");
-        EXPECT_EQ(c.header, (std::vector<std::string>{"time_s", "upss_pu", "omega_pu"}));
+        EXPECT_EQ(c.header, (std::vector<std::string>{"time_s", "upss_pu", "omega_pu", "pe_pu", "vt_pu"}));
         EXPECT_EQ(c.rows(), 20000u);  // kharrazi2015_identification.yaml: t_end 200 s
         expectUniformTime(c, 0, 0.01, "identification.csv");
         for (double w : c.cols[2]) ASSERT_TRUE(w > 0.95 && w < 1.05) << "omega " << w;

@@ -1,0 +1,222 @@
+// The neural PSS trained over a horizon: free-run identifier training,
+// imitation of a lead-lag, the horizon cost's gradient, the keep-if-better
+// rule and the sample-and-hold of a stabilizer with its own sample time.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stabilizers/ann/free_run_training.h"
+#include "stabilizers/ann/horizon_training.h"
+#include "stabilizers/registry.h"
+
+namespace stabnet::stabilizers::ann {
+namespace {
+
+// A known nonlinear NARX system driven by a seeded random staircase:
+//   e = y - 1:  e(k+1) = 1.6 e(k) - 0.68 e(k-1) + 0.002 tanh(3 u(k)) + 2 e(k)^2.
+Dataset knownNarxRecord(std::size_t n, std::uint64_t seed) {
+    Dataset d;
+    d.sampleTimeS = 0.04;
+    SeededUniform r(seed);
+    double y1 = 1.0, y0 = 1.0, u = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        if (k % 8 == 0) u = r.next(-0.1, 0.1);
+        d.timeS.push_back(static_cast<double>(k) * d.sampleTimeS);
+        d.omegaPu.push_back(y0);
+        d.upssPu.push_back(u);
+        const double e = y0 - 1.0, e1 = y1 - 1.0;
+        const double next = 1.0 + 1.6 * e - 0.68 * e1 + 0.002 * std::tanh(3.0 * u) + 2.0 * e * e;
+        y1 = y0;
+        y0 = next;
+    }
+    return d;
+}
+
+TEST(FreeRunTraining, LowersTheFreeRunErrorOnAKnownNonlinearSystem) {
+    const Dataset d = knownNarxRecord(4000, 7);
+    PlantModelTrainingSettings s;
+    s.structure.channels = {Channel::Omega};
+    s.structure.increments = true;
+    s.structure.delays = 2;
+    s.structure.hiddenNeurons = 8;
+    s.lm.maxEpochs = 100;
+    s.freeRun.windowSteps = 30;
+    s.freeRun.windowStride = 15;
+    s.freeRun.lm.maxEpochs = 30;
+    PlantModelTrainingReport withFree;
+    const NarxIdentifier m = trainPlantModel(d, s, withFree);
+    s.freeRun.enabled = false;
+    PlantModelTrainingReport without;
+    const NarxIdentifier m0 = trainPlantModel(d, s, without);
+    // Held out: a record from another seed, free run over its whole length.
+    const Dataset test = knownNarxRecord(1500, 99);
+    const PredictionError e = m.freeRunError(test);
+    const PredictionError e0 = m0.freeRunError(test);
+    EXPECT_LT(e.nrmse, 0.05) << "free-run NRMSE on the held-out record";
+    EXPECT_LE(e.nrmse, e0.nrmse) << "the free-run refinement must not make the free run worse";
+    EXPECT_LE(withFree.freeRunValidationAfter, withFree.freeRunValidationBefore);
+}
+
+TEST(FreeRunTraining, SegmentsSkipTheSamplesOfEachEvent) {
+    const auto s = segmentsBetweenEvents(100, 0.0, 0.1, {2.0, 2.5}, 1);
+    ASSERT_EQ(s.size(), 3u);
+    EXPECT_EQ(s[0].first, 0u);
+    EXPECT_EQ(s[0].last, 20u);
+    EXPECT_EQ(s[1].first, 21u);
+    EXPECT_EQ(s[1].last, 25u);
+    EXPECT_EQ(s[2].first, 26u);
+    EXPECT_EQ(s[2].last, 100u);
+}
+
+control::LeadLagPssParams kundurCpss() {
+    control::LeadLagPssParams p;
+    p.gain = 9.5;
+    p.tWashoutS = 1.4;
+    p.t1S = 0.154;
+    p.t2S = 0.033;
+    p.t3S = p.t4S = 0.0;
+    p.vsMaxPu = 0.1;
+    p.vsMinPu = -0.1;
+    return p;
+}
+
+TEST(Imitation, ReproducesALeadLagWithinTwoPercent) {
+    // Speed records that move like a damped swing plus noise.
+    Dataset d;
+    d.sampleTimeS = 0.04;
+    SeededUniform r(3);
+    double phase = 0.0;
+    for (std::size_t k = 0; k < 3000; ++k) {
+        const double t = static_cast<double>(k) * d.sampleTimeS;
+        (void)phase;
+        double w = 0.0;
+        for (int j = 1; j <= 12; ++j) w += 0.0004 * std::sin(2.0 * M_PI * 0.25 * j * t + 0.7 * j * j);
+        d.timeS.push_back(t);
+        d.omegaPu.push_back(1.0 + w + 1e-5 * r.next(-1, 1));
+        d.upssPu.push_back(0.0);
+    }
+    NeuralController nc(ControllerStructure{}, 0.04, 0.01, -0.1, 0.1);
+    nc.network().initialise(1);
+    LmSettings lm;
+    lm.maxEpochs = 200;
+    const ImitationReport rep = imitateLeadLag(nc, {d}, kundurCpss(), lm);
+    EXPECT_LT(rep.heldOutNrmse, 0.02) << "u NRMSE, controller on its own past outputs, held-out 15 %";
+}
+
+// A small identifier and controller with seeded weights for the gradient test.
+struct SmallLoop {
+    NarxIdentifier model;
+    NeuralController nc;
+    HorizonRecord record;
+};
+
+SmallLoop smallLoop() {
+    NarxStructure st;
+    st.channels = {Channel::Omega, Channel::Pe};
+    st.increments = true;
+    st.delays = 2;
+    st.hiddenNeurons = 5;
+    SmallLoop l{NarxIdentifier(st, 0.04, {MinMax{0.99, 1.01}, MinMax{0.5, 1.3}}, MinMax{-0.1, 0.1}, {1e-3, 0.05}),
+                NeuralController(ControllerStructure{2, 2, 5}, 0.04, 0.01, -0.1, 0.1), {}};
+    l.model.network().initialise(11);
+    l.nc.network().initialise(12);
+    Dataset& d = l.record.data;
+    d.sampleTimeS = 0.04;
+    for (std::size_t k = 0; k < 60; ++k) {
+        const double t = static_cast<double>(k) * 0.04;
+        d.timeS.push_back(t);
+        d.omegaPu.push_back(1.0 + 0.004 * std::exp(-0.3 * t) * std::sin(8.0 * t));
+        d.pePu.push_back(0.9 + 0.2 * std::exp(-0.3 * t) * std::cos(8.0 * t));
+        d.upssPu.push_back(0.02 * std::sin(8.0 * t + 1.0));
+    }
+    l.record.segments = {{0, 60}};
+    return l;
+}
+
+TEST(HorizonTraining, GradientMatchesFiniteDifferences) {
+    SmallLoop l = smallLoop();
+    HorizonSettings s;
+    s.horizon = 12;
+    s.discount = 0.95;
+    s.effortWeight = 0.1;
+    s.startStride = 7;
+    s.trustRatio = 1e9;  // every start: this is a test of the derivative
+    HorizonTrainer t(l.model, l.nc, s, {l.record});
+    ASSERT_GT(t.starts(), 3u);
+    Eigen::MatrixXd jtj;
+    Eigen::VectorXd jte;
+    t.cost(&jtj, &jte);
+    const Eigen::VectorXd grad = -2.0 * jte;  // d(sum e^2)/dtheta with e = target - model, J = d model/d theta
+    const Eigen::VectorXd w0 = l.nc.network().weights();
+    Eigen::VectorXd fdGrad(w0.size());
+    for (Eigen::Index i = 0; i < w0.size(); ++i) {
+        const double hstep = 1e-6 * std::max(1.0, std::abs(w0[i]));
+        Eigen::VectorXd w = w0;
+        w[i] += hstep;
+        l.nc.network().setWeights(w);
+        const double up = t.cost(nullptr, nullptr);
+        w[i] = w0[i] - hstep;
+        l.nc.network().setWeights(w);
+        const double down = t.cost(nullptr, nullptr);
+        l.nc.network().setWeights(w0);
+        fdGrad[i] = (up - down) / (2.0 * hstep);
+    }
+    EXPECT_LT((fdGrad - grad).norm() / grad.norm(), 1e-6) << "relative error of the horizon cost's gradient";
+}
+
+TEST(HorizonTraining, LevenbergMarquardtLowersTheModelCost) {
+    SmallLoop l = smallLoop();
+    HorizonSettings s;
+    s.horizon = 12;
+    s.startStride = 5;
+    s.trustRatio = 1e9;
+    HorizonTrainer t(l.model, l.nc, s, {l.record});
+    const HorizonReport r = t.train();
+    EXPECT_LT(r.costAfter, r.costBefore);
+}
+
+TEST(KeepIfBetter, NeverAcceptsAWorseOrNonFiniteUpdate) {
+    KeepIfBetter k(Eigen::VectorXd::Constant(3, 1.0), 0.5);
+    EXPECT_FALSE(k.offer(Eigen::VectorXd::Constant(3, 2.0), 0.7));  // worse
+    EXPECT_FALSE(k.offer(Eigen::VectorXd::Constant(3, 2.0), 0.5));  // equal is not better
+    EXPECT_FALSE(k.offer(Eigen::VectorXd::Constant(3, 2.0), std::nan("")));
+    EXPECT_FALSE(k.offer(Eigen::VectorXd::Constant(3, 2.0), std::numeric_limits<double>::infinity()));
+    EXPECT_EQ(k.best()[0], 1.0);
+    EXPECT_EQ(k.bestCost(), 0.5);
+    EXPECT_TRUE(k.offer(Eigen::VectorXd::Constant(3, 3.0), 0.4));
+    EXPECT_EQ(k.best()[0], 3.0);
+    EXPECT_EQ(k.accepted(), 1);
+    EXPECT_EQ(k.rejected(), 4);
+}
+
+TEST(SampleAndHold, ACpssWithItsOwnSampleTimeHoldsItsOutput) {
+    StabilizerConfig c;
+    c.kind = "cpss";
+    c.leadLag = kundurCpss();
+    c.sampleTimeS = 0.04;
+    auto held = makeStabilizer(c, 0.01);
+    c.sampleTimeS = 0.0;
+    auto slow = makeStabilizer(c, 0.04);  // the same CPSS stepped every 40 ms
+    double last = 0.0;
+    for (std::uint64_t k = 0; k < 40; ++k) {
+        StabilizerInput in;
+        in.step = k;
+        in.tS = 0.01 * static_cast<double>(k);
+        in.dwPu = 0.001 * std::sin(0.3 * static_cast<double>(k));
+        const double u = held->step(in);
+        if (k % 4 == 0) {
+            StabilizerInput s = in;
+            s.step = k / 4;
+            EXPECT_EQ(u, slow->step(s)) << "step " << k;
+        }
+        if (k % 4 != 0) {
+            EXPECT_EQ(u, last) << "held between samples, step " << k;
+        }
+        last = u;
+    }
+    c.sampleTimeS = 0.025;
+    EXPECT_THROW(makeStabilizer(c, 0.01), std::invalid_argument);  // not a whole multiple
+}
+
+}  // namespace
+}  // namespace stabnet::stabilizers::ann
