@@ -186,12 +186,16 @@ HorizonVariant readHorizonVariant(MapReader& v, const std::string& path) {
     hz.discount = v.number("discount", hz.discount);
     if (!(hz.discount > 0.0 && hz.discount <= 1.0)) v.failAt("discount", "must be in (0, 1]");
     hz.effortWeight = v.number("effort_weight", hz.effortWeight);
+    hz.timeWeighted = v.flag("time_weighted", hz.timeWeighted);
+    hz.trustRatio = v.number("trust_ratio", hz.trustRatio);
+    if (!(hz.trustRatio > 0.0)) v.failAt("trust_ratio", "must be > 0");
     if (!(hz.effortWeight >= 0.0)) v.failAt("effort_weight", "must be >= 0");
     hz.lm.maxEpochs = static_cast<int>(v.number("epochs_per_round", hz.lm.maxEpochs));
     h.rounds = static_cast<int>(v.number("rounds", h.rounds));
     if (h.rounds < 0 || h.rounds > 100) v.failAt("rounds", "must be in 0..100");
     h.backtracks = static_cast<int>(v.number("backtracks", h.backtracks));
     if (h.backtracks < 0 || h.backtracks > 10) v.failAt("backtracks", "must be in 0..10");
+    h.imitate = v.text("imitate", "");
     h.dwScalePu = v.number("dw_scale", h.dwScalePu);
     if (!(h.dwScalePu > 0.0)) v.failAt("dw_scale", "must be > 0 pu");
     (void)path;
@@ -435,6 +439,14 @@ Experiment loadExperiment(const std::string& path) {
         s.finish();
         if (x.points.empty()) s.fail(s.mark(), "sweep", "needs points or a grid");
     }
+    for (const auto& cv : x.variants)
+        if (cv.horizonMethod && !cv.horizonMethod->imitate.empty()) {
+            bool found = false;
+            for (const auto& e : x.stabilizers) found = found || (e.name == cv.horizonMethod->imitate && e.kind == "cpss");
+            if (!found)
+                top.failAt("controller", "variant " + cv.name + ": imitate: no cpss entry named '" + cv.horizonMethod->imitate +
+                                             "' in validation.stabilizers");
+        }
     top.finish();
     // Every operating point must apply to the files (a misspelt path fails now, not mid-run).
     for (const auto& p : x.points) {

@@ -39,6 +39,10 @@ struct HorizonVariant {
     int rounds = 6;             // keep-if-better rounds
     int backtracks = 2;         // halvings of a rejected update before a round gives up
     double dwScalePu = 0.01;
+    // The CPSS the controller imitates first: a cpss entry of
+    // validation.stabilizers (a tuned one is tuned before); empty: the
+    // identification scenario's CPSS.
+    std::string imitate;
 };
 
 // A neural controller trained one way (the published 1-step, an N-step

@@ -88,13 +88,19 @@ json lmJson(const ann::LmResult& r) {
 }  // namespace
 
 HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedArtifacts& seed,
-                                               const config::ControllerVariant& variant)
-    : ctx_(ctx), art_(seed), variant_(variant), h_(*variant.horizonMethod), dir_(fs::path(seed.dir) / variant.name) {
+                                               const config::ControllerVariant& variant,
+                                               std::optional<control::LeadLagPssParams> imitated)
+    : ctx_(ctx),
+      art_(seed),
+      variant_(variant),
+      h_(*variant.horizonMethod),
+      imitated_(imitated),
+      dir_(fs::path(seed.dir) / variant.name) {
     const config::Experiment& x = ctx.experiment;
     std::vector<std::string> parts = {"horizon-v1", readTextFile(x.identificationScenario), std::to_string(seed.seed),
                                       exact(h_.sampleTimeS), exact(x.upssLimitPu)};
     for (auto c : h_.identifier.structure.channels) parts.push_back(ann::toString(c));
-    for (double v : {double(h_.identifier.structure.increments), double(h_.identifier.structure.delays),
+    for (double v : {h_.horizon.trustRatio, double(h_.horizon.timeWeighted), double(h_.identifier.structure.increments), double(h_.identifier.structure.delays),
                      double(h_.identifier.structure.hiddenNeurons), double(h_.identifier.lm.maxEpochs),
                      double(h_.identifier.freeRun.enabled), double(h_.identifier.freeRun.windowSteps),
                      double(h_.identifier.freeRun.windowStride), double(h_.identifier.freeRun.lm.maxEpochs),
@@ -107,6 +113,10 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
     for (const auto& p : x.trainingPoints)
         for (const auto& [k, v] : p.set) parts.push_back(k + "=" + exact(v));
     if (!x.validationScenarios.empty()) parts.push_back(readTextFile(x.validationScenarios.front()));
+    if (imitated_)
+        for (double v : {imitated_->gain, imitated_->tWashoutS, imitated_->t1S, imitated_->t2S, imitated_->t3S, imitated_->t4S,
+                         imitated_->vsMaxPu, imitated_->vsMinPu})
+            parts.push_back("imitate " + exact(v));
     key_ = keyOfParts(parts);
     va_.name = variant.name;
     va_.modelDir = dir_.string();
@@ -167,33 +177,47 @@ void HorizonControllerPhase::run() {
         return d;
     };
 
-    // 1. Identification at Ts.
-    ctx_.say("controller", what + ": identification at Ts = " + exact(Ts) + " s " + transport.where());
+    // 1. Identification at Ts, at every training operating point (the
+    // identifier must know the plant wherever the controller trains).
     ann::ExcitationSignal signal = x.signal;
     signal.multisine.seed = art_.seed;
-    config::Scenario idPlain = idScenario;
-    idPlain.pss = plant::NoPss{};
-    std::vector<ann::Segment> idSegments;
-    const ann::Dataset idRecord = heldCpssRecord(idPlain, "ident", signal, idSegments);
-    ann::writeDatasetCsv((dir_ / "identification.csv").string(), idRecord);
+    std::vector<ann::Dataset> idRecords;
+    std::vector<std::vector<ann::Segment>> idSegments;
+    for (const auto& point : x.trainingPoints) {
+        ctx_.say("controller", what + ": identification at Ts = " + exact(Ts) + " s, " + point.label + " " + transport.where());
+        const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+        config::Scenario sc = config::composeScenario(x.identificationScenario, point, "ident", &none);
+        std::vector<ann::Segment> segs;
+        idRecords.push_back(heldCpssRecord(sc, "ident", signal, segs));
+        idSegments.push_back(segs);
+        ann::writeDatasetCsv((dir_ / ("identification_" + std::to_string(idRecords.size()) + ".csv")).string(), idRecords.back());
+    }
+    const config::Scenario idPlain = config::loadScenario(x.identificationScenario);
 
     // 2. The identifier.
     ann::PlantModelTrainingSettings ids = h_.identifier;
     ids.seed = art_.seed;
     ann::PlantModelTrainingReport idr;
     ctx_.say("controller", what + ": identifier (series-parallel, then free run)");
-    const ann::NarxIdentifier model = ann::trainPlantModel(idRecord, ids, idr, idSegments);
-    // Its checks: closed loop with the CPSS on the test block and on the
-    // first validation scenario (never trained on).
-    const std::size_t testFrom = idRecord.size() - (idRecord.size() - static_cast<std::size_t>(std::floor(
-                                                                          (ids.trainFraction + ids.validationFraction) *
-                                                                          static_cast<double>(idRecord.size()))));
-    std::vector<ann::Segment> testSegs;
-    for (const auto& s : idSegments) {
-        const std::size_t a = std::max(s.first, testFrom);
-        if (s.last > a) testSegs.push_back({a, s.last});
+    const ann::NarxIdentifier model = ann::trainPlantModel(idRecords, ids, idr, idSegments);
+    // Its checks: closed loop with the CPSS on each record's test block and
+    // on the first validation scenario (never trained on).
+    json closedTests = json::array();
+    double worstClosedTest = 0.0;
+    for (std::size_t r = 0; r < idRecords.size(); ++r) {
+        const std::size_t n = idRecords[r].size();
+        const auto testFrom = static_cast<std::size_t>(std::floor((ids.trainFraction + ids.validationFraction) * static_cast<double>(n)));
+        std::vector<ann::Segment> testSegs;
+        for (const auto& sg : idSegments[r]) {
+            const std::size_t a = std::max(sg.first, testFrom);
+            if (sg.last > a) testSegs.push_back({a, sg.last});
+        }
+        const ann::PredictionError e = ann::closedLoopFreeRunError(model, idRecords[r], cpss, testSegs);
+        worstClosedTest = std::max(worstClosedTest, e.nrmse);
+        json j = errorJson(e);
+        j["point"] = x.trainingPoints[r].label;
+        closedTests.push_back(j);
     }
-    const ann::PredictionError closedTest = ann::closedLoopFreeRunError(model, idRecord, cpss, testSegs);
     json validationCheck = json::object();
     if (!x.validationScenarios.empty()) {
         const std::string& vf = x.validationScenarios.front();
@@ -257,7 +281,8 @@ void HorizonControllerPhase::run() {
                              {"free_run_validation_nrmse_after", idr.freeRunValidationAfter},
                              {"one_step_test", errorJson(idr.oneStepTest)},
                              {"windowed_free_run_test", errorJson(idr.windowedFreeRunTest)},
-                             {"closed_loop_free_run_test", errorJson(closedTest)},
+                             {"closed_loop_free_run_test", closedTests},
+                             {"closed_loop_free_run_test_worst_nrmse", worstClosedTest},
                              {"validation_check", validationCheck},
                              {"sensitivity", sensitivity},
                              {"wall_s", idr.wallS}};
@@ -268,8 +293,10 @@ void HorizonControllerPhase::run() {
     nc.network().initialise(art_.seed);
     ann::LmSettings imitationLm;
     imitationLm.maxEpochs = 200;
-    const ann::ImitationReport imitation = ann::imitateLeadLag(nc, {idRecord}, cpss, imitationLm);
-    ctx_.say("controller", what + ": imitation of the CPSS, held-out u NRMSE " + exact(imitation.heldOutNrmse));
+    const control::LeadLagPssParams teacher = imitated_.value_or(cpss);
+    const ann::ImitationReport imitation = ann::imitateLeadLag(nc, idRecords, teacher, imitationLm);
+    ctx_.say("controller", what + ": imitation of the CPSS " + (h_.imitate.empty() ? "of the identification run" : h_.imitate) +
+                               ", held-out u NRMSE " + exact(imitation.heldOutNrmse));
 
     // The training set: its disturbances at its operating points.
     const std::vector<std::string>& files = x.trainingScenarios;
@@ -293,10 +320,8 @@ void HorizonControllerPhase::run() {
                 const config::Scenario sc = config::composeScenario(f, point, runName(tag), &learner, cdir.string(), id);
                 std::vector<services::StepState> states;
                 const RunOutcome r = transport.run(sc, sc.name, [&](const services::StepState& s) { states.push_back(s); });
-                MetricsSettings ms;
-                for (const auto& e : sc.events) ms.disturbanceTimesS.push_back(e.tS);
-                std::sort(ms.disturbanceTimesS.begin(), ms.disturbanceTimesS.end());
-                const RunMetrics m = computeMetrics(traceOf(states), ms);
+                // The ITAE as validation and the CPSS tuning measure it.
+                const RunMetrics m = computeMetrics(traceOf(states), metricsSettingsFor(sc, x.upssLimitPu));
                 const bool ok = r.outcome == "stable";
                 pc.feasible = pc.feasible && ok;
                 pc.itae += m.itae;
@@ -368,7 +393,10 @@ void HorizonControllerPhase::run() {
                     {"horizon", h_.horizon.horizon},
                     {"discount", h_.horizon.discount},
                     {"effort_weight", h_.horizon.effortWeight},
-                    {"imitation", {{"held_out_u_nrmse", imitation.heldOutNrmse}, {"samples", imitation.samples}, {"lm", lmJson(imitation.lm)}}},
+                    {"imitation", {{"teacher", h_.imitate.empty() ? "the identification scenario's CPSS" : h_.imitate},
+                                   {"teacher_params", {{"K", teacher.gain}, {"Tw", teacher.tWashoutS}, {"T1", teacher.t1S},
+                                                       {"T2", teacher.t2S}, {"T3", teacher.t3S}, {"T4", teacher.t4S}}},
+                                   {"held_out_u_nrmse", imitation.heldOutNrmse}, {"samples", imitation.samples}, {"lm", lmJson(imitation.lm)}}},
                     {"training_set_itae_start", rounds.front()["plant_itae"]},
                     {"training_set_itae_final", keep.bestCost()},
                     {"updates_kept", keep.accepted()},

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "orchestrator/pipeline.h"
@@ -26,7 +27,10 @@ namespace stabnet::orchestrator {
 
 class HorizonControllerPhase : public Phase {
 public:
-    HorizonControllerPhase(const PipelineContext& ctx, SeedArtifacts& seed, const config::ControllerVariant& variant);
+    // imitated: the CPSS the controller starts from (nullopt: the
+    // identification scenario's).
+    HorizonControllerPhase(const PipelineContext& ctx, SeedArtifacts& seed, const config::ControllerVariant& variant,
+                           std::optional<control::LeadLagPssParams> imitated = std::nullopt);
     std::string label() const override;
     std::string markerPath() const override;
     std::string settingsKey() const override { return key_; }
@@ -39,6 +43,7 @@ private:
     SeedArtifacts& art_;
     const config::ControllerVariant& variant_;
     const config::HorizonVariant& h_;
+    std::optional<control::LeadLagPssParams> imitated_;
     std::filesystem::path dir_;
     std::string key_;
     VariantArtifacts va_;

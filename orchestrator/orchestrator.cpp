@@ -62,6 +62,17 @@ OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOp
     ReportData report;
     report.experiment = &x;  // the tuned entries' parameters: below, once tuned
     report.runDir = o.runDir;
+    // The tuned CPSS baselines first (training data only): validation runs
+    // them with the tuned parameters, and a horizon-trained controller may
+    // start by imitating one.
+    config::Experiment validated = x;
+    for (auto& e : validated.stabilizers) {
+        const auto t = x.cpssTunings.find(e.name);
+        if (t == x.cpssTunings.end()) continue;
+        CpssTuningPhase tuning(ctx, e, t->second);
+        runOrReuse(tuning, ctx);
+        e.leadLag = tuning.tuned();
+    }
     for (const std::uint64_t seed : x.seeds) {
         SeedArtifacts& art = report.seeds.emplace_back();
         art.seed = seed;
@@ -73,22 +84,16 @@ OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOp
         runOrReuse(identifier, ctx);
         for (const auto& variant : x.variants) {
             if (variant.horizonMethod) {
-                HorizonControllerPhase controller(ctx, art, variant);
+                std::optional<control::LeadLagPssParams> teacher;
+                for (const auto& e : validated.stabilizers)
+                    if (e.name == variant.horizonMethod->imitate) teacher = e.leadLag;
+                HorizonControllerPhase controller(ctx, art, variant, teacher);
                 runOrReuse(controller, ctx);
             } else {
                 ControllerPhase controller(ctx, art, variant, identifier);
                 runOrReuse(controller, ctx);
             }
         }
-    }
-    // The tuned CPSS baselines; validation runs them with the tuned parameters.
-    config::Experiment validated = x;
-    for (auto& e : validated.stabilizers) {
-        const auto t = x.cpssTunings.find(e.name);
-        if (t == x.cpssTunings.end()) continue;
-        CpssTuningPhase tuning(ctx, e, t->second);
-        runOrReuse(tuning, ctx);
-        e.leadLag = tuning.tuned();
     }
     const PipelineContext validationCtx{validated, *transport, dir, progress, result};
     ValidationPhase validation(validationCtx, report.seeds);

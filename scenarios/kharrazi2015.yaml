@@ -17,17 +17,21 @@ identifier: {delays: 2, hidden: 10, restarts: 1, max_epochs: 1000}
 
 controller:
   training: [kharrazi2015_training.yaml]
+  # The operating points of every training run (the horizon-trained
+  # controller's identification and training, the CPSS tuning); the
+  # held-out cases are at P = 0.7 and 1.0.
+  training_points: [{label: P0.8, set: {operating_point.P: 0.8}}, {label: P0.9, set: {operating_point.P: 0.9}}]
   episodes: 3
   umax: 0.1                 # pu, the NC's output limits +/- umax
   variants:
     - {name: neural_1step, horizon: 1, learning_rate: 0.05}                # the published scheme
-    # The neural PSS that is trained to work (docs/ANN.md "Over a horizon"):
-    # networks at Ts = 40 ms, identifier of speed, Pe and Vt increments refined
-    # in free run, controller imitating the CPSS and then trained through the
-    # identifier over 30 samples (1.2 s), each update kept only if the plant's
-    # training-set ITAE falls.
-    - {name: neural_horizon, method: horizon, sample_time: 0.04, horizon: 30, discount: 0.97, effort_weight: 0.01,
-       epochs_per_round: 2, rounds: 8, backtracks: 3}
+    # The neural PSS trained to work (docs/ANN.md "Trained over a horizon"):
+    # networks at Ts = 20 ms, an identifier of speed, Pe and Vt increments
+    # refined in free run, a controller that first imitates the tuned CPSS
+    # and is then trained through the identifier over 60 samples (1.2 s),
+    # each update kept only if the plant's training-set ITAE falls.
+    - {name: neural_horizon, method: horizon, sample_time: 0.02, horizon: 60, discount: 0.985, effort_weight: 0.01,
+       imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, free_run_epochs: 20}
 
 validation:
   scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]   # the study's (a), (b), (c)

@@ -112,20 +112,32 @@ public:
     double evaluate(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) override {
         const DenseNetwork& net = model_.network();
         NormalEquations ne(jtj, jte, net.numWeights());
-        DenseNetwork::Trace trace;
-        Eigen::VectorXd g;
+        // One tanh hidden layer and a linear output (the identifier's form):
+        // the Jacobian rows in closed form, without a backward pass per output.
+        const std::vector<int>& L = net.layerSizes();
+        const Eigen::Index I = L[0], H = L[1], C = L[2];
+        const Eigen::VectorXd& w = net.weights();
+        const Eigen::Map<const Eigen::MatrixXd> W1(w.data(), H, I), W2(w.data() + H * I + H, C, H);
+        const Eigen::Map<const Eigen::VectorXd> b1(w.data() + H * I, H), b2(w.data() + H * I + H + C * H, C);
+        const Eigen::Index off2 = H * I + H;
+        Eigen::RowVectorXd row(net.numWeights());
         double sse = 0.0;
         for (Eigen::Index r = 0; r < x_.rows(); ++r) {
-            net.forward(x_.row(r).transpose(), trace);
-            const Eigen::VectorXd& o = trace.activations.back();
-            for (Eigen::Index c = 0; c < o.size(); ++c) {
+            const Eigen::VectorXd x = x_.row(r).transpose();
+            const Eigen::VectorXd h = tanhActivation((W1 * x + b1).array()).matrix();
+            const Eigen::VectorXd o = W2 * h + b2;
+            const Eigen::ArrayXd dh = 1.0 - h.array().square();
+            for (Eigen::Index c = 0; c < C; ++c) {
                 const double e = t_(r, c) - o[c];
                 sse += e * e;
-                if (ne.wanted()) {
-                    g.setZero(net.numWeights());
-                    net.backward(trace, Eigen::VectorXd::Unit(o.size(), c), &g, nullptr);
-                    ne.add(g.transpose(), e);
-                }
+                if (!ne.wanted()) continue;
+                row.setZero();
+                const Eigen::VectorXd g = (W2.row(c).transpose().array() * dh).matrix();  // d o_c / d (W1 x + b1)
+                for (Eigen::Index i = 0; i < I; ++i) row.segment(i * H, H) = (g * x[i]).transpose();
+                row.segment(H * I, H) = g.transpose();
+                for (Eigen::Index j = 0; j < H; ++j) row[off2 + j * C + c] = h[j];
+                row[off2 + C * H + c] = 1.0;
+                ne.add(row, e);
             }
         }
         ne.finish();
@@ -245,12 +257,6 @@ std::vector<Segment> within(const std::vector<Segment>& segments, std::size_t fi
     return out;
 }
 
-double maxAbsIncrement(const std::vector<double>& v, std::size_t last, const std::string& what) {
-    double m = 0.0;
-    for (std::size_t k = 0; k + 1 < last; ++k) m = std::max(m, std::abs(v[k + 1] - v[k]));
-    if (!(m > 0.0)) throw std::invalid_argument(what + " does not change in the training block: nothing to learn from");
-    return m;
-}
 
 }  // namespace
 
@@ -266,6 +272,42 @@ PredictionError windowedFreeRunError(const NarxIdentifier& model, const Dataset&
 NarxIdentifier trainPlantModel(const Dataset& data, const PlantModelTrainingSettings& s, PlantModelTrainingReport& report,
                                const std::vector<Segment>& segmentsIn,
                                const std::function<void(const std::string&, const LmEpoch&)>& onEpoch) {
+    return trainPlantModel(std::vector<Dataset>{data}, s, report,
+                           std::vector<std::vector<Segment>>{segmentsIn.empty() ? std::vector<Segment>{{0, data.size()}} : segmentsIn},
+                           onEpoch);
+}
+
+Dataset concatenate(const std::vector<Dataset>& records, const std::vector<std::vector<Segment>>& segments,
+                    std::vector<Segment>& joined) {
+    if (records.empty() || records.size() != segments.size()) throw std::invalid_argument("concatenate: one segment list per record");
+    Dataset d;
+    d.sampleTimeS = records.front().sampleTimeS;
+    joined.clear();
+    double t0 = 0.0;
+    for (std::size_t r = 0; r < records.size(); ++r) {
+        const Dataset& x = records[r];
+        if (std::abs(x.sampleTimeS - d.sampleTimeS) > 1e-12 * d.sampleTimeS)
+            throw std::invalid_argument("concatenate: the records' sample times differ");
+        const std::size_t off = d.size();
+        for (const auto& sg : segments[r]) joined.push_back({sg.first + off, sg.last + off});
+        const bool pe = x.pePu.size() == x.size(), vt = x.vtPu.size() == x.size();
+        for (std::size_t k = 0; k < x.size(); ++k) {
+            d.timeS.push_back(t0 + static_cast<double>(k) * d.sampleTimeS);
+            d.upssPu.push_back(x.upssPu[k]);
+            d.omegaPu.push_back(x.omegaPu[k]);
+            if (pe) d.pePu.push_back(x.pePu[k]);
+            if (vt) d.vtPu.push_back(x.vtPu[k]);
+        }
+        t0 += static_cast<double>(x.size()) * d.sampleTimeS;
+    }
+    if (d.pePu.size() != d.size()) d.pePu.clear();
+    if (d.vtPu.size() != d.size()) d.vtPu.clear();
+    return d;
+}
+
+NarxIdentifier trainPlantModel(const std::vector<Dataset>& records, const PlantModelTrainingSettings& s,
+                               PlantModelTrainingReport& report, const std::vector<std::vector<Segment>>& recordSegments,
+                               const std::function<void(const std::string&, const LmEpoch&)>& onEpoch) {
     const auto t0 = std::chrono::steady_clock::now();
     s.structure.validate();
     if (!(s.trainFraction > 0.0) || !(s.validationFraction > 0.0) || s.trainFraction + s.validationFraction >= 1.0)
@@ -273,25 +315,61 @@ NarxIdentifier trainPlantModel(const Dataset& data, const PlantModelTrainingSett
     if (s.restarts < 1) throw std::invalid_argument("identifier training: restarts must be >= 1");
     if (s.freeRun.windowSteps < 1 || s.freeRun.windowStride < 1)
         throw std::invalid_argument("identifier training: free-run window steps and stride must be >= 1");
-    const std::size_t n = data.size();
-    const std::size_t nTrain = static_cast<std::size_t>(std::floor(s.trainFraction * static_cast<double>(n)));
-    const std::size_t nVal = static_cast<std::size_t>(std::floor(s.validationFraction * static_cast<double>(n)));
+    std::vector<Segment> all;
+    const Dataset data = concatenate(records, recordSegments, all);
     const std::size_t delays = static_cast<std::size_t>(s.structure.delays);
-    if (nVal < delays + 2 || n - nTrain - nVal < delays + 2) throw std::invalid_argument("identifier training: the record is too short");
-
-    // Normalisation from the training block only, so the test block is unseen.
+    // Each record's blocks in time order: train, validation, test.
+    std::vector<Segment> trainBlocks, valBlocks, testBlocks;
+    {
+        std::size_t off = 0;
+        for (const auto& r : records) {
+            const std::size_t n = r.size();
+            const std::size_t nTrain = static_cast<std::size_t>(std::floor(s.trainFraction * static_cast<double>(n)));
+            const std::size_t nVal = static_cast<std::size_t>(std::floor(s.validationFraction * static_cast<double>(n)));
+            if (nVal < delays + 2 || n - nTrain - nVal < delays + 2)
+                throw std::invalid_argument("identifier training: a record is too short");
+            trainBlocks.push_back({off, off + nTrain});
+            valBlocks.push_back({off + nTrain, off + nTrain + nVal});
+            testBlocks.push_back({off + nTrain + nVal, off + n});
+            off += n;
+        }
+    }
+    auto clip = [&](const std::vector<Segment>& blocks) {
+        std::vector<Segment> out;
+        for (const auto& b : blocks) {
+            const auto part = within(all, b.first, b.last);
+            out.insert(out.end(), part.begin(), part.end());
+        }
+        return out;
+    };
+    // Normalisation from the training blocks only, so the test blocks are unseen.
+    auto rangeOf = [&](const std::vector<double>& v, const std::string& what) {
+        MinMax m{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+        for (const auto& b : trainBlocks)
+            for (std::size_t k = b.first; k < b.last; ++k) {
+                m.min = std::min(m.min, v[k]);
+                m.max = std::max(m.max, v[k]);
+            }
+        if (!(m.max > m.min)) throw std::invalid_argument(what + " is constant in the training blocks: nothing to learn from");
+        return m;
+    };
+    auto largestIncrement = [&](const std::vector<double>& v, const std::string& what) {
+        double m = 0.0;
+        for (const auto& b : trainBlocks)
+            for (std::size_t k = b.first; k + 1 < b.last; ++k) m = std::max(m, std::abs(v[k + 1] - v[k]));
+        if (!(m > 0.0)) throw std::invalid_argument(what + " does not change in the training blocks: nothing to learn from");
+        return m;
+    };
     std::vector<MinMax> scales;
     std::vector<double> increments;
     for (Channel c : s.structure.channels) {
         const std::vector<double>& v = data.channel(c);
-        scales.push_back(MinMax::of(v.data(), nTrain, toString(c) + " in the training block"));
-        if (s.structure.increments) increments.push_back(maxAbsIncrement(v, nTrain, toString(c)));
+        scales.push_back(rangeOf(v, toString(c)));
+        if (s.structure.increments) increments.push_back(largestIncrement(v, toString(c)));
     }
-    NarxIdentifier model(s.structure, data.sampleTimeS, scales, MinMax::of(data.upssPu.data(), nTrain, "UPSS in the training block"),
-                         increments);
+    NarxIdentifier model(s.structure, data.sampleTimeS, scales, rangeOf(data.upssPu, "UPSS"), increments);
 
-    const std::vector<Segment> all = segmentsIn.empty() ? std::vector<Segment>{{0, n}} : segmentsIn;
-    const auto trainSeg = within(all, 0, nTrain), valSeg = within(all, nTrain, nTrain + nVal), testSeg = within(all, nTrain + nVal, n);
+    const auto trainSeg = clip(trainBlocks), valSeg = clip(valBlocks), testSeg = clip(testBlocks);
     // One-step pairs whose regressor and target lie inside a segment.
     auto pairs = [&](const std::vector<Segment>& segs, Eigen::MatrixXd& x, Eigen::MatrixXd& t) {
         std::vector<Eigen::MatrixXd> xs, ts;

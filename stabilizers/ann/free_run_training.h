@@ -70,6 +70,14 @@ struct PlantModelTrainingReport {
 NarxIdentifier trainPlantModel(const Dataset& data, const PlantModelTrainingSettings& settings,
                                PlantModelTrainingReport& report, const std::vector<Segment>& segments = {},
                                const std::function<void(const std::string& stage, const LmEpoch&)>& onEpoch = {});
+// Several records (e.g. one per operating point), each divided into its own
+// training, validation and test blocks; segments per record.
+NarxIdentifier trainPlantModel(const std::vector<Dataset>& records, const PlantModelTrainingSettings& settings,
+                               PlantModelTrainingReport& report, const std::vector<std::vector<Segment>>& segments,
+                               const std::function<void(const std::string& stage, const LmEpoch&)>& onEpoch = {});
+// The records end to end (time continues), and their segments shifted to match.
+Dataset concatenate(const std::vector<Dataset>& records, const std::vector<std::vector<Segment>>& segments,
+                    std::vector<Segment>& joined);
 
 // Speed NRMSE of free runs of `steps` samples from measured history, one
 // starting every `stride` samples inside the segments, u as recorded.

@@ -119,7 +119,7 @@ HorizonTrainer::HorizonTrainer(const NarxIdentifier& identifier, NeuralControlle
             const std::size_t to = std::min(sg.last, sg.first + span);
             for (std::size_t k = from; k < to; k += static_cast<std::size_t>(s_.startStride)) {
                 // Trusted only where the model reproduces the record.
-                const Start st{r, k};
+                const Start st{r, k, static_cast<double>(k - sg.first) * nc_.sampleTimeS()};
                 const std::vector<double> w = rollout(st);
                 const Dataset& d = records_[r].data;
                 double se = 0.0, sd = 0.0;
@@ -210,8 +210,10 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
             Sy.setZero(nc * H, np);
             Su.setZero(H, np);
         }
-        double weight = 1.0;
-        for (int i = 0; i < s_.horizon; ++i, weight *= s_.discount) {
+        double discount = 1.0;
+        for (int i = 0; i < s_.horizon; ++i, discount *= s_.discount) {
+            const double weight =
+                discount * (s_.timeWeighted ? start.sinceDisturbanceS + static_cast<double>(i + 1) * nc_.sampleTimeS() : 1.0);
             for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = Y(0, j) - 1.0;
             for (int j = 0; j < p; ++j) pu[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j)];
             const double u = nc_.output(dw.data(), pu.data(), trace);

@@ -49,6 +49,11 @@ struct HorizonSettings {
     double effortWeight = 0.01;  // lambda
     int startStride = 2;       // a start every this many samples in the segments
     double startSpanS = 6.0;   // starts within this time from a segment's beginning
+    // Weight each predicted sample by its time since the disturbance (the
+    // start of its segment), as ITAE weights the plant's response: the
+    // damping of the tail counts, where the identifier is most accurate,
+    // more than the first swing, where the output saturates anyway.
+    bool timeWeighted = true;
     // A start is used only where the identifier, run free with the current
     // controller from it, reproduces the record (made with that controller)
     // over the horizon: rms speed error <= trustRatio x the record's rms
@@ -92,6 +97,7 @@ public:
 private:
     struct Start {
         std::size_t record, sample;
+        double sinceDisturbanceS = 0.0;  // at the start sample
     };
     const NarxIdentifier& ni_;
     NeuralController& nc_;

@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kScenarios = STABNET_SOURCE_DIR "/scenarios/";
+const std::string kTuningScenarios = STABNET_SOURCE_DIR "/scenarios/";
 
 fs::path testDir(const std::string& name) {
     const fs::path d = fs::temp_directory_path() / ("stabnet_tune_" + name + "_" + std::to_string(::getpid()));
@@ -41,19 +41,19 @@ fs::path testDir(const std::string& name) {
 // The training disturbance shortened to `tEnd` s (a 300 ms fault at 0.5 s,
 // the load step at 6 s only if tEnd > 6): fewer steps per candidate.
 std::string shortTraining(const fs::path& dir, double tEnd) {
-    std::string text = readTextFile(kScenarios + "kharrazi2015_training.yaml");
+    std::string text = readTextFile(kTuningScenarios + "kharrazi2015_training.yaml");
     text = std::regex_replace(text, std::regex("t_end: 12"), "t_end: " + std::to_string(tEnd));
     const fs::path p = dir / "training_short.yaml";
     std::ofstream(p) << text;
     return p.string();
 }
 
-std::string writeExperiment(const fs::path& dir, const std::string& training, const std::string& tunedEntry) {
+std::string writeTuningExperiment(const fs::path& dir, const std::string& training, const std::string& tunedEntry) {
     const fs::path p = dir / "tune.yaml";
     std::ofstream(p) << "experiment: tune\n"
-                        "identification: {scenario: " << kScenarios << "kharrazi2015_identification.yaml}\n"
+                        "identification: {scenario: " << kTuningScenarios << "kharrazi2015_identification.yaml}\n"
                         "controller:\n  training: [" << training << "]\n  variants:\n    - {name: n1, horizon: 1}\n"
-                        "validation:\n  scenarios: [" << kScenarios << "kharrazi2015_a.yaml]\n"
+                        "validation:\n  scenarios: [" << kTuningScenarios << "kharrazi2015_a.yaml]\n"
                         "  stabilizers:\n    - {name: none, kind: none}\n"
                         "    - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, T3: 0, T4: 0, VSmax: 0.1, VSmin: -0.1}\n"
                      << tunedEntry << "seeds: [1]\n";
@@ -79,7 +79,7 @@ StabilizerEntry tunedEntry(const Experiment& x, const std::string& name = "cpss_
 TEST(CpssTuningOnThePlant, LandsOnTheOptimumAnExhaustiveGridFinds) {
     const fs::path dir = testDir("grid");
     const std::string training = shortTraining(dir, 5.0);
-    const Experiment x = loadExperiment(writeExperiment(
+    const Experiment x = loadExperiment(writeTuningExperiment(
         dir, training, "    - {name: cpss_tuned, kind: cpss, tune: {from: cpss, min_damping: 0, max_evaluations: 50, "
                        "bounds: {K: [2, 60], T1: [0.03, 1.0], T2: [0.01, 0.3]}}}\n"));
     const StabilizerEntry e = tunedEntry(x);
@@ -124,7 +124,7 @@ TEST(CpssTuningOnThePlant, TheDampingIsTheSampledModalOnesAndTheConstraintHolds)
     const fs::path dir = testDir("damping");
     const std::string training = shortTraining(dir, 5.0);
     const std::string entry = "    - {name: cpss_tuned, kind: cpss, tune: {from: cpss, min_damping: 0, max_evaluations: 40}}\n";
-    const Experiment x = loadExperiment(writeExperiment(dir, training, entry));
+    const Experiment x = loadExperiment(writeTuningExperiment(dir, training, entry));
     const StabilizerEntry e = tunedEntry(x);
     DirectTransport transport(1);
     const auto runs = cpssTrainingRuns(x.trainingScenarios, {SweepPoint{}}, *e.leadLag);
@@ -160,7 +160,7 @@ TEST(CpssTuningOnThePlant, TheDampingIsTheSampledModalOnesAndTheConstraintHolds)
 TEST(CpssTuningOnThePlant, GivesTheSameEvaluationsInProcessAndOverDds) {
     const fs::path dir = testDir("dds");
     const std::string training = shortTraining(dir, 3.0);
-    const Experiment x = loadExperiment(writeExperiment(
+    const Experiment x = loadExperiment(writeTuningExperiment(
         dir, training, "    - {name: cpss_tuned, kind: cpss, tune: {from: cpss, max_evaluations: 8}}\n"));
     const StabilizerEntry e = tunedEntry(x);
     OrchestratorOptions o;
@@ -184,7 +184,7 @@ TEST(CpssTuningPhase, IsReusedWhenItsSettingsAreTheSameAndReRunWhenTheyChange) {
     const fs::path dir = testDir("phase");
     const std::string training = shortTraining(dir, 3.0);
     auto experiment = [&](int evaluations) {
-        return loadExperiment(writeExperiment(dir, training, "    - {name: cpss_tuned, kind: cpss, tune: {from: cpss, max_evaluations: " +
+        return loadExperiment(writeTuningExperiment(dir, training, "    - {name: cpss_tuned, kind: cpss, tune: {from: cpss, max_evaluations: " +
                                                                  std::to_string(evaluations) + "}}\n"));
     };
     DirectTransport transport(1);
@@ -216,7 +216,7 @@ TEST(CpssTuningPhase, IsReusedWhenItsSettingsAreTheSameAndReRunWhenTheyChange) {
 TEST(TuneCpssCli, WritesAStabilizerFileThatLoadsBackAsTheSameParameters) {
     const fs::path dir = testDir("cli");
     const std::string training = shortTraining(dir, 3.0);
-    const std::string xf = writeExperiment(dir, training, "");
+    const std::string xf = writeTuningExperiment(dir, training, "");
     const fs::path out = dir / "cpss_tuned.yaml";
     const std::string cmd = std::string(STABNET_EXE) + " tune-cpss " + xf + " --mode direct --max-evaluations 7 --min-damping 0.05 --out " +
                             out.string() + " > " + (dir / "log.txt").string() + " 2>&1";
@@ -243,7 +243,7 @@ TEST(TuneCpssCli, WritesAStabilizerFileThatLoadsBackAsTheSameParameters) {
     EXPECT_EQ(f.tuning["before"]["K"].as<double>(), 9.5);
     EXPECT_EQ(f.tuning["evaluations"].size(), 7u);
     // An experiment entry naming the file (relative to the experiment) gets those parameters.
-    const Experiment y = loadExperiment(writeExperiment(dir, training, "    - {name: cpss_tuned, kind: cpss, file: cpss_tuned.yaml}\n"));
+    const Experiment y = loadExperiment(writeTuningExperiment(dir, training, "    - {name: cpss_tuned, kind: cpss, file: cpss_tuned.yaml}\n"));
     EXPECT_EQ(tunedEntry(y).leadLag->gain, f.leadLag.gain);
     EXPECT_EQ(tunedEntry(y).leadLag->t2S, f.leadLag.t2S);
 }
@@ -251,9 +251,9 @@ TEST(TuneCpssCli, WritesAStabilizerFileThatLoadsBackAsTheSameParameters) {
 namespace {
 
 std::string loadError(const fs::path& dir, const std::string& entry) {
-    const std::string training = kScenarios + "kharrazi2015_training.yaml";
+    const std::string training = kTuningScenarios + "kharrazi2015_training.yaml";
     try {
-        loadExperiment(writeExperiment(dir, training, entry));
+        loadExperiment(writeTuningExperiment(dir, training, entry));
     } catch (const ScenarioError& e) {
         return e.what();
     }
