@@ -115,8 +115,18 @@ int modal(const std::string& file, bool asJson) {
 
 // `stabnet modal SCENARIO --stabilizer KIND`: the plant closed through the
 // sampled stabilizer of the scenario's cosim section (config/sampled_modal.h).
-int sampledModal(const std::string& file, const std::string& kind, bool asJson) {
-    const config::Scenario sc = config::loadScenario(file);
+// KIND may be a model directory (identifier.json, controller.json): the
+// neural PSS, linearised at rest, at its own sample time.
+int sampledModal(const std::string& file, const std::string& kindOrModel, bool asJson) {
+    config::Scenario sc = config::loadScenario(file);
+    std::string kind = kindOrModel;
+    if (std::filesystem::is_directory(kindOrModel)) {
+        stabilizers::StabilizerConfig ann;
+        ann.kind = "ann";
+        ann.annModelDir = kindOrModel;
+        sc = config::withStabilizer(sc, ann, "with the neural PSS of " + kindOrModel);
+        kind = "ann";
+    }
     const plant::SampledModalResult r = config::analyseSampledStabilizer(sc, kind);
     const plant::SampledMode* em = plant::dominantMode(r);
     const double h = r.sampleTimeS;
@@ -141,7 +151,7 @@ int sampledModal(const std::string& file, const std::string& kind, bool asJson) 
         std::cout << std::setw(2)
                   << json{{"scenario", sc.name},
                           {"machine", sc.machineModelName()},
-                          {"stabilizer", kind},
+                          {"stabilizer", kindOrModel},
                           {"sample_time_s", h},
                           {"computation_delay_steps", r.computationDelaySteps},
                           {"plant_states", r.plantStates},
@@ -197,8 +207,9 @@ int main(int argc, char** argv) {
     std::string modStabilizer;
     mod->add_option("--stabilizer", modStabilizer,
                     "Close the loop through this sampled stabilizer (cpss: the scenario's cosim.stabilizer, at its "
-                    "exchange_step and computation_delay_steps; the plant must have pss: none)")
-        ->check(CLI::IsMember({"cpss"}));
+                    "exchange_step and computation_delay_steps; or a neural PSS's model directory, linearised at rest, "
+                    "at its own sample time; the plant must have pss: none)")
+        ->check(CLI::IsMember({"cpss"}) | CLI::ExistingDirectory);
 
     // Co-simulation over DDS.
     services::dds::ConnectionSettings dds;

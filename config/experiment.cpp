@@ -196,6 +196,8 @@ HorizonVariant readHorizonVariant(MapReader& v, const std::string& path) {
     h.backtracks = static_cast<int>(v.number("backtracks", h.backtracks));
     if (h.backtracks < 0 || h.backtracks > 10) v.failAt("backtracks", "must be in 0..10");
     h.imitate = v.text("imitate", "");
+    h.minDampingRatio = v.number("min_damping", h.minDampingRatio);
+    if (!(h.minDampingRatio >= -1.0 && h.minDampingRatio < 1.0)) v.failAt("min_damping", "must be in [-1, 1)");
     h.dwScalePu = v.number("dw_scale", h.dwScalePu);
     if (!(h.dwScalePu > 0.0)) v.failAt("dw_scale", "must be > 0 pu");
     (void)path;

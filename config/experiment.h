@@ -39,6 +39,9 @@ struct HorizonVariant {
     int rounds = 6;             // keep-if-better rounds
     int backtracks = 2;         // halvings of a rejected update before a round gives up
     double dwScalePu = 0.01;
+    // A candidate whose loop, linearised at rest at a training point, has an
+    // oscillatory mode damped less than this is refused like a worse one.
+    double minDampingRatio = 0.05;
     // The CPSS the controller imitates first: a cpss entry of
     // validation.stabilizers (a tuned one is tuned before); empty: the
     // identification scenario's CPSS.

@@ -13,16 +13,18 @@ plant::SampledModalResult analyse(const Scenario& s, const std::string& kind, co
     auto fail = [&](const std::string& field, const std::string& why) {
         throw ScenarioError(s.sourceFile + ": " + field + ": " + why);
     };
-    if (kind != "cpss")
-        fail("cosim.stabilizer.kind", "small-signal analysis of a sampled stabilizer knows kind cpss only, asked for '" +
-                                          kind + "'");
+    if (kind != "cpss" && kind != "ann")
+        fail("cosim.stabilizer.kind", "small-signal analysis of a sampled stabilizer knows kinds cpss and ann (a model "
+                                      "directory), asked for '" + kind + "'");
     if (s.hasEmbeddedPss())
         fail("pss.model", "the plant has an embedded CPSS; the sampled stabilizer is analysed in its place: set "
                           "pss.model: none");
     const stabilizers::StabilizerConfig& c = s.cosim.stabilizer;
-    if (c.kind != kind || !c.leadLag)
+    if (kind == "cpss" && (c.kind != kind || !c.leadLag))
         fail("cosim.stabilizer", "--stabilizer " + kind + " takes its parameters from a cosim.stabilizer section of kind " +
                                      kind + " (K, Tw, T1, T2, T3, T4, VSmax, VSmin); the scenario has kind '" + c.kind + "'");
+    if (kind == "ann" && (c.kind != kind || c.annModelDir.empty()))
+        fail("cosim.stabilizer", "--stabilizer ann needs a cosim.stabilizer section of kind ann with a model directory");
     const double h = s.cosim.exchangeStepS;
     std::optional<control::DiscreteStateSpace> controller;
     try {
@@ -30,9 +32,14 @@ plant::SampledModalResult analyse(const Scenario& s, const std::string& kind, co
         stabilizers::StabilizerConfig bare;
         bare.kind = c.kind;
         bare.leadLag = c.leadLag;
+        bare.sampleTimeS = c.sampleTimeS;
+        bare.annModelDir = c.annModelDir;
+        bare.assurance = c.assurance;
         controller = stabilizers::makeStabilizer(bare, h)->smallSignalModel();
     } catch (const std::invalid_argument& e) {
         fail("cosim.stabilizer", e.what());
+    } catch (const std::runtime_error& e) {  // a model directory that does not load
+        fail("cosim.stabilizer.model", e.what());
     }
     if (!controller) fail("cosim.stabilizer.kind", "kind '" + kind + "' has no small-signal model");
     if (linearised) return plant::analyseSampledModes(*linearised, *controller, h, s.cosim.computationDelaySteps);

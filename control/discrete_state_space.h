@@ -22,6 +22,9 @@ struct DiscreteStateSpace {
     Eigen::RowVectorXd c;  // n
     double d = 0.0;
     std::vector<std::string> stateNames;  // n
+    // Its own sample time (a stabilizer that holds its output over several
+    // exchange steps); 0: the caller's step.
+    double sampleTimeS = 0.0;
 
     Eigen::Index numStates() const { return a.rows(); }
 

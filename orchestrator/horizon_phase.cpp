@@ -10,6 +10,7 @@
 
 #include "common/ids.h"
 #include "common/text_file.h"
+#include "config/sampled_modal.h"
 #include "orchestrator/metrics.h"
 #include "orchestrator/phases.h"
 #include "stabilizers/ann/dataset_csv.h"
@@ -100,7 +101,7 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
     std::vector<std::string> parts = {"horizon-v1", readTextFile(x.identificationScenario), std::to_string(seed.seed),
                                       exact(h_.sampleTimeS), exact(x.upssLimitPu)};
     for (auto c : h_.identifier.structure.channels) parts.push_back(ann::toString(c));
-    for (double v : {h_.horizon.trustRatio, double(h_.horizon.timeWeighted), double(h_.identifier.structure.increments), double(h_.identifier.structure.delays),
+    for (double v : {h_.minDampingRatio, h_.horizon.trustRatio, double(h_.horizon.timeWeighted), double(h_.identifier.structure.increments), double(h_.identifier.structure.delays),
                      double(h_.identifier.structure.hiddenNeurons), double(h_.identifier.lm.maxEpochs),
                      double(h_.identifier.freeRun.enabled), double(h_.identifier.freeRun.windowSteps),
                      double(h_.identifier.freeRun.windowStride), double(h_.identifier.freeRun.lm.maxEpochs),
@@ -306,15 +307,36 @@ void HorizonControllerPhase::run() {
     struct PlantCost {
         double itae = 0.0;
         bool feasible = true;
+        double minDamping = std::numeric_limits<double>::infinity();  // of the loop's oscillatory modes
         std::vector<ann::HorizonRecord> records;
         json runs = json::array();
     };
-    auto evaluate = [&](const ann::NeuralController& c, const std::string& tag) {
+    // checkDamping false: the starting point (its records are the first
+    // round's start states whatever its damping).
+    auto evaluate = [&](const ann::NeuralController& c, const std::string& tag, bool checkDamping) {
         const fs::path cdir = dir_ / "candidates" / tag;
         ann::saveModel((cdir / "identifier.json").string(), ann::toJson(model, idTraining));
         ann::saveModel((cdir / "controller.json").string(), ann::toJson(c));
         const std::string id = transport.publishModel(x.name + "/seed" + seedS + "/" + variant_.name + "/" + tag, cdir.string());
         PlantCost pc;
+        // The small-signal check first: every oscillatory mode of the loop
+        // linearised at rest at each training point (stabnet modal --stabilizer).
+        for (const auto& point : x.trainingPoints) {
+            const config::Scenario sc = config::composeScenario(files.front(), point, "modal", &learner, cdir.string());
+            double least = std::numeric_limits<double>::infinity();
+            try {
+                for (const auto& mode : config::analyseSampledStabilizer(sc, "ann").modes)
+                    if (!mode.deadbeat) least = std::min(least, mode.dampingRatio);  // real z > 0: 1
+            } catch (const std::exception& e) {
+                least = -std::numeric_limits<double>::infinity();
+            }
+            pc.minDamping = std::min(pc.minDamping, least);
+        }
+        if (checkDamping && !(pc.minDamping >= h_.minDampingRatio)) {
+            pc.feasible = false;
+            pc.itae = std::numeric_limits<double>::infinity();
+            return pc;
+        }
         for (const auto& point : x.trainingPoints)
             for (const auto& f : files) {
                 const config::Scenario sc = config::composeScenario(f, point, runName(tag), &learner, cdir.string(), id);
@@ -336,13 +358,18 @@ void HorizonControllerPhase::run() {
         return pc;
     };
 
-    PlantCost current = evaluate(nc, "imitation");
+    PlantCost current = evaluate(nc, "imitation", false);
     // The imitation's closed-loop records at Ts: the first round's start states.
     for (std::size_t i = 0; i < current.records.size(); ++i)
         ann::writeDatasetCsv((dir_ / ("training_record_" + std::to_string(i + 1) + ".csv")).string(), current.records[i].data);
     ann::KeepIfBetter keep(nc.network().weights(), current.itae);
     json rounds = json::array();
-    rounds.push_back({{"round", 0}, {"step", "imitation"}, {"plant_itae", current.itae}, {"kept", true}, {"runs", current.runs}});
+    rounds.push_back({{"round", 0},
+                      {"step", "imitation"},
+                      {"plant_itae", std::isfinite(current.itae) ? json(current.itae) : json(nullptr)},
+                      {"min_damping", std::isfinite(current.minDamping) ? json(current.minDamping) : json(nullptr)},
+                      {"kept", true},
+                      {"runs", current.runs}});
     ctx_.say("controller", what + ": imitation: training-set ITAE " + exact(current.itae));
     std::vector<std::string> logLines;
     for (int r = 1; r <= h_.rounds; ++r) {
@@ -362,7 +389,7 @@ void HorizonControllerPhase::run() {
         for (int b = 0; b <= h_.backtracks && !kept; ++b, scale *= 0.5) {
             ann::NeuralController c = nc;
             c.network().setWeights(keep.best() + scale * (proposed - keep.best()));
-            PlantCost pc = evaluate(c, "r" + std::to_string(r) + "b" + std::to_string(b));
+            PlantCost pc = evaluate(c, "r" + std::to_string(r) + "b" + std::to_string(b), true);
             kept = keep.offer(c.network().weights(), pc.itae);
             rounds.push_back({{"round", r},
                               {"step", scale},
@@ -372,11 +399,12 @@ void HorizonControllerPhase::run() {
                               {"untrusted_starts", hr.untrustedStarts},
                               {"lm", lmJson(hr.lm)},
                               {"plant_itae", std::isfinite(pc.itae) ? json(pc.itae) : json(nullptr)},
+                              {"min_damping", std::isfinite(pc.minDamping) ? json(pc.minDamping) : json(nullptr)},
                               {"kept", kept},
                               {"runs", pc.runs}});
             char line[240];
-            std::snprintf(line, sizeof line, "%s: round %d step %.3g: %zu starts (%zu untrusted), model cost %.4g -> %.4g, training-set ITAE %.5g (%s; best %.5g)",
-                          what.c_str(), r, scale, hr.starts, hr.untrustedStarts, hr.costBefore, hr.costAfter, pc.itae, kept ? "kept" : "rejected", keep.bestCost());
+            std::snprintf(line, sizeof line, "%s: round %d step %.3g: %zu starts (%zu untrusted), model cost %.4g -> %.4g, least damping %.3g, training-set ITAE %.5g (%s; best %.5g)",
+                          what.c_str(), r, scale, hr.starts, hr.untrustedStarts, hr.costBefore, hr.costAfter, pc.minDamping, pc.itae, kept ? "kept" : "rejected", keep.bestCost());
             ctx_.say("controller", line, static_cast<double>(r) / h_.rounds);
             logLines.push_back(line);
             if (kept) current = std::move(pc);

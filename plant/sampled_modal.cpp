@@ -69,6 +69,15 @@ SampledModalResult analyseSampledModes(const LinearPlant& plant, const control::
         throw std::invalid_argument("analyseSampledModes: computation delay of " + std::to_string(computationDelaySteps) +
                                     " steps is beyond 1000");
 
+    // A stabilizer with a sample time of its own holds its output over it:
+    // the loop is then sampled at that time (the plant's ZOH over it).
+    if (controller.sampleTimeS > 0.0 && std::abs(controller.sampleTimeS - hS) > 1e-9 * hS) {
+        if (computationDelaySteps > 0)
+            throw std::invalid_argument("analyseSampledModes: a computation delay with a stabilizer sample time (" +
+                                        std::to_string(controller.sampleTimeS) + " s) other than the exchange step (" +
+                                        std::to_string(hS) + " s) is not modelled");
+        hS = controller.sampleTimeS;
+    }
     SampledModalResult r;
     r.sampleTimeS = hS;
     r.computationDelaySteps = computationDelaySteps;

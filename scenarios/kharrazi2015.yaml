@@ -31,7 +31,7 @@ controller:
     # and is then trained through the identifier over 60 samples (1.2 s),
     # each update kept only if the plant's training-set ITAE falls.
     - {name: neural_horizon, method: horizon, sample_time: 0.02, horizon: 60, discount: 0.985, effort_weight: 0.01,
-       imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, free_run_epochs: 20}
+       imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, max_epochs: 60, free_run_epochs: 20}
 
 validation:
   scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]   # the study's (a), (b), (c)

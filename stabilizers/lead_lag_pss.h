@@ -45,7 +45,9 @@ public:
         control::DiscreteStateSpace s =
             series(control::staticGain(p_.gain), stateSpace(control::Washout(p_.tWashoutS), stepS_, "pss_washout"));
         s = series(s, stateSpace(control::LeadLag(p_.t1S, p_.t2S), stepS_, "pss_leadlag1"));
-        return series(s, stateSpace(control::LeadLag(p_.t3S, p_.t4S), stepS_, "pss_leadlag2"));
+        s = series(s, stateSpace(control::LeadLag(p_.t3S, p_.t4S), stepS_, "pss_leadlag2"));
+        s.sampleTimeS = stepS_;
+        return s;
     }
     double step(double dwPu) {
         if (!std::isfinite(dwPu)) throw std::invalid_argument("LeadLagPss: speed deviation is not finite");

@@ -56,9 +56,14 @@ public:
         return held_;
     }
     std::vector<std::string> eventLog() const override { return inner_->eventLog(); }
-    // The hold changes the loop's discrete model (it is sampled at the
-    // slower rate): plant/sampled_modal.h does not model that yet.
-    std::optional<control::DiscreteStateSpace> smallSignalModel() const override { return std::nullopt; }
+    // The inner stabilizer's model at its own sample time: the loop is
+    // sampled at that rate (plant/sampled_modal.h). None when the inner one
+    // does not say its sample time.
+    std::optional<control::DiscreteStateSpace> smallSignalModel() const override {
+        auto m = inner_->smallSignalModel();
+        if (m && !(m->sampleTimeS > 0.0)) return std::nullopt;
+        return m;
+    }
 
 private:
     std::uint64_t factor_;

@@ -142,4 +142,46 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
     return u;
 }
 
+std::optional<control::DiscreteStateSpace> AnnStabilizer::smallSignalModel() const {
+    const NeuralController& nc = model_.controller;
+    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays;
+    // The rest output: the fixed point u* = NC(0, u*, ..., u*).
+    std::vector<double> dw(static_cast<std::size_t>(m + 1), 0.0), past(static_cast<std::size_t>(std::max(p, 1)), 0.0);
+    double u = 0.0;
+    for (int it = 0; it < 200; ++it) {
+        std::fill(past.begin(), past.end(), u);
+        const double next = nc.output(dw.data(), past.data());
+        if (!std::isfinite(next)) return std::nullopt;
+        if (std::abs(next - u) < 1e-15) break;
+        u = next;
+    }
+    std::fill(past.begin(), past.end(), u);
+    DenseNetwork::Trace trace;
+    nc.output(dw.data(), past.data(), trace);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(nc.network().numWeights()), ddw, dpu;
+    nc.backward(trace, 1.0, g, ddw, dpu);  // du/d dw(k-j), du/d u(k-1-j)
+    const Eigen::Index n = m + p;
+    control::DiscreteStateSpace s;
+    s.a = Eigen::MatrixXd::Zero(n, n);
+    s.b = Eigen::VectorXd::Zero(n);
+    s.c = Eigen::RowVectorXd::Zero(n);
+    s.d = ddw[0];
+    for (int j = 1; j <= m; ++j) s.c[j - 1] = ddw[j];
+    for (int j = 1; j <= p; ++j) s.c[m + j - 1] = dpu[j - 1];
+    // dw(k) enters the first speed state; u(k) = C x + D dw(k) the first output state.
+    if (m > 0) {
+        s.b[0] = 1.0;
+        for (int j = 1; j < m; ++j) s.a(j, j - 1) = 1.0;
+    }
+    if (p > 0) {
+        s.a.row(m) = s.c;
+        s.b[m] = s.d;
+        for (int j = 1; j < p; ++j) s.a(m + j, m + j - 1) = 1.0;
+    }
+    for (int j = 1; j <= m; ++j) s.stateNames.push_back("nc_dw(k-" + std::to_string(j) + ")");
+    for (int j = 1; j <= p; ++j) s.stateNames.push_back("nc_u(k-" + std::to_string(j) + ")");
+    s.sampleTimeS = nc.sampleTimeS();
+    return s;
+}
+
 }  // namespace stabnet::stabilizers::ann

@@ -45,6 +45,11 @@ public:
     const NeuralController& controller() const { return model_.controller; }
     const NarxIdentifier& identifier() const { return model_.identifier; }
     double lastResidualPu() const { return lastResidual_; }
+    // The controller network linearised at rest (dw = 0, its past outputs
+    // at their rest value): u(k) = sum a_j dw(k-j) + sum b_j u(k-j), states
+    // dw(k-1..k-m) and u(k-1..k-p), at its sample time. The supervisor, the
+    // rate limit and the clamp are inactive for small signals around rest.
+    std::optional<control::DiscreteStateSpace> smallSignalModel() const override;
 
 private:
     AnnModel model_;

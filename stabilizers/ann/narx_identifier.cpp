@@ -133,12 +133,26 @@ Eigen::VectorXd NarxIdentifier::predictNext(const double* y, const double* u, Ei
                                             Eigen::MatrixXd* dWeights) const {
     const int m = structure_.delays + 1, nc = structure_.numChannels();
     const Eigen::VectorXd x = regressor(y, u);
-    const Eigen::MatrixXd jx = net_.jacobianWrtInputs(x);  // d o / d x
-    const Eigen::VectorXd next = predictNext(y, u);
+    // One tanh hidden layer, linear output (the identifier's form): the
+    // Jacobians in closed form, one pass (free-run and horizon training call
+    // this at every step of every window).
+    const std::vector<int>& L = net_.layerSizes();
+    const Eigen::Index I = L[0], H = L[1], C = L[2];
+    const Eigen::VectorXd& w = net_.weights();
+    const Eigen::Map<const Eigen::MatrixXd> W1(w.data(), H, I), W2(w.data() + H * I + H, C, H);
+    const Eigen::Map<const Eigen::VectorXd> b1(w.data() + H * I, H), b2(w.data() + H * I + H + C * H, C);
+    const Eigen::VectorXd h = tanhActivation((W1 * x + b1).array()).matrix();
+    const Eigen::VectorXd o = W2 * h + b2;
+    const Eigen::ArrayXd dh = 1.0 - h.array().square();
+    const Eigen::MatrixXd G = W2 * dh.matrix().asDiagonal();  // d o / d (W1 x + b1), C x H
+    const Eigen::MatrixXd jx = G * W1;                           // d o / d x, C x I
+    Eigen::VectorXd next(nc);
     dY.resize(nc, nc * m);
     dU.resize(nc, m);
     for (int r = 0; r < nc; ++r) {
         const double out = outputScale(r);
+        next[r] = structure_.increments ? y[r * m] + incrementScales_[static_cast<std::size_t>(r)] * o[r]
+                                        : scales_[static_cast<std::size_t>(r)].denormalise(o[r]);
         for (int c = 0; c < nc; ++c)
             for (int i = 0; i < m; ++i)
                 dY(r, c * m + i) = out * jx(r, c * m + i) / scales_[static_cast<std::size_t>(c)].halfRange();
@@ -146,8 +160,15 @@ Eigen::VectorXd NarxIdentifier::predictNext(const double* y, const double* u, Ei
         if (structure_.increments) dY(r, r * m) += 1.0;
     }
     if (dWeights) {
-        *dWeights = net_.jacobianWrtWeights(x);
-        for (int r = 0; r < nc; ++r) dWeights->row(r) *= outputScale(r);
+        const Eigen::Index off2 = H * I + H;
+        dWeights->setZero(C, net_.numWeights());
+        for (Eigen::Index r = 0; r < C; ++r) {
+            const double out = outputScale(static_cast<int>(r));
+            for (Eigen::Index i = 0; i < I; ++i) dWeights->row(r).segment(i * H, H) = out * x[i] * G.row(r);
+            dWeights->row(r).segment(H * I, H) = out * G.row(r);
+            for (Eigen::Index j = 0; j < H; ++j) (*dWeights)(r, off2 + j * C + r) = out * h[j];
+            (*dWeights)(r, off2 + C * H + r) = out;
+        }
     }
     return next;
 }

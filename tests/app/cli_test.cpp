@@ -266,3 +266,39 @@ TEST(Cli, DefaultExperimentReportSaysWhatMetricsJsonHolds) {
             EXPECT_LT(md.find(row, at), md.find("\n### ", at + section.size())) << row << " is not in its scenario's table";
         }
 }
+
+// `stabnet modal SCENARIO --stabilizer MODEL_DIR`: the trained neural PSS
+// of the default experiment, linearised at rest, closes the loop at its own
+// sample time; its electromechanical mode is the one the report's damping
+// table holds for that model at the same operating point.
+TEST(Cli, DefaultExperimentNeuralModalIsTheReportsDampingCell) {
+    const fs::path dir = defaultExperimentDir();
+    if (dir.empty()) GTEST_SKIP() << "run by ctest cli_default_experiment_values after cli_run_default_experiment";
+    const json m = json::parse(slurp(dir / "metrics.json"));
+    const fs::path model = dir / "seed_1" / "neural_horizon";
+    ASSERT_TRUE(fs::exists(model / "controller.json"));
+    const fs::path work = workDir("neural_modal");
+    // cosim_cpss_a.yaml: the study plant at P = 0.9 pu with pss: none.
+    const Ran r = runStabnet("modal '" + std::string(STABNET_SOURCE_DIR) + "/scenarios/cosim_cpss_a.yaml' --stabilizer '" +
+                                 model.string() + "' --json",
+                             work);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const json j = json::parse(r.out);
+    const json controller = json::parse(slurp(model / "controller.json"));
+    EXPECT_EQ(j["sample_time_s"], controller["controller"]["sample_time_s"]);
+    EXPECT_EQ(j["stabilizer_states"], controller["controller"]["speed_delays"].get<int>() +
+                                          controller["controller"]["output_delays"].get<int>());
+    double zeta = std::nan("");
+    for (const auto& mode : j["modes"])
+        if (mode["electromechanical"].get<bool>()) zeta = mode["damping_ratio"];
+    ASSERT_TRUE(std::isfinite(zeta));
+    double cell = std::nan("");
+    for (const auto& row : m["comparison"]["damping"]) {
+        if (row["operating_point"].get<std::string>().rfind("P = 0.9 pu, Q = 0.3 pu, Et = 1 pu; circuits X 0.5, 0.93", 0) != 0) continue;
+        for (const auto& c : row["cells"])
+            if (c["stabilizer"] == "neural_horizon" && c["seed"] == 1 && c["available"].get<bool>()) cell = c["damping_ratio"];
+    }
+    ASSERT_TRUE(std::isfinite(cell)) << "the report's damping table has no cell for neural_horizon seed 1 at P = 0.9";
+    EXPECT_NEAR(zeta, cell, 1e-9);
+    fs::remove_all(work);
+}

@@ -220,8 +220,12 @@ TEST(SampledModal, RefusesAnEmbeddedPssOrAMissingCosimCpssNamingTheField) {
     const std::string missing = errorOf(config::loadScenario(kScenarioDir + "kundur_ex12_4.yaml"), "cpss");
     EXPECT_NE(missing.find("kundur_ex12_4.yaml: cosim.stabilizer:"), std::string::npos) << missing;
     EXPECT_NE(missing.find("kind 'none'"), std::string::npos) << missing;
+    // kind ann needs a section of kind ann with a model (stabnet modal --stabilizer MODEL_DIR sets one).
     const std::string ann = errorOf(config::loadScenario(kScenarioDir + "cosim_cpss_a.yaml"), "ann");
-    EXPECT_NE(ann.find("cosim.stabilizer.kind:"), std::string::npos) << ann;
+    EXPECT_NE(ann.find("cosim.stabilizer: --stabilizer ann needs a cosim.stabilizer section of kind ann with a model directory"),
+              std::string::npos) << ann;
+    const std::string unknown = errorOf(config::loadScenario(kScenarioDir + "cosim_cpss_a.yaml"), "pss2b");
+    EXPECT_NE(unknown.find("cosim.stabilizer.kind:"), std::string::npos) << unknown;
     // Bad numbers never reach the eigensolver.
     const config::Scenario sc = config::loadScenario(kScenarioDir + "kundur_ex12_4.yaml");
     auto p = config::buildPlant(sc);

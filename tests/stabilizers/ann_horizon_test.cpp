@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/ann/free_run_training.h"
 #include "stabilizers/ann/horizon_training.h"
 #include "stabilizers/registry.h"
@@ -216,6 +217,89 @@ TEST(SampleAndHold, ACpssWithItsOwnSampleTimeHoldsItsOutput) {
     }
     c.sampleTimeS = 0.025;
     EXPECT_THROW(makeStabilizer(c, 0.01), std::invalid_argument);  // not a whole multiple
+}
+
+}  // namespace
+}  // namespace stabnet::stabilizers::ann
+
+namespace stabnet::stabilizers::ann {
+namespace {
+
+// The neural PSS's small-signal model is the network's own response to a
+// small speed impulse at rest: simulate both and compare.
+TEST(AnnSmallSignal, ModelMatchesTheNetworksImpulseResponseAtRest) {
+    SmallLoop l = smallLoop();
+    AssuranceSettings a;
+    a.supervisorEnabled = false;
+    a.rateLimitPuPerS = 0.0;
+    AnnStabilizer s(AnnModel{l.model, l.nc}, nullptr, a, 0.04);
+    const auto m = s.smallSignalModel();
+    ASSERT_TRUE(m.has_value());
+    EXPECT_EQ(m->sampleTimeS, 0.04);
+    // The network at rest (dw = 0) settles to its rest output u*; then a 1e-6 pu impulse.
+    std::vector<double> rest, pulsed;
+    AnnStabilizer r(AnnModel{l.model, l.nc}, nullptr, a, 0.04);
+    for (int k = 0; k < 400; ++k) {
+        StabilizerInput in;
+        in.step = static_cast<std::uint64_t>(k);
+        in.tS = 0.04 * k;
+        in.pePu = 0.9;
+        rest.push_back(r.step(in));
+        in.dwPu = k == 300 ? 1e-6 : 0.0;
+        pulsed.push_back(s.step(in));
+    }
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(m->numStates());
+    double worst = 0.0, peak = 0.0;
+    for (int k = 300; k < 330; ++k) {
+        const double dw = k == 300 ? 1e-6 : 0.0;
+        const double y = m->c.dot(x) + m->d * dw;
+        x = m->a * x + m->b * dw;
+        const double measured = pulsed[static_cast<std::size_t>(k)] - rest[static_cast<std::size_t>(k)];
+        worst = std::max(worst, std::abs(measured - y));
+        peak = std::max(peak, std::abs(y));
+    }
+    ASSERT_GT(peak, 0.0);
+    EXPECT_LT(worst, 1e-4 * peak + 1e-15) << "linear model against the network, relative to the response's peak";
+}
+
+}  // namespace
+}  // namespace stabnet::stabilizers::ann
+
+#include "stabilizers/ann/model_file.h"
+
+namespace stabnet::stabilizers::ann {
+namespace {
+
+TEST(ModelFileV2, AMultiChannelIdentifierRoundTripsAndBadFieldsAreNamed) {
+    SmallLoop l = smallLoop();
+    l.model.residualSigmaPu = 1.5e-5;
+    const nlohmann::json j = toJson(l.model);
+    EXPECT_EQ(j["version"], kModelVersionLatest);
+    const NarxIdentifier back = identifierFromJson(j, "mem");
+    EXPECT_EQ(back.structure().channels, l.model.structure().channels);
+    EXPECT_TRUE(back.structure().increments);
+    EXPECT_EQ(back.incrementScales(), l.model.incrementScales());
+    EXPECT_EQ(back.network().weights(), l.model.network().weights());
+    EXPECT_EQ(toJson(back).dump(), j.dump());
+    auto errorOf = [&](const std::function<void(nlohmann::json&)>& corrupt) {
+        nlohmann::json bad = j;
+        corrupt(bad);
+        try {
+            identifierFromJson(bad, "mem");
+        } catch (const ModelFileError& e) {
+            return std::string(e.what());
+        }
+        return std::string("accepted");
+    };
+    EXPECT_NE(errorOf([](auto& b) { b["identifier"]["channels"] = {"omega", "angle"}; }).find("identifier.channels: unknown identifier channel 'angle'"),
+              std::string::npos);
+    EXPECT_NE(errorOf([](auto& b) { b["identifier"]["channels"] = {"pe", "omega"}; }).find("must start with omega"), std::string::npos);
+    EXPECT_NE(errorOf([](auto& b) { b["identifier"]["increment_scale"].erase("pe_pu"); }).find("identifier.increment_scale.pe_pu: missing"),
+              std::string::npos);
+    // A speed-only identifier stays a version-1 document.
+    const NarxIdentifier v1(NarxStructure{}, 0.01, MinMax{0.99, 1.01}, MinMax{-0.1, 0.1});
+    EXPECT_EQ(toJson(v1)["version"], kModelVersion);
+    EXPECT_FALSE(toJson(v1)["identifier"].contains("channels"));
 }
 
 }  // namespace

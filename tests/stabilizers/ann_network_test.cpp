@@ -253,7 +253,7 @@ TEST(ModelFile, BadModelsAreRejectedWithTheFieldAndTheReason) {
     };
     const std::vector<Case> cases = {
         {[](auto& j) { j["format"] = "onnx"; }, "format"},
-        {[](auto& j) { j["version"] = 2; }, "version 2 is not supported"},
+        {[](auto& j) { j["version"] = kModelVersionLatest + 1; }, "version " + std::to_string(kModelVersionLatest + 1) + " is not supported"},
         {[](auto& j) { j["role"] = "controller"; }, "role"},
         {[](auto& j) { j["identifier"].erase("delays"); }, "identifier.delays: missing"},
         {[](auto& j) { j["identifier"]["delays"] = -1; }, "identifier.delays: must be in 0..50"},
