@@ -149,7 +149,7 @@ SweepPoint readSweepPoint(const YAML::Node& node, const std::string& field, cons
 }
 
 // method: horizon. Every key optional; the defaults are docs/ANN.md's.
-HorizonVariant readHorizonVariant(MapReader& v, const std::string& path) {
+HorizonVariant readHorizonVariant(MapReader& v) {
     namespace ann = stabilizers::ann;
     HorizonVariant h;
     h.sampleTimeS = v.number("sample_time", h.sampleTimeS);
@@ -200,7 +200,6 @@ HorizonVariant readHorizonVariant(MapReader& v, const std::string& path) {
     if (!(h.minDampingRatio >= -1.0 && h.minDampingRatio < 1.0)) v.failAt("min_damping", "must be in [-1, 1)");
     h.dwScalePu = v.number("dw_scale", h.dwScalePu);
     if (!(h.dwScalePu > 0.0)) v.failAt("dw_scale", "must be > 0 pu");
-    (void)path;
     return h;
 }
 
@@ -266,7 +265,7 @@ Experiment loadExperiment(const std::string& path) {
             cv.name = v.text("name");
             const std::string method = lowerCase(v.text("method", "online"));
             if (method == "horizon") {
-                cv.horizonMethod = readHorizonVariant(v, path);
+                cv.horizonMethod = readHorizonVariant(v);
             } else if (method == "online") {
                 cv.training = readControllerTraining(v);
                 if (cv.training.horizon > 1000) v.failAt("horizon", "must be in 1..1000");

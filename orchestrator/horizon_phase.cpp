@@ -26,18 +26,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string exact(double v) {
-    std::ostringstream s;
-    s.precision(17);
-    s << v;
-    return s.str();
-}
-
-std::string keyOfParts(const std::vector<std::string>& parts) {
-    std::string k;
-    for (const auto& p : parts) k += p + "\n--\n";
-    return std::to_string(std::hash<std::string>{}(k));
-}
+std::string exact(double v) { return exactText(v); }
 
 // Where a record of `scenario` is free of unmodelled dynamics: between its
 // events, each segment starting one sample after its event, the fault-on
@@ -74,11 +63,11 @@ RunTrace traceOf(const std::vector<services::StepState>& states) {
     return t;
 }
 
+// The model file's record of an error, and the samples it was measured on.
 json errorJson(const ann::PredictionError& e) {
-    return {{"nrmse", std::isfinite(e.nrmse) ? json(e.nrmse) : json(nullptr)},
-            {"rmse_pu", std::isfinite(e.rmsePu) ? json(e.rmsePu) : json(nullptr)},
-            {"samples", e.samples},
-            {"diverged", e.diverged}};
+    json j = ann::toJson(e);
+    j["samples"] = e.samples;
+    return j;
 }
 
 json lmJson(const ann::LmResult& r) {
@@ -118,7 +107,7 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
         for (double v : {imitated_->gain, imitated_->tWashoutS, imitated_->t1S, imitated_->t2S, imitated_->t3S, imitated_->t4S,
                          imitated_->vsMaxPu, imitated_->vsMinPu})
             parts.push_back("imitate " + exact(v));
-    key_ = keyOfParts(parts);
+    key_ = phaseKey(parts);
     va_.name = variant.name;
     va_.modelDir = dir_.string();
     va_.trainingCsv = (dir_ / "controller_training.csv").string();
@@ -233,8 +222,6 @@ void HorizonControllerPhase::run() {
                            {"closed_loop_free_run", errorJson(closed)},
                            {"windowed_free_run", errorJson(windows)},
                            {"one_step", errorJson(model.oneStepError(vd))}};
-        ann::Dataset out = vd;
-        out.upssPu = free;  // the predicted speed in the second column: documented in docs/ANN.md
         std::FILE* f = std::fopen((dir_ / "identifier_validation.csv").c_str(), "w");
         if (f) {
             std::fprintf(f, "time_s,omega_pu,omega_closed_loop_free_run_pu\n");

@@ -21,21 +21,23 @@ namespace fs = std::filesystem;
 namespace ann = stabilizers::ann;
 using nlohmann::json;
 
-namespace {
-
-// One key for a list of settings, as the marker file holds it.
-std::string keyOf(const std::vector<std::string>& parts) {
+std::string phaseKey(const std::vector<std::string>& parts) {
     std::string k;
     for (const auto& p : parts) k += p + "\n--\n";
     return std::to_string(std::hash<std::string>{}(k));
 }
 
-std::string fmt(double v) {
+std::string exactText(double v) {
     std::ostringstream s;
     s.precision(17);
     s << v;
     return s.str();
 }
+
+namespace {
+
+std::string keyOf(const std::vector<std::string>& parts) { return phaseKey(parts); }
+std::string fmt(double v) { return exactText(v); }
 
 std::string seedText(std::uint64_t seed) { return std::to_string(seed); }
 

@@ -62,6 +62,11 @@ public:
 // Runs `phase`, or reuses its outputs when its marker says they are current.
 void runOrReuse(Phase& phase, const PipelineContext& ctx);
 
+// One key for a list of settings, as a marker file holds it.
+std::string phaseKey(const std::vector<std::string>& parts);
+// A number as it goes into a key: every digit that reads back the same double.
+std::string exactText(double v);
+
 class IdentificationPhase : public Phase {
 public:
     IdentificationPhase(const PipelineContext& ctx, SeedArtifacts& seed);

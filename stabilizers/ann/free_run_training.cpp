@@ -443,9 +443,7 @@ NarxIdentifier trainPlantModel(const std::vector<Dataset>& records, const PlantM
 
     // The one-step speed residual spread on the validation block (the supervisor's yardstick).
     {
-        ErrorSum e;
         std::vector<double> res;
-        std::vector<double> y, u;
         for (Eigen::Index r = 0; r < xv.rows(); ++r) {
             const Eigen::VectorXd o = model.network().forward(xv.row(r).transpose());
             res.push_back((tv(r, 0) - o[0]) * model.outputScale(0));
@@ -460,7 +458,6 @@ NarxIdentifier trainPlantModel(const std::vector<Dataset>& records, const PlantM
     // Test block: one step ahead, and windowed free runs.
     {
         ErrorSum one;
-        std::vector<double> y(static_cast<std::size_t>(model.structure().numChannels() * (s.structure.delays + 1)));
         const std::vector<double> pred = model.oneStepPrediction(data);
         for (const auto& sg : testSeg)
             for (std::size_t k = sg.first + delays + 1; k < sg.last; ++k) one.add(data.omegaPu[k], pred[k]);

@@ -1,5 +1,7 @@
 #include "stabilizers/ann/levenberg_marquardt.h"
 
+#include "stabilizers/ann/least_squares.h"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -59,6 +61,29 @@ double gaussNewton(const DenseNetwork& net, const ChunkedBlock& b, Eigen::Matrix
     return sse;
 }
 
+
+// The regression set as a least-squares problem: residuals t - y over the
+// training block (chunked J'J), early stopping on the validation block's mse.
+class RegressionProblem : public LeastSquaresProblem {
+public:
+    RegressionProblem(DenseNetwork& net, const RegressionBlocks& data)
+        : net_(net), data_(data), train_(data.trainInputs, data.trainTargets, kChunkRows) {}
+    Eigen::VectorXd parameters() const override { return net_.weights(); }
+    void setParameters(const Eigen::VectorXd& p) override { net_.setWeights(p); }
+    double evaluate(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) override { return gaussNewton(net_, train_, jtj, jte, ws_); }
+    double residualCount() const override { return static_cast<double>(data_.trainTargets.size()); }
+    double validationCost() override {
+        if (data_.validationTargets.size() == 0) return std::numeric_limits<double>::quiet_NaN();
+        return mse(net_, data_.validationInputs, data_.validationTargets);
+    }
+
+private:
+    DenseNetwork& net_;
+    const RegressionBlocks& data_;
+    const ChunkedBlock train_;
+    DenseNetwork::BatchWorkspace ws_;
+};
+
 }  // namespace
 
 LmResult trainLevenbergMarquardt(DenseNetwork& net, const RegressionBlocks& data, const LmSettings& s,
@@ -68,72 +93,8 @@ LmResult trainLevenbergMarquardt(DenseNetwork& net, const RegressionBlocks& data
         throw std::invalid_argument("Levenberg-Marquardt: " + std::to_string(data.trainTargets.size()) +
                                     " training samples for " + std::to_string(net.numWeights()) +
                                     " weights: the fit would be underdetermined");
-    if (!(s.mu > 0.0) || !(s.muIncrease > 1.0) || !(s.muDecrease > 0.0 && s.muDecrease < 1.0) || s.maxEpochs < 0)
-        throw std::invalid_argument("Levenberg-Marquardt: invalid settings");
-    const bool earlyStopping = data.validationTargets.size() > 0;
-    const double nTrain = static_cast<double>(data.trainTargets.size());
-    const Eigen::Index nw = net.numWeights();
-    const ChunkedBlock train(data.trainInputs, data.trainTargets, kChunkRows);
-
-    DenseNetwork::BatchWorkspace ws;
-    Eigen::VectorXd w = net.weights();
-    Eigen::MatrixXd jtj(nw, nw), lhs(nw, nw);
-    Eigen::VectorXd jte(nw);
-    double cost = gaussNewton(net, train, &jtj, &jte, ws) / nTrain;
-    double mu = s.mu;
-    double bestValidation = earlyStopping ? mse(net, data.validationInputs, data.validationTargets) : cost;
-    Eigen::VectorXd bestW = w;
-    int bestEpoch = 0, failures = 0;
-    LmResult r;
-    r.stopReason = "maximum epochs reached";
-    for (int epoch = 1; epoch <= s.maxEpochs; ++epoch) {
-        const double gradNorm = 2.0 * jte.norm() / nTrain;  // |d mse / dw|
-        if (cost <= s.goalMse) {
-            r.stopReason = "performance goal met";
-            break;
-        }
-        if (gradNorm < s.minGradient) {
-            r.stopReason = "minimum gradient reached";
-            break;
-        }
-        bool improved = false;
-        while (mu <= s.muMax) {
-            lhs = jtj;
-            lhs.diagonal().array() += mu;
-            const Eigen::VectorXd dw = lhs.ldlt().solve(jte);
-            net.setWeights(w + dw);
-            const double cost2 = gaussNewton(net, train, nullptr, nullptr, ws) / nTrain;
-            if (std::isfinite(cost2) && cost2 < cost) {
-                w += dw;
-                mu *= s.muDecrease;
-                improved = true;
-                break;
-            }
-            mu *= s.muIncrease;
-        }
-        if (!improved) {
-            net.setWeights(w);
-            r.stopReason = "maximum mu reached";
-            r.epochs = epoch;
-            break;
-        }
-        cost = gaussNewton(net, train, &jtj, &jte, ws) / nTrain;
-        r.epochs = epoch;
-        const double validation = earlyStopping ? mse(net, data.validationInputs, data.validationTargets) : cost;
-        if (onEpoch) onEpoch({epoch, cost, validation, mu, gradNorm});
-        if (!earlyStopping || validation < bestValidation) {
-            bestValidation = validation;
-            bestW = w;
-            bestEpoch = epoch;
-            failures = 0;
-        } else if (++failures >= s.maxValidationFailures) {
-            r.stopReason = "validation stop (" + std::to_string(failures) + " increases)";
-            break;
-        }
-    }
-    if (!earlyStopping) bestW = w;  // without validation the last accepted step is the best
-    net.setWeights(bestW);
-    r.bestEpoch = earlyStopping ? bestEpoch : r.epochs;
+    RegressionProblem problem(net, data);
+    LmResult r = minimiseLevenbergMarquardt(problem, s, onEpoch);
     r.trainMse = mse(net, data.trainInputs, data.trainTargets);
     r.validationMse = mse(net, data.validationInputs, data.validationTargets);
     r.testMse = mse(net, data.testInputs, data.testTargets);

@@ -86,10 +86,8 @@ TEST(Imitation, ReproducesALeadLagWithinTwoPercent) {
     Dataset d;
     d.sampleTimeS = 0.04;
     SeededUniform r(3);
-    double phase = 0.0;
     for (std::size_t k = 0; k < 3000; ++k) {
         const double t = static_cast<double>(k) * d.sampleTimeS;
-        (void)phase;
         double w = 0.0;
         for (int j = 1; j <= 12; ++j) w += 0.0004 * std::sin(2.0 * M_PI * 0.25 * j * t + 0.7 * j * j);
         d.timeS.push_back(t);
