@@ -55,7 +55,9 @@ TEST(FreeRunTraining, LowersTheFreeRunErrorOnAKnownNonlinearSystem) {
     const PredictionError e0 = m0.freeRunError(test);
     EXPECT_LT(e.nrmse, 0.05) << "free-run NRMSE on the held-out record";
     EXPECT_LE(e.nrmse, e0.nrmse) << "the free-run refinement must not make the free run worse";
-    EXPECT_LE(withFree.freeRunValidationAfter, withFree.freeRunValidationBefore);
+    // The refinement must do something: a lower free-run cost on the validation windows.
+    EXPECT_LT(withFree.freeRunValidationAfter, withFree.freeRunValidationBefore);
+    EXPECT_GT(withFree.freeRun.epochs, 0);
 }
 
 TEST(FreeRunTraining, SegmentsSkipTheSamplesOfEachEvent) {
