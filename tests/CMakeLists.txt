@@ -54,6 +54,13 @@ gtest_discover_tests(stabnet_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1
 add_test(NAME multiprocess_lockstep
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multiprocess_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(multiprocess_lockstep PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+# Two test suites at once on one host (two CI jobs, two users): two copies of
+# stabnet_dds_tests started together, then two of multiprocess_test.sh; every
+# copy must pass (partitions of each process's own, no std::terminate).
+add_test(NAME two_test_suites_at_once
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/two_suites_test.sh $<TARGET_FILE:stabnet_dds_tests> $<TARGET_FILE:stabnet>
+                 ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(two_test_suites_at_once PROPERTIES TIMEOUT 330 RUN_SERIAL TRUE)
 # Without a usable /dev/shm (a read-only tmpfs in the test's own mount
 # namespace): UDP with one warning, traces unchanged. Needs root: 77 = skipped.
 add_test(NAME no_shared_memory_falls_back_to_udp

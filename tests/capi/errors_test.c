@@ -3,12 +3,14 @@
  * what failed, and nothing aborts. Also the version and the scenario reader.
  * Linked to the library (the user-model test loads it with dlopen).
  *
- * Usage: capi_errors_test DOMAIN PARTITION SCENARIO_FILE */
+ * Usage: capi_errors_test DOMAIN PARTITION SCENARIO_FILE (the partition used is
+ * PARTITION-<pid>: two test suites at once on one host never share it). */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "stabnet/stabnet_client.h"
 
@@ -50,7 +52,8 @@ int main(int argc, char **argv) {
         return 2;
     }
     const int domain = atoi(argv[1]);
-    const char *partition = argv[2];
+    char partition[200];
+    snprintf(partition, sizeof partition, "%s-%ld", argv[2], (long)getpid());
     const char *yaml = read_file(argv[3]);
     if (!yaml) return 2;
 

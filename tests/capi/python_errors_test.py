@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """The Python module's error path: a failed C call raises StabnetError with
 the C status and the library's message naming the call; timeouts are None,
-bounded; nothing aborts. Usage: python_errors_test.py DOMAIN PARTITION"""
+bounded; nothing aborts. Usage: python_errors_test.py DOMAIN PARTITION (the
+partition used is PARTITION-<pid>: two test suites at once never share it)"""
 
 import ctypes
+import os
 import sys
 import time
 
@@ -25,7 +27,7 @@ def expect_error(what, code, words, f, *args):
     failures.append(what)
 
 
-domain, partition = int(sys.argv[1]), sys.argv[2]
+domain, partition = int(sys.argv[1]), "%s-%d" % (sys.argv[2], os.getpid())
 if stabnet.version() != "0.1.0":
     failures.append("version " + stabnet.version())
 expect_error("domain 999", stabnet.E_INVALID_ARGUMENT, ["stabnet_participant_open", "domain_id"],

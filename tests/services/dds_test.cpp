@@ -2,10 +2,21 @@
 // every mode gives the reference trajectory to the last bit; runs are
 // isolated by partition; garbage on the step topics is dropped and counted;
 // a silent stabilizer ends the run; a missing kind fails fast.
+//
+// Two test suites at once on one host (two CI jobs, two users) never meet:
+// every partition here is this process's own (its pid and a random number).
+// No thread is ever destroyed joinable (std::terminate): they are all in a
+// TestThreads, which on the way out of a test (a failed ASSERT_*, an
+// exception, a timeout) tells them to stop and joins them, so the test fails
+// with its message.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <condition_variable>
+#include <memory>
+#include <mutex>
 #include <thread>
 
 #include "services/plant_service.h"
@@ -28,13 +39,125 @@ namespace {
 
 constexpr int kTestDomain = 17;
 
+// The partition `name` of this test process: the same name gives the same
+// partition within the process, never the one of another process (another
+// test suite running at the same time on this host).
+std::string processPartition(const std::string& name) {
+    static const std::string suffix = "-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());
+    return name + suffix;
+}
+
 services::dds::ConnectionSettings local(const std::string& partition) {
     services::dds::ConnectionSettings s;
     s.domainId = kTestDomain;
-    s.partition = partition;
+    s.partition = processPartition(partition);
     s.localOnly = true;
     return s;
 }
+
+// stopRequested() (process wide, watched by the services, the controller,
+// the training client and this file's loops) for as long as one of these
+// lives; two at once (two runs at once) do not clear each other's.
+class StopRequest {
+public:
+    StopRequest() {
+        std::lock_guard<std::mutex> lock(mutex());
+        if (count()++ == 0) stopRequested() = true;
+    }
+    ~StopRequest() {
+        std::lock_guard<std::mutex> lock(mutex());
+        if (--count() == 0) stopRequested() = false;
+    }
+    StopRequest(const StopRequest&) = delete;
+    StopRequest& operator=(const StopRequest&) = delete;
+
+private:
+    static std::mutex& mutex() {
+        static std::mutex m;
+        return m;
+    }
+    static int& count() {
+        static int n = 0;
+        return n;
+    }
+};
+
+// Threads of a test, never destroyed joinable. join() is the normal end:
+// each must end by itself within the limit (a once-service after its run),
+// else the test fails and they are told to stop. The destructor (an ASSERT_*
+// returned early, an exception) tells those still running to stop and joins
+// them. An exception out of a thread's body fails the test with its message.
+class TestThreads {
+public:
+    TestThreads() = default;
+    TestThreads(const TestThreads&) = delete;
+    TestThreads& operator=(const TestThreads&) = delete;
+    ~TestThreads() { stop(); }
+
+    template <class F>
+    void start(const std::string& name, F body) {
+        workers_.push_back(std::make_unique<Worker>());
+        Worker* w = workers_.back().get();
+        w->name = name;
+        w->thread = std::thread([w, body = std::move(body)]() mutable {
+            std::string error;
+            try {
+                body();
+            } catch (const std::exception& e) {
+                error = e.what();
+            } catch (...) {
+                error = "an exception of unknown type";
+            }
+            std::lock_guard<std::mutex> lock(w->mutex);
+            w->error = error;
+            w->ended = true;
+            w->cv.notify_all();
+        });
+    }
+
+    void join(std::chrono::seconds limit) {
+        const auto deadline = std::chrono::steady_clock::now() + limit;
+        for (auto& w : workers_) {
+            if (!w->thread.joinable()) continue;
+            bool ended;
+            {
+                std::unique_lock<std::mutex> lock(w->mutex);
+                ended = w->cv.wait_until(lock, deadline, [&] { return w->ended; });
+            }
+            if (!ended) {
+                ADD_FAILURE() << w->name << " still running after " << limit.count() << " s: told to stop";
+                stop();
+                return;
+            }
+            finish(*w);
+        }
+    }
+
+    void stop() {
+        if (std::none_of(workers_.begin(), workers_.end(), [](const auto& w) { return w->thread.joinable(); })) return;
+        const StopRequest request;
+        for (auto& w : workers_)
+            if (w->thread.joinable()) finish(*w);
+    }
+
+private:
+    struct Worker {
+        std::string name;
+        std::thread thread;
+        std::mutex mutex;
+        std::condition_variable cv;
+        bool ended = false;
+        std::string error;
+    };
+    static void finish(Worker& w) {
+        w.thread.join();
+        if (!w.error.empty()) ADD_FAILURE() << w.name << " failed: " << w.error;
+    }
+    std::vector<std::unique_ptr<Worker>> workers_;
+};
+
+// How long a service has, after its run's result, to end by itself.
+constexpr std::chrono::seconds kServiceEnds{60};
 
 // The scenario travels as text, so variants are made by editing the text.
 config::Scenario shortScenario(double tEnd = 3.0, double exchangeStep = 0.01, const char* faultX = nullptr,
@@ -80,20 +203,13 @@ DdsRun runOverDds(const config::Scenario& sc, const std::string& partition, cons
     // Whoever runs services needs only the Service interface.
     std::unique_ptr<Service> plantService = std::make_unique<PlantService>(s, "plant-" + tag);
     std::unique_ptr<Service> stabilizerService = std::make_unique<StabilizerService>(s, "stabilizer-" + tag, sc.cosim.stabilizer.kind);
-    std::thread p([&] { plantService->serve(true); }), q([&] { stabilizerService->serve(true); });
+    TestThreads services;  // an exception from the controller: stopped and joined
+    services.start("plant-" + tag, [&] { plantService->serve(true); });
+    services.start("stabilizer-" + tag, [&] { stabilizerService->serve(true); });
     DdsRun run;
-    try {
-        RunController controller(s, "controller-" + tag);
-        run.report = controller.execute(sc, "run-" + tag, [&](const StepState& st) { run.states.push_back(st); });
-    } catch (...) {
-        stopRequested() = true;
-        p.join();
-        q.join();
-        stopRequested() = false;
-        throw;
-    }
-    p.join();
-    q.join();
+    RunController controller(s, "controller-" + tag);
+    run.report = controller.execute(sc, "run-" + tag, [&](const StepState& st) { run.states.push_back(st); });
+    services.join(kServiceEnds);
     return run;
 }
 
@@ -127,11 +243,13 @@ TEST(Lockstep, TwoRunsAtOnceAreIsolatedAndEachMatchesItsOwnReference) {
             err = e.what();
         }
     };
-    std::thread ta([&] { guarded([&] { runA = runOverDds(a, "t-iso-1", "iso1"); }, errA); });
-    std::thread tb([&] { guarded([&] { runB = runOverDds(b, "t-iso-2", "iso2"); }, errB); });
-    ta.join();
-    tb.join();
+    TestThreads runs;
+    runs.start("run iso1", [&] { guarded([&] { runA = runOverDds(a, "t-iso-1", "iso1"); }, errA); });
+    runs.start("run iso2", [&] { guarded([&] { runB = runOverDds(b, "t-iso-2", "iso2"); }, errB); });
+    runs.join(std::chrono::seconds(100));
     ASSERT_EQ(errA + errB, "");
+    ASSERT_GT(runA.states.size(), 100u);
+    ASSERT_GT(runB.states.size(), 100u);
     expectIdentical(runA.states, direct(a));
     expectIdentical(runB.states, direct(b));
     EXPECT_EQ(runA.report.counters.total() + runB.report.counters.total(), 0u);
@@ -146,14 +264,15 @@ TEST(Lockstep, GarbageOnTheOutputTopicIsDroppedAndCountedAndChangesNothing) {
     // An intruder in the same partition: for every plant state it sees, it
     // sends an answer from another run, one from an unknown stabilizer (NaN),
     // one for a step long gone and one for a step far ahead.
-    std::thread intruder([&] {
+    TestThreads intruder;
+    intruder.start("intruder", [&] {
         services::dds::Participant p(local(partition), "intruder");
         services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states(p, topic::kPlantState, "lockstep_reader");
         services::dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> out(p, topic::kStabilizerOutput,
                                                                                   "step_writer");
         cosim::PlantState st;
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-        while (!done && std::chrono::steady_clock::now() < deadline) {
+        while (!done && !stopRequested() && std::chrono::steady_clock::now() < deadline) {
             if (!states.wait(std::chrono::milliseconds(50))) continue;
             while (states.take(st)) {
                 if (st.final_step()) continue;
@@ -176,7 +295,7 @@ TEST(Lockstep, GarbageOnTheOutputTopicIsDroppedAndCountedAndChangesNothing) {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the intruder be discovered
     const DdsRun run = runOverDds(sc, partition, "g");
     done = true;
-    intruder.join();
+    intruder.join(std::chrono::seconds(10));
     expectIdentical(run.states, direct(sc));
     ASSERT_GT(injected.load(), 10);
     const SampleCounters& c = run.report.counters;
@@ -203,7 +322,7 @@ private:
     void serveRun(const cosim::RunControl& c) override {
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
         cosim::RunResult r;
-        while (std::chrono::steady_clock::now() < deadline) {
+        while (std::chrono::steady_clock::now() < deadline && !stopRequested()) {
             while (results_.take(r))
                 if (r.run_id() == c.run_id()) return;
             results_.wait(std::chrono::milliseconds(50));
@@ -220,12 +339,13 @@ TEST(Lockstep, ASilentStabilizerEndsTheRunWithAReason) {
     const auto s = local("t-silent");
     PlantService plantService(s, "plant-silent");
     SilentStabilizer silent(s, "stabilizer-silent");
-    std::thread p([&] { plantService.serve(true); }), q([&] { silent.serve(true); });
+    TestThreads services;
+    services.start("plant-silent", [&] { plantService.serve(true); });
+    services.start("stabilizer-silent", [&] { silent.serve(true); });
     RunController controller(s, "controller-silent");
     std::vector<StepState> states;
     const RunReport r = controller.execute(sc, "run-silent", [&](const StepState& st) { states.push_back(st); });
-    p.join();
-    q.join();
+    services.join(kServiceEnds);
     EXPECT_EQ(r.outcome, "aborted");
     EXPECT_NE(r.reason.find("stabilizer silent"), std::string::npos) << r.reason;
     ASSERT_FALSE(states.empty());
@@ -235,7 +355,8 @@ TEST(Lockstep, ASilentStabilizerEndsTheRunWithAReason) {
 TEST(Lockstep, AKindThatNoServiceOffersFailsFastListingWhatIsThere) {
     const auto s = local("t-missing");
     PlantService plantService(s, "plant-lonely");
-    std::thread p([&] { plantService.serve(true); });
+    TestThreads services;  // serves until stopped
+    services.start("plant-lonely", [&] { plantService.serve(true); });
     RunController controller(s, "controller-missing");
     try {
         controller.execute(shortScenario(), "run-missing", nullptr, std::chrono::seconds(2));
@@ -245,9 +366,7 @@ TEST(Lockstep, AKindThatNoServiceOffersFailsFastListingWhatIsThere) {
         EXPECT_NE(what.find("stabilizer of kind 'cpss'"), std::string::npos) << what;
         EXPECT_NE(what.find("plant-lonely (plant"), std::string::npos) << what;
     }
-    stopRequested() = true;
-    p.join();
-    stopRequested() = false;
+    services.stop();
 }
 
 namespace {
@@ -277,7 +396,7 @@ private:
         out.stabilizer_id(id_.c_str());
         std::uint64_t expected = 0;
         std::set<std::uint64_t> seen;
-        while (std::chrono::steady_clock::now() < deadline) {
+        while (std::chrono::steady_clock::now() < deadline && !stopRequested()) {
             states_.wait(std::chrono::milliseconds(50));
             while (states_.take(st)) {
                 if (st.run_id().to_string() != runId) continue;
@@ -311,12 +430,13 @@ TEST(Lockstep, ALostStateIsSentAgainAndTheTrajectoryIsUnchanged) {
     const auto s = local("t-lossy");
     PlantService plantService(s, "plant-lossy");
     LossyStabilizer lossy(s, "stabilizer-lossy");
-    std::thread p([&] { plantService.serve(true); }), q([&] { lossy.serve(true); });
+    TestThreads services;
+    services.start("plant-lossy", [&] { plantService.serve(true); });
+    services.start("stabilizer-lossy", [&] { lossy.serve(true); });
     RunController controller(s, "controller-lossy");
     std::vector<StepState> states;
     const RunReport r = controller.execute(sc, "run-lossy", [&](const StepState& st) { states.push_back(st); });
-    p.join();
-    q.join();
+    services.join(kServiceEnds);
     EXPECT_EQ(r.outcome, "stable") << r.reason;
     expectIdentical(states, direct(sc));
     ASSERT_GT(lossy.lost, 10);
@@ -337,7 +457,8 @@ TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingA
     const config::Scenario sc = shortScenario(1.0);
     const auto s = local("t-repeat");
     StabilizerService service(s, "stabilizer-repeat", "cpss");
-    std::thread q([&] { service.serve(true); });
+    TestThreads serving;  // a failed ASSERT below: the service is stopped and joined
+    serving.start("stabilizer-repeat", [&] { service.serve(true); });
     std::vector<double> answers;
     {
         services::dds::Participant p(s, "fake-plant");
@@ -396,7 +517,7 @@ TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingA
         result.outcome("stable");
         const auto ended = std::chrono::steady_clock::now();
         results.write(result);
-        q.join();
+        serving.join(std::chrono::seconds(30));
         EXPECT_LT(std::chrono::steady_clock::now() - ended, std::chrono::seconds(10));
     }
     auto reference = stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS);
@@ -484,17 +605,16 @@ struct AnnServices {
         : plant(std::make_unique<PlantService>(s, "plant-" + tag)),
           stabilizer(std::make_unique<StabilizerService>(s, "ann-" + tag, "ann")) {
         for (Service* svc : {plant.get(), stabilizer.get()})
-            threads.emplace_back([svc] { svc->serve(false); });
+            threads.start("service " + tag, [svc] { svc->serve(false); });
     }
     ~AnnServices() {
-        stopRequested() = true;
-        for (auto& t : threads) t.join();
+        const StopRequest request;
+        threads.stop();
         stabilizer.reset();  // its training worker is joined here
         plant.reset();
-        stopRequested() = false;
     }
     std::unique_ptr<Service> plant, stabilizer;
-    std::vector<std::thread> threads;
+    TestThreads threads;
 };
 
 }  // namespace
@@ -581,25 +701,21 @@ TEST(TrainingJobs, ARunOnAnAnnServiceCompletesWhileAnIdentifierJobTrainsThereAnd
     std::atomic<bool> jobDone{false};
     nlohmann::json trained;
     std::string jobError;
-    struct JoinOnExit {
-        std::thread t;
-        ~JoinOnExit() {
-            if (t.joinable()) t.join();
-        }
-    } job{std::thread([&] {
+    TestThreads job;  // a failed ASSERT below: the job is stopped (stopRequested()) and joined
+    job.start("job-busy", [&] {
         try {
             trained = jobs.trainIdentifier("ann-busy", "job-busy", record, settings, std::chrono::seconds(600));
         } catch (const std::exception& e) {
             jobError = e.what();
         }
         jobDone = true;
-    })};
+    });
     std::this_thread::sleep_for(std::chrono::seconds(1));  // the job is in training
     ASSERT_FALSE(jobDone) << "the job ended before the run began: make it longer. " << jobError;
     std::vector<StepState> states;
     const RunReport r = controller.execute(annScenario("model-busy"), "run-busy", [&](const StepState& st) { states.push_back(st); });
     const bool jobDoneWhenRunEnded = jobDone;
-    job.t.join();
+    job.join(std::chrono::seconds(120));
     EXPECT_FALSE(jobDoneWhenRunEnded) << "the run waited for the job";
     EXPECT_NE(r.outcome, "aborted") << r.reason;
     std::vector<StepState> inProcess;
