@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -75,6 +76,7 @@ int runCommand(const RunOptions& o) {
         std::unique_ptr<services::StabilizerService> stabilizerService;
         std::thread plantThread, stabilizerThread;
         std::exception_ptr serviceError;
+        std::mutex serviceErrorMutex;
         if (o.mode == RunMode::Embedded) {
             dds.localOnly = true;  // everything is in this process: nothing needs to leave the host
             // A private partition unless one was given: concurrent embedded
@@ -93,12 +95,13 @@ int runCommand(const RunOptions& o) {
             }
             stabilizerService = std::make_unique<services::StabilizerService>(
                 dds, "embedded-stabilizer-" + sc.cosim.stabilizer.kind, sc.cosim.stabilizer.kind, annModel);
-            auto guard = [&serviceError](auto&& f) {
-                return [&serviceError, f] {
+            auto guard = [&serviceError, &serviceErrorMutex](auto&& f) {
+                return [&serviceError, &serviceErrorMutex, f] {
                     try {
                         f();
                     } catch (...) {
-                        serviceError = std::current_exception();
+                        std::lock_guard<std::mutex> lock(serviceErrorMutex);  // both threads may throw
+                        if (!serviceError) serviceError = std::current_exception();
                         services::stopRequested() = true;
                     }
                 };

@@ -53,6 +53,25 @@ void readCosim(MapReader& r, Scenario& sc) {
         c.stabilizer = readStabilizerConfig(st, runLengthSteps(sc));
         st.finish();
     }
+    const std::string lost = lowerCase(r.text("on_stabilizer_lost", "wait"));
+    if (lost == "wait") c.onStabilizerLost = CosimSettings::LostStabilizerPolicy::Wait;
+    else if (lost == "fallback") c.onStabilizerLost = CosimSettings::LostStabilizerPolicy::Fallback;
+    else if (lost == "abort") c.onStabilizerLost = CosimSettings::LostStabilizerPolicy::Abort;
+    else r.failAt("on_stabilizer_lost", "must be wait, fallback or abort, got '" + lost + "'");
+    if (auto node = r.optionalChild("fallback_stabilizer")) {
+        MapReader st(*node, r.field("fallback_stabilizer"), r.file());
+        c.fallbackStabilizer = readStabilizerConfig(st, runLengthSteps(sc));
+        st.finish();
+        // The plant steps it in its own process: it must need nothing the
+        // plant's host may lack, and it must not excite the plant.
+        if (c.fallbackStabilizer->kind == "none" || c.fallbackStabilizer->excitation || c.fallbackStabilizer->onlineTraining)
+            r.failAt("fallback_stabilizer", "must be a stabilizer that damps (cpss, a standard PSS, an ann with "
+                                            "model_dir), not none, an excitation or online training");
+        if (c.fallbackStabilizer->kind == "ann" && c.fallbackStabilizer->annModelDir.empty())
+            r.failAt("fallback_stabilizer", "an ann fallback needs model_dir (the plant loads it; model_id is not read)");
+    }
+    if (c.onStabilizerLost == CosimSettings::LostStabilizerPolicy::Fallback && !c.fallbackStabilizer)
+        r.failAt("on_stabilizer_lost", "fallback needs cosim.fallback_stabilizer (the stabilizer the plant runs in its place)");
     r.finish();
     if (!(c.exchangeStepS <= sc.simulation.tEndS)) r.failAt("exchange_step", "must not exceed simulation.t_end");
 }
@@ -65,7 +84,8 @@ bool isDefault(const CosimSettings& c) {
     return c.exchangeStepS == d.exchangeStepS && c.computationDelaySteps == d.computationDelaySteps &&
            c.outputLimitPu == d.outputLimitPu && c.badValuePolicy == d.badValuePolicy &&
            c.stabilizerTimeoutS == d.stabilizerTimeoutS && c.retransmitAfterS == d.retransmitAfterS &&
-           c.stabilizer.kind == "none" && !c.stabilizer.excitation;
+           c.stabilizer.kind == "none" && !c.stabilizer.excitation && c.onStabilizerLost == d.onStabilizerLost &&
+           !c.fallbackStabilizer;
 }
 
 // What the reader checks across a cosim.stabilizer section and the rest of
@@ -211,6 +231,9 @@ YAML::Node toYaml(const CosimSettings& c) {
     n["timeout"] = c.stabilizerTimeoutS;
     n["retransmit_after"] = c.retransmitAfterS;
     n["stabilizer"] = toYaml(c.stabilizer);
+    using P = CosimSettings::LostStabilizerPolicy;
+    n["on_stabilizer_lost"] = c.onStabilizerLost == P::Fallback ? "fallback" : c.onStabilizerLost == P::Abort ? "abort" : "wait";
+    if (c.fallbackStabilizer) n["fallback_stabilizer"] = toYaml(*c.fallbackStabilizer);
     return n;
 }
 

@@ -33,6 +33,15 @@ struct CosimSettings {
     double stabilizerTimeoutS = 10.0;    // no answer for this long aborts the run
     double retransmitAfterS = 0.02;      // an answer missing this long: the plant sends its state again
     stabilizers::StabilizerConfig stabilizer;
+    // A stabilizer's process found dead (its DDS liveliness lease ran out):
+    //   wait      go on sending the state until it (or a restarted service
+    //             with its id) answers, up to `timeout`; then abort
+    //   fallback  from that step on, the plant's own `fallback_stabilizer`
+    //             (stepped on every state from step 0, so it takes over warm)
+    //             answers in its place, to the end of the run
+    //   abort     end the run at once
+    enum class LostStabilizerPolicy { Wait, Fallback, Abort } onStabilizerLost = LostStabilizerPolicy::Wait;
+    std::optional<stabilizers::StabilizerConfig> fallbackStabilizer;  // required by fallback
 };
 
 // A scenario file: the plant (plant::PlantConfig), how it exchanges with

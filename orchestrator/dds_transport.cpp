@@ -50,6 +50,11 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
             for (const auto& k : kinds)
                 services_.push_back(std::make_unique<services::StabilizerService>(partitions_[w], "orch-" + k + "-" + tag, k));
         }
+    }
+    controllers_.resize(static_cast<std::size_t>(workers));
+    try {
+        // Inside the try: a thread that cannot be started must not leave the
+        // ones already running joinable (std::terminate).
         for (auto& svc : services_) {
             services::Service* service = svc.get();
             serviceThreads_.emplace_back([this, service] {
@@ -61,9 +66,6 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
                 }
             });
         }
-    }
-    controllers_.resize(static_cast<std::size_t>(workers));
-    try {
         controllers_[0] = std::make_unique<services::RunController>(partitions_[0], "orchestrator-phases");
         controllers_[0]->requireServices(kinds, std::chrono::seconds(10));
     } catch (...) {
@@ -76,11 +78,12 @@ DdsTransport::~DdsTransport() { stopServices(); }
 
 void DdsTransport::stopServices() {
     if (serviceThreads_.empty()) return;
-    services::stopRequested() = true;
+    // The flag is the process's: a signal caught meanwhile must survive.
+    const bool wasRequested = services::stopRequested().exchange(true);
     for (auto& t : serviceThreads_) t.join();
     serviceThreads_.clear();
     services_.clear();
-    services::stopRequested() = false;
+    services::stopRequested() = wasRequested;
 }
 
 void DdsTransport::finish() {

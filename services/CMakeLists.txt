@@ -8,6 +8,7 @@ target_link_libraries(stabnet_lockstep PUBLIC stabnet_config PRIVATE stabnet_war
 add_library(stabnet_services
   dds/participant.cpp
   service_base.cpp
+  liveliness.cpp
   plant_service.cpp
   stabilizer_service.cpp
   run_controller.cpp

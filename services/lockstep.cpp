@@ -13,7 +13,28 @@ OutputGate::OutputGate(std::string runId, std::vector<std::string> stabilizerIds
       settings_(settings),
       answered_(ids_.size(), false),
       lastGood_(ids_.size(), 0.0),
-      applied_(ids_.size(), 0.0) {}
+      applied_(ids_.size(), 0.0),
+      handedOver_(ids_.size(), false) {}
+
+bool OutputGate::handOver(std::string_view stabilizerId) {
+    const auto it = std::find(ids_.begin(), ids_.end(), stabilizerId);
+    if (it == ids_.end()) return false;
+    const auto index = static_cast<std::size_t>(it - ids_.begin());
+    if (!handedOver_[index]) {
+        handedOver_[index] = true;
+        ++handedOverCount_;
+    }
+    return true;
+}
+
+void OutputGate::substitute(double upssPu) {
+    for (std::size_t i = 0; i < ids_.size(); ++i)
+        if (handedOver_[i] && !answered_[i]) {
+            answered_[i] = true;
+            ++answeredCount_;
+            applied_[i] = upssPu;
+        }
+}
 
 void OutputGate::beginStep(std::uint64_t k) {
     step_ = k;
@@ -48,6 +69,10 @@ OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view s
         return Verdict::Future;
     }
     const auto index = static_cast<std::size_t>(it - ids_.begin());
+    if (handedOver_[index]) {
+        ++counters_.ignoredAfterHandOver;
+        return Verdict::HandedOver;
+    }
     if (answered_[index]) {
         ++counters_.droppedDuplicate;
         return Verdict::Duplicate;

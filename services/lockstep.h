@@ -32,6 +32,7 @@ struct SampleCounters {
     std::uint32_t droppedUnknownSender = 0;
     std::uint32_t badValues = 0;           // NaN/Inf or |u| > output_limit: replaced by the policy
     std::uint32_t retransmittedStates = 0; // the plant published a state again: an answer was missing (not a drop)
+    std::uint32_t ignoredAfterHandOver = 0; // answers of a stabilizer the plant's fallback had replaced (not a drop)
     std::uint64_t total() const {
         return droppedOtherRun + droppedStale + droppedFuture + droppedDuplicate + droppedUnknownSender + badValues;
     }
@@ -40,7 +41,7 @@ struct SampleCounters {
 // Collects the answers for one step from the stabilizers of a run.
 class OutputGate {
 public:
-    enum class Verdict { Accepted, AcceptedReplaced, OtherRun, Stale, Future, Duplicate, UnknownSender };
+    enum class Verdict { Accepted, AcceptedReplaced, OtherRun, Stale, Future, Duplicate, UnknownSender, HandedOver };
 
     OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const config::CosimSettings& settings);
     void beginStep(std::uint64_t k);
@@ -54,6 +55,14 @@ public:
     double combined() const;
     const SampleCounters& counters() const { return counters_; }
     void countRetransmission() { ++counters_.retransmittedStates; }
+    // A stabilizer found dead, replaced by the plant's fallback to the end
+    // of the run: from now on substitute() answers for it at every step, and
+    // its own answers (if it was not dead after all) are ignored and counted.
+    // False if the id is not one of the run's.
+    bool handOver(std::string_view stabilizerId);
+    bool anyHandedOver() const { return handedOverCount_ > 0; }
+    // This step's answer for every handed-over stabilizer that has none.
+    void substitute(double upssPu);
     const std::vector<std::string>& stabilizerIds() const { return ids_; }
 
 private:
@@ -65,6 +74,8 @@ private:
     std::size_t answeredCount_ = 0;
     std::vector<double> lastGood_;
     std::vector<double> applied_;  // this step's value per stabilizer (0 until it answers)
+    std::vector<bool> handedOver_;
+    std::size_t handedOverCount_ = 0;
     SampleCounters counters_;
 };
 

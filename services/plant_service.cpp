@@ -1,6 +1,11 @@
 #include "services/plant_service.h"
 
+#include "stabilizers/registry.h"
+
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <iostream>
 #include <condition_variable>
 #include <mutex>
 #include <vector>
@@ -39,17 +44,40 @@ public:
     static constexpr std::size_t kRecordRows = 256;
     static constexpr Clock::duration kRecordMaxAge = std::chrono::milliseconds(50);
 
+    using LostPolicy = config::CosimSettings::LostStabilizerPolicy;
+
     LockstepDriver(const std::string& runId, LockstepPlant& plant, OutputGate& gate, StateWriter& states,
                    OutputReader& outputs, RecordWriter& record)
         : runId_(runId), plant_(plant), gate_(gate), states_(states), outputs_(outputs), record_(record),
           timeout_(clockDuration(plant.scenario().cosim.stabilizerTimeoutS)),
-          retransmitAfter_(clockDuration(plant.scenario().cosim.retransmitAfterS)) {
+          retransmitAfter_(clockDuration(plant.scenario().cosim.retransmitAfterS)),
+          policy_(plant.scenario().cosim.onStabilizerLost) {
         chunk_.run_id(runId_.c_str());
         chunk_.rows().reserve(kRecordRows);
+        const auto& cosim = plant.scenario().cosim;
+        // Built before step 0 and stepped on every state, so that it takes
+        // over with its filters where the lost stabilizer's would be.
+        if (policy_ == LostPolicy::Fallback && cosim.fallbackStabilizer)
+            fallback_ = stabilizers::makeStabilizer(*cosim.fallbackStabilizer, cosim.exchangeStepS);
     }
 
     // Wall time from state 0 to the final state.
     double wallSeconds() const { return std::chrono::duration<double>(finished_ - started_).count(); }
+    // What happened to the run's stabilizers (lost, handed over, back), in order.
+    const std::vector<std::string>& events() const { return events_; }
+
+    // From the heartbeat watch, on Fast DDS's event thread: only noted here;
+    // the service thread applies the policy (within its 5 ms wait).
+    void onPeerLiveliness(const std::string& serviceId, bool alive) {
+        if (alive) return;  // a stabilizer is back when it answers
+        const auto& ids = gate_.stabilizerIds();
+        if (std::find(ids.begin(), ids.end(), serviceId) == ids.end()) return;
+        std::lock_guard<std::mutex> lock(m_);
+        if (done_ || std::find(lostIds_.begin(), lostIds_.end(), serviceId) != lostIds_.end()) return;
+        lostIds_.push_back(serviceId);
+        pendingLost_.push_back({serviceId, Clock::now()});
+        cv_.notify_all();
+    }
 
     ~LockstepDriver() { outputs_.setHandler({}); }
 
@@ -64,6 +92,10 @@ public:
         while (!done_) {
             cv_.wait_for(lock, std::chrono::milliseconds(5));
             if (done_ || driving_) continue;  // a driver busy integrating is not a silent stabilizer
+            if (!pendingLost_.empty() || waiting_) {
+                applyLostPolicy(lock);
+                if (done_ || driving_) continue;
+            }
             const bool stop = stopRequested();
             const auto now = Clock::now();
             if (!stop && now - lastSent_ < retransmitAfter_) continue;
@@ -85,20 +117,84 @@ public:
                 driveLocked(lock);  // the answer may have come inside write()
                 continue;
             }
-            plant_.abort(stop ? "plant service stopped"
-                              : "stabilizer silent for " + std::to_string(plant_.scenario().cosim.stabilizerTimeoutS) +
-                                    " s at step " + std::to_string(plant_.state().step));
-            StepState last = plant_.state();
-            last.finalStep = true;
-            driving_ = true;
-            publishLocked(lock, last);
-            driving_ = false;
+            const std::string timeoutS = fmt("%g", plant_.scenario().cosim.stabilizerTimeoutS);
+            if (stop) plant_.abort("plant service stopped");
+            else if (waiting_)
+                plant_.abort(waitingFor_ + " not back within " + timeoutS + " s (cosim.timeout) of step " +
+                             std::to_string(plant_.state().step));
+            else
+                plant_.abort("stabilizer silent for " + timeoutS + " s at step " + std::to_string(plant_.state().step));
+            endRunLocked(lock);
         }
         lock.unlock();
         outputs_.setHandler({});  // waits for a handler still running
     }
 
 private:
+    template <class... A>
+    static std::string fmt(const char* f, A... a) {
+        char b[64];
+        std::snprintf(b, sizeof b, f, a...);
+        return b;
+    }
+
+    // Publishes the current state as the final one (an aborted run).
+    void endRunLocked(std::unique_lock<std::mutex>& lock) {
+        StepState last = plant_.state();
+        last.finalStep = true;
+        driving_ = true;
+        publishLocked(lock, last);
+        driving_ = false;
+    }
+
+    // The service thread, with m_ held and no driver: what the run does
+    // about a stabilizer found dead (cosim.on_stabilizer_lost).
+    void applyLostPolicy(std::unique_lock<std::mutex>& lock) {
+        const StepState now = plant_.state();
+        if (waiting_ && now.step > waitingSince_) {
+            // The step it was waited for is done: every lost stabilizer answered.
+            events_.push_back(waitingFor_ + " answered again at step " + std::to_string(waitingSince_) + ", " +
+                              fmt("%.3f", std::chrono::duration<double>(Clock::now() - waitStarted_).count()) +
+                              " s after it was found lost; the run went on from there");
+            waiting_ = false;
+            waitingFor_.clear();
+        }
+        if (pendingLost_.empty()) return;
+        const auto lost = pendingLost_;
+        pendingLost_.clear();
+        for (const auto& [id, detected] : lost) {
+            const std::string what = "stabilizer '" + id + "' lost at step " + std::to_string(now.step) + " (t = " +
+                                     fmt("%.6g", now.outputs.tS) + " s): its DDS liveliness lease ran out " +
+                                     fmt("%.0f", std::chrono::duration<double, std::milli>(detected - stepStarted_).count()) +
+                                     " ms after state " + std::to_string(now.step) + " was sent";
+            if (policy_ == LostPolicy::Abort) {
+                plant_.abort(what + " (cosim.on_stabilizer_lost: abort)");
+                events_.push_back(plant_.abortReason());
+                endRunLocked(lock);
+                return;
+            }
+            if (policy_ == LostPolicy::Fallback && fallback_) {
+                gate_.handOver(id);
+                events_.push_back(what + "; the plant's fallback " + plant_.scenario().cosim.fallbackStabilizer->kind +
+                                  " answers for it from step " + std::to_string(now.step) + " to the end");
+                continue;
+            }
+            events_.push_back(what + "; waiting up to " + fmt("%g", plant_.scenario().cosim.stabilizerTimeoutS) +
+                              " s (cosim.timeout) for it or a restarted service with its id");
+            if (!waiting_) {
+                waiting_ = true;
+                waitingSince_ = now.step;
+                waitStarted_ = Clock::now();
+            }
+            waitingFor_ += (waitingFor_.empty() ? "stabilizer '" : ", '") + id + "'";
+        }
+        if (gate_.anyHandedOver() && !done_) {
+            gate_.substitute(fallbackU_);
+            driving_ = true;
+            driveLocked(lock);
+        }
+    }
+
     // Lock order: the reader's own lock (held by Fast DDS around the
     // handler, and taken inside take()) before m_, never the other way
     // round. So samples are taken before m_ is locked, into a buffer of the
@@ -138,7 +234,16 @@ private:
     // Every published state also goes into the record, once.
     void publishLocked(std::unique_lock<std::mutex>& lock, const StepState& s) {
         if (s.finalStep) done_ = true;
-        else gate_.beginStep(s.step);
+        else {
+            gate_.beginStep(s.step);
+            if (fallback_) {
+                // Once per state, like a stabilizer service (never for a
+                // state sent again), from the same inputs.
+                const stabilizers::StabilizerInput in{s.step, s.outputs.tS, s.outputs.dwPu, s.outputs.pePu, s.outputs.vtPu};
+                fallbackU_ = fallback_->step(in);
+                if (gate_.anyHandedOver()) gate_.substitute(fallbackU_);
+            }
+        }
         stepStarted_ = lastSent_ = Clock::now();
         if (s.finalStep) finished_ = stepStarted_;
         message_ = toIdl(runId_, s);
@@ -156,7 +261,18 @@ private:
         chunk_.rows().push_back(row);
         if (s.finalStep || chunk_.rows().size() >= kRecordRows || stepStarted_ - chunkStarted_ >= kRecordMaxAge) {
             chunk_.final_chunk(s.finalStep);
-            record_.write(chunk_);
+            try {
+                record_.write(chunk_);
+            } catch (const std::exception& e) {
+                // A recorder that stopped acknowledging (a controller killed)
+                // blocks the reliable writer until its participant's lease
+                // runs out; beyond max_blocking_time the run cannot be
+                // recorded: it ends, and nothing leaves this (possibly Fast
+                // DDS's) thread.
+                if (plant_.abortReason().empty())
+                    plant_.abort(std::string("the record could not be delivered: ") + e.what() +
+                                 " (a recorder on " + topic::kPlantRecord + " stopped acknowledging)");
+            }
             chunk_.rows().clear();
         }
     }
@@ -172,6 +288,16 @@ private:
     // Loopback answers take tens of microseconds; a lost sample is rare.
     // Checked every 5 ms (the service thread's wait).
     const Clock::duration retransmitAfter_;
+    const LostPolicy policy_;
+    std::unique_ptr<stabilizers::Stabilizer> fallback_;
+    double fallbackU_ = 0.0;  // its output for the current state
+    std::vector<std::string> lostIds_;
+    std::vector<std::pair<std::string, Clock::time_point>> pendingLost_;  // found lost, policy not yet applied
+    bool waiting_ = false;                                               // policy wait, for waitingFor_
+    std::string waitingFor_;
+    std::uint64_t waitingSince_ = 0;
+    Clock::time_point waitStarted_;
+    std::vector<std::string> events_;
     std::mutex m_;
     std::condition_variable cv_;
     bool driving_ = false;
@@ -256,14 +382,29 @@ void PlantService::serveRun(const cosim::RunControl& command) {
 
     OutputGate gate(runId, stabilizerIds_, plant_->scenario().cosim);
     LockstepDriver driver(runId, *plant_, gate, state_, outputs_, record_);
+    liveliness_.setHandler([&driver](const std::string& id, bool alive) { driver.onPeerLiveliness(id, alive); });
+    for (const auto& id : stabilizerIds_)
+        if (liveliness_.lost(id)) driver.onPeerLiveliness(id, false);  // gone before the handler was set
     driver.run();
+    liveliness_.setHandler({});
     const auto& summary = plant_->summary();
-    const std::string outcome = !plant_->abortReason().empty() ? "aborted" : plant::toString(summary.outcome);
-    setResult(runId, outcome, !plant_->abortReason().empty() ? plant_->abortReason() : summary.reason, plant_.get(),
-              gate.counters(), driver.wallSeconds());
+    const bool aborted = !plant_->abortReason().empty();
+    const std::string outcome = aborted ? "aborted" : plant::toString(summary.outcome);
+    // The reason, then whatever happened to the stabilizers on the way.
+    std::string reason = aborted ? plant_->abortReason() : summary.reason;
+    auto add = [&reason](const std::string& e) { reason += (reason.empty() ? "" : "; ") + e; };
+    for (const auto& e : driver.events())
+        if (e != reason) add(e);
+    if (gate.counters().ignoredAfterHandOver > 0)
+        add(std::to_string(gate.counters().ignoredAfterHandOver) + " answers of a handed-over stabilizer ignored");
+    setResult(runId, outcome, reason, plant_.get(), gate.counters(), driver.wallSeconds());
 }
 
 void PlantService::finish(const std::string&) {
+    // One line per run in the service's log: what an operator looks for.
+    std::cout << "run " << result_.run_id().to_string() << ": " << result_.outcome().to_string()
+              << (result_.reason().to_string().empty() ? "" : ": " + result_.reason().to_string()) << ", " << result_.steps() << " steps"
+              << std::endl;
     publishResult();
     plant_.reset();
 }

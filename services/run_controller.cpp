@@ -17,7 +17,8 @@ RunController::RunController(const dds::ConnectionSettings& settings, std::strin
       control_(participant_, topic::kRunControl, "state_writer"),
       record_(participant_, topic::kPlantRecord, "record_reader"),
       results_(participant_, topic::kRunResult, "state_reader"),
-      events_(participant_, topic::kStabilizerEvent, "state_reader") {}
+      events_(participant_, topic::kStabilizerEvent, "state_reader"),
+      liveliness_(participant_) {}
 
 void RunController::refreshStatuses() {
     cosim::ServiceStatus s;
@@ -99,6 +100,9 @@ std::vector<std::string> RunController::stabilizerEvents(const std::string& runI
         // before this reader matched the writer still comes.
         while (events_.take(e))
             if (e.run_id().to_string() == runId && e.stabilizer_id().to_string() == stabilizerId) return eventTexts(e);
+        // Killed before it could write them (the plant's result says when).
+        if (liveliness_.lost(stabilizerId))
+            return {"none received: the process of " + stabilizerId + " was lost (DDS liveliness) before the run ended"};
         if (Clock::now() > deadline)
             throw std::runtime_error("run " + runId + ": stabilizer " + stabilizerId + " sent no events on " +
                                      topic::kStabilizerEvent + " within " + std::to_string(timeout.count()) +
@@ -246,6 +250,9 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
             send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
             throw std::runtime_error("run " + runId + " stopped by signal");
         }
+        if (Clock::now() - lastProgress > std::chrono::milliseconds(100) && !resultSeen && liveliness_.lost(*plantId))
+            throw std::runtime_error("run " + runId + ": plant " + *plantId + " lost (its DDS heartbeat lease ran out) after step " +
+                                     std::to_string(nextStep == 0 ? 0 : nextStep - 1) + " of its record");
         if (Clock::now() - lastProgress > std::chrono::seconds(60))
             throw std::runtime_error("run " + runId + ": no progress from the plant for 60 s");
         if (!(finalSeen && resultSeen)) record_.wait(std::chrono::milliseconds(20));

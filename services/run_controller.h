@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "services/dds/participant.h"
+#include "services/liveliness.h"
 #include "services/topics.h"
 
 namespace stabnet::services {
@@ -91,6 +92,7 @@ private:
     dds::Reader<cosim::PlantRecord, cosim::PlantRecordPubSubType> record_;
     dds::Reader<cosim::RunResult, cosim::RunResultPubSubType> results_;
     dds::Reader<cosim::StabilizerEvents, cosim::StabilizerEventsPubSubType> events_;
+    ServiceLiveliness liveliness_;  // a lost stabilizer sends no events: do not wait for them
     std::map<std::string, cosim::ServiceStatus> known_;
 };
 

@@ -17,11 +17,32 @@ ServiceBase::ServiceBase(const dds::ConnectionSettings& settings, std::string se
       role_(std::move(role)),
       kind_(std::move(kind)),
       status_(participant_, topic::kServiceStatus, "state_writer"),
+      heartbeat_(participant_, topic::kServiceHeartbeat, "heartbeat_writer"),
       control_(participant_, topic::kRunControl, "state_reader") {
     checkId(id_, "service id");
+    cosim::ServiceStatus s;
+    s.service_id(id_.c_str());
+    s.role(role_.c_str());
+    s.kind(kind_.c_str());
+    s.version(kStabnetVersion.c_str());
+    heartbeat_.write(s);
+    const auto lease = heartbeat_.livelinessLease();
+    if (lease != std::chrono::nanoseconds::max()) {
+        const auto period = std::max<std::chrono::nanoseconds>(lease / 4, std::chrono::milliseconds(1));
+        heartbeatThread_ = std::thread([this, period] {
+            std::unique_lock<std::mutex> lock(heartbeatMutex_);
+            while (!heartbeatStop_.wait_for(lock, period, [this] { return stopHeartbeat_; })) heartbeat_.assertLiveliness();
+        });
+    }
 }
 
 ServiceBase::~ServiceBase() {
+    {
+        std::lock_guard<std::mutex> lock(heartbeatMutex_);
+        stopHeartbeat_ = true;
+    }
+    heartbeatStop_.notify_all();
+    if (heartbeatThread_.joinable()) heartbeatThread_.join();
     try {
         announce(cosim::SERVICE_OFFLINE);
     } catch (...) {
@@ -48,8 +69,13 @@ void ServiceBase::serve(bool once) {
     while (!stopRequested()) {
         idle();
         if (!nextCommand(command, std::chrono::milliseconds(100))) continue;
-        if (command.command() != cosim::RUN_PREPARE || !addressedToMe(command)) continue;
+        if (!addressedToMe(command)) continue;
         const std::string runId = command.run_id().to_string();
+        // The latest command of a run this service never prepared is START
+        // when it was restarted mid-run: join it if that run is the one on
+        // the wire (older runs' commands stay visible too: never those).
+        const bool join = command.command() == cosim::RUN_START && runInProgress() == runId;
+        if (command.command() != cosim::RUN_PREPARE && !join) continue;
         finishedRuns_.insert(runId);
         // prepare: a bad scenario is an answer (IDLE with the reason), never a crash.
         std::string why;

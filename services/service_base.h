@@ -17,11 +17,15 @@
 #pragma once
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "services/dds/participant.h"
+#include "services/liveliness.h"
 #include "services/service.h"
 #include "services/topics.h"
 
@@ -51,6 +55,11 @@ protected:
     virtual void serveRun(const cosim::RunControl& command) = 0;
     // Publishes what the run left behind; the run's model may go after it.
     virtual void finish(const std::string& /*runId*/) {}
+    // A service restarted while a run it belongs to goes on (its plant waits
+    // for it: cosim.on_stabilizer_lost: wait) may join that run at the step
+    // the plant is at. The id of the run whose states are on the wire now,
+    // or "" (the default: this service never joins a run under way).
+    virtual std::string runInProgress() { return ""; }
 
     void announce(cosim::ServiceState state, const std::string& runId = "", const std::string& message = "");
     // Next run-control sample addressed to this service, waiting up to timeout.
@@ -62,12 +71,21 @@ protected:
 
     dds::Participant participant_;
     std::string id_, role_, kind_;
+    // Which other services' processes are still there (their heartbeats).
+    ServiceLiveliness liveliness_{participant_};
     // Announced in the status: what a controller may expect of this service.
     std::vector<std::string> capabilities_{"lockstep", "computation_delay"};
     std::set<std::string> finishedRuns_;  // transient-local commands of finished runs stay visible: ignore them
 
 private:
     dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> status_;
+    // One sample; its writer's liveliness lease says this process is alive,
+    // renewed by heartbeatThread_ every quarter lease.
+    dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> heartbeat_;
+    std::mutex heartbeatMutex_;
+    std::condition_variable heartbeatStop_;
+    bool stopHeartbeat_ = false;
+    std::thread heartbeatThread_;
     dds::Reader<cosim::RunControl, cosim::RunControlPubSubType> control_;
 };
 

@@ -101,11 +101,31 @@ void StabilizerService::arm(const std::string& runId) {
     states_.setHandler([this, &run] { answer(run); });
 }
 
+std::string StabilizerService::runInProgress() {
+    // Many old runs' commands may come at once: look once a second at most.
+    if (Clock::now() - liveRunCheckedAt_ < std::chrono::seconds(1)) return liveRun_;
+    liveRun_.clear();
+    // A plant waiting for an answer sends its state again every
+    // cosim.retransmit_after (20 ms): within a second of matching it, one
+    // arrives. States of a run that ended (final_step) do not count.
+    const auto deadline = Clock::now() + std::chrono::seconds(1);
+    cosim::PlantState state;
+    while (liveRun_.empty() && Clock::now() < deadline && !stopRequested()) {
+        while (states_.take(state))
+            if (!state.final_step()) liveRun_ = state.run_id().to_string();
+        if (liveRun_.empty()) states_.wait(std::chrono::milliseconds(20));
+    }
+    liveRunCheckedAt_ = Clock::now();
+    return liveRun_;
+}
+
 void StabilizerService::finish(const std::string& runId) {
     outputs_.waitForAcknowledgments(std::chrono::seconds(2));
     if (run_->config.onlineTraining) publishTrained(run_->config.publishModelId, runId, *run_->model);
     // What happened inside (hand-overs) goes to the controller before IDLE.
-    cosim::StabilizerEvents e = eventsSample(runId, id_, run_->model->eventLog());
+    std::vector<std::string> events = run_->model->eventLog();
+    events.insert(events.end(), run_->serviceEvents.begin(), run_->serviceEvents.end());
+    cosim::StabilizerEvents e = eventsSample(runId, id_, events);
     events_.write(e);
     events_.waitForAcknowledgments(std::chrono::seconds(5));
     run_.reset();
@@ -263,6 +283,7 @@ void StabilizerService::serveRun(const cosim::RunControl& command) {
     // The states reader's handler answers (arm); this thread only waits for
     // the end, a STOP, or a plant that vanished.
     const std::string runId = command.run_id().to_string();
+    const std::string plantId = command.plant_id().to_string();
     ActiveRun& run = *run_;
     cosim::RunControl next;
     cosim::RunResult result;
@@ -270,8 +291,15 @@ void StabilizerService::serveRun(const cosim::RunControl& command) {
         {
             std::unique_lock<std::mutex> lock(run.m);
             if (run.cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return run.finished; })) break;
-            // A plant that vanished must not keep this service busy forever.
+            // A plant that vanished must not keep this service busy forever:
+            // its heartbeat lease (100 ms), or a minute without a state from
+            // a plant without a heartbeat.
             if (Clock::now() - run.lastActivity > std::chrono::seconds(60)) break;
+            if (Clock::now() - run.lastActivity > std::chrono::milliseconds(100) && liveliness_.lost(plantId)) {
+                run.serviceEvents.push_back("plant " + plantId + " lost (its DDS heartbeat lease ran out) after step " +
+                                            std::to_string(run.expected == 0 ? 0 : run.expected - 1) + ": the run ended here");
+                break;
+            }
         }
         if (nextCommand(next, std::chrono::milliseconds(0)) && next.run_id().to_string() == runId &&
             next.command() == cosim::RUN_STOP)

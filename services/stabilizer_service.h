@@ -44,6 +44,7 @@ private:
         std::chrono::steady_clock::time_point lastActivity;
         cosim::PlantState state;
         cosim::StabilizerOutput out;
+        std::vector<std::string> serviceEvents;  // the service's own (a lost plant), after the model's
     };
 
     // The lifecycle's hooks (ServiceBase).
@@ -53,6 +54,7 @@ private:
     void arm(const std::string& runId) override;
     void serveRun(const cosim::RunControl& command) override;
     void finish(const std::string& runId) override;
+    std::string runInProgress() override;
 
     // The states reader's handler: takes the run's states and answers each,
     // on the thread that delivered it.
@@ -103,6 +105,9 @@ private:
     std::unique_ptr<dds::Writer<cosim::TrainingLog, cosim::TrainingLogPubSubType>> trainingLog_;
     std::unique_ptr<dds::Reader<cosim::TrainingJob, cosim::TrainingJobPubSubType>> jobs_;
     std::unique_ptr<ActiveRun> run_;
+    // runInProgress(): the run whose states were last seen, and when it looked.
+    std::string liveRun_;
+    std::chrono::steady_clock::time_point liveRunCheckedAt_{};
     std::unique_ptr<Worker> jobWorker_;  // last: see Worker
 };
 

@@ -30,6 +30,9 @@ inline const std::string kRunResult = "stabnet/run_result";
 inline const std::string kTrainingJob = "stabnet/training_job";
 inline const std::string kStabilizerEvent = "stabnet/stabilizer_event";
 inline const std::string kTrainingLog = "stabnet/training_log";
+// ServiceStatus once per service, from a writer with a short liveliness
+// lease: who is still there (services/liveliness.h).
+inline const std::string kServiceHeartbeat = "stabnet/service_heartbeat";
 }  // namespace topic
 
 inline const std::string kStabnetVersion = "0.1.0";

@@ -61,6 +61,13 @@ add_test(NAME two_test_suites_at_once
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/two_suites_test.sh $<TARGET_FILE:stabnet_dds_tests> $<TARGET_FILE:stabnet>
                  ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(two_test_suites_at_once PROPERTIES TIMEOUT 330 RUN_SERIAL TRUE)
+# A stabilizer killed (SIGKILL) mid-run, under each cosim.on_stabilizer_lost
+# policy: abort within the heartbeat lease, the plant's fallback (trace
+# identical to the reference), wait for a restarted stabilizer; then the
+# plant killed, then the controller: the survivors serve the next run.
+add_test(NAME services_killed_mid_run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/services_killed_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(services_killed_mid_run PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 # Without a usable /dev/shm (a read-only tmpfs in the test's own mount
 # namespace): UDP with one warning, traces unchanged. Needs root: 77 = skipped.
 add_test(NAME no_shared_memory_falls_back_to_udp

@@ -143,15 +143,18 @@ DataWriter* Participant::createWriter(Topic* t, const std::string& profile) {
 }
 
 DataReader* Participant::createReader(Topic* t, const std::string& profile, DataReaderListener* listener) {
+    // Data, and liveliness changes (only readers with a finite lease, the
+    // heartbeat's, ever see one).
+    const StatusMask mask = StatusMask::data_available() << StatusMask::liveliness_changed();
     DataReader* r = nullptr;
     if (sharedMemory().usable) {
-        r = subscriber_->create_datareader_with_profile(t, profile, listener, StatusMask::data_available());
+        r = subscriber_->create_datareader_with_profile(t, profile, listener, mask);
     } else {
         DataReaderQos q;
         if (subscriber_->get_datareader_qos_from_profile(profile, q) != ReturnCode_t::RETCODE_OK)
             throw DdsError("QoS profile '" + profile + "' not found");
         q.data_sharing().off();
-        r = subscriber_->create_datareader(t, q, listener, StatusMask::data_available());
+        r = subscriber_->create_datareader(t, q, listener, mask);
     }
     if (!r) throw DdsError("create_datareader_with_profile('" + profile + "') failed on " + t->get_name());
     return r;

@@ -10,6 +10,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -105,6 +106,14 @@ public:
     // Ends an instance (one run's samples): its slot in the writer's and the
     // readers' resource limits is freed once its samples are acknowledged.
     void unregister(T& keySample) { writer_->unregister_instance(&keySample, eprosima::fastdds::dds::HANDLE_NIL); }
+    // For a MANUAL_BY_TOPIC writer: "still here" to every matched reader.
+    void assertLiveliness() { writer_->assert_liveliness(); }
+    // The lease this writer offers (its QoS profile).
+    std::chrono::nanoseconds livelinessLease() const {
+        const auto& d = writer_->get_qos().liveliness().lease_duration;
+        if (d == eprosima::fastrtps::c_TimeInfinite) return std::chrono::nanoseconds::max();
+        return std::chrono::seconds(d.seconds) + std::chrono::nanoseconds(d.nanosec);
+    }
     int matchedReaders() const {
         eprosima::fastdds::dds::PublicationMatchedStatus s;
         writer_->get_publication_matched_status(s);
@@ -150,6 +159,17 @@ public:
         std::lock_guard<std::recursive_mutex> lock(handlerMutex_);
         handler_ = std::move(handler);
     }
+    // A matched writer's DDS liveliness changed (its lease ran out, it came
+    // back, or it was deleted): called on Fast DDS's event thread.
+    void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
+        std::lock_guard<std::mutex> lock(livelinessMutex_);
+        if (livelinessHandler_) livelinessHandler_(status);
+    }
+    void setLivelinessHandler(std::function<void(const eprosima::fastdds::dds::LivelinessChangedStatus&)> handler) {
+        std::lock_guard<std::mutex> lock(livelinessMutex_);
+        livelinessHandler_ = std::move(handler);
+    }
 
 private:
     std::mutex m_;
@@ -158,6 +178,8 @@ private:
     std::uint64_t seen_ = 0;
     std::recursive_mutex handlerMutex_;
     std::function<void()> handler_;
+    std::mutex livelinessMutex_;
+    std::function<void(const eprosima::fastdds::dds::LivelinessChangedStatus&)> livelinessHandler_;
 };
 
 template <class T, class PubSubType>
@@ -185,10 +207,23 @@ public:
     void setHandler(std::function<void()> handler) { signal_->setHandler(std::move(handler)); }
     // Takes the next valid sample (skipping disposal notices); false if none.
     bool take(T& sample) {
+        eprosima::fastdds::dds::InstanceHandle_t writer;
+        return take(sample, writer);
+    }
+    // The same, with the handle of the writer that wrote it (the handle a
+    // liveliness change names).
+    bool take(T& sample, eprosima::fastdds::dds::InstanceHandle_t& writer) {
         eprosima::fastdds::dds::SampleInfo info;
         while (reader_->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
-            if (info.valid_data) return true;
+            if (info.valid_data) {
+                writer = info.publication_handle;
+                return true;
+            }
         return false;
+    }
+    // See DataSignal::on_liveliness_changed; an empty function removes it.
+    void setLivelinessHandler(std::function<void(const eprosima::fastdds::dds::LivelinessChangedStatus&)> handler) {
+        signal_->setLivelinessHandler(std::move(handler));
     }
     int matchedWriters() const {
         eprosima::fastdds::dds::SubscriptionMatchedStatus s;

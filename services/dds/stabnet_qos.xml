@@ -4,6 +4,18 @@
   Override: point FASTRTPS_DEFAULT_PROFILES_FILE at your own file with the same
   profile names, or pass qos_file / - -qos to the command.
   See docs/PROTOCOL.md for why each topic has the QoS it has.
+
+  Data-sharing (Fast DDS's zero-copy path between processes on one host) is
+  off on every topic. A process killed with SIGKILL can die holding the
+  interprocess mutex of a data-sharing segment; the live peer's next write
+  then waits on it ("Interprocess mutex timeout when locking. Possible
+  deadlock: owner died without unlocking?") and hung the plant in 1 of 6
+  kills measured, or ended it in std::terminate (boost interprocess_exception)
+  without the SHM transport. Off, the same kill is survived every time
+  (tests/services/services_killed_test.sh). The speed it costs is within
+  this machine's noise in today's rounds and was 15-20 % process to process
+  in an earlier one (docs/PERFORMANCE.md). Local processes still use the SHM
+  transport, whose ports survive a dead peer.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -27,6 +39,13 @@
     <participant profile_name="stabnet_participant">
       <rtps>
         <name>stabnet</name>
+        <builtin>
+          <discovery_config>
+            <!-- See the local profile below. -->
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
 
@@ -42,6 +61,17 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
+          <!-- A participant that stops announcing itself (a killed process)
+               is dropped after 3 s, not Fast DDS's 20 s: its readers stop
+               holding back reliable writers (a dead controller's record
+               reader would block the plant's record writer until then;
+               measured: the plant ended in std::terminate after the
+               writer's 10 s max_blocking_time). Six announcements missed in
+               a row, a margin for a loaded machine. -->
+          <discovery_config>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
           <metatrafficUnicastLocatorList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </metatrafficUnicastLocatorList>
@@ -70,8 +100,7 @@
         <!-- Keyless topic: one instance. The lockstep keeps one or two
              samples outstanding; the bound is for a lagging recorder (the
              writer blocks, up to max_blocking_time, when it is reached).
-             With data-sharing the writer preallocates this pool in shared
-             memory: 4096 samples of about 200 bytes. -->
+             -->
         <resourceLimitsQos>
           <max_samples>4096</max_samples>
           <max_instances>1</max_instances>
@@ -80,6 +109,8 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <!-- No data-sharing: see the note at the top. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -111,6 +142,8 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <!-- No data-sharing: see the note at the top. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -122,8 +155,7 @@
          Reliable and KEEP_ALL: every state of the run, in order; a recorder
          that lags makes the plant's writer block, never lose a step. One
          reliable sample per chunk, not per step: see lockstep_reader for
-         what a reliable sample costs. With data-sharing the writer's pool
-         is 64 chunks of about 29 kB. -->
+         what a reliable sample costs. -->
     <data_writer profile_name="record_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -135,6 +167,8 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <!-- No data-sharing: see the note at the top. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -153,6 +187,8 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <!-- No data-sharing: see the note at the top. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -173,6 +209,8 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <!-- No data-sharing: see the note at the top. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -194,10 +232,68 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <!-- No data-sharing: see the note at the top. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- stabnet/service_heartbeat: one sample per service; what counts is
+         the writer's liveliness. Each service asserts it from a thread of its
+         own every quarter lease (a heartbeat with the liveliness flag), so a
+         reader hears that the writer is gone once lease_duration passes
+         without one (a killed process, a cut cable). The plant applies
+         cosim.on_stabilizer_lost then (docs/PROTOCOL.md). MANUAL_BY_TOPIC,
+         not AUTOMATIC: Fast DDS 2.9's reader side renews every AUTOMATIC
+         writer it knows whenever any participant's liveliness message
+         arrives (WLPListener calls assert_liveliness(AUTOMATIC) for all), so
+         with a third service alive a dead one is never reported; a manual
+         writer is renewed only by its own heartbeats (measured: see
+         docs/PROTOCOL.md). A shorter lease notices sooner; one too short for
+         a loaded machine declares a live service lost (with the default
+         policy, wait, that costs nothing: the run goes on when its answer
+         comes). Reader and writer must give the same lease (Fast DDS
+         notifies a reader only of writers with its own lease). -->
+    <data_writer profile_name="heartbeat_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <!-- No data-sharing: see the note at the top. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>100000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+      <!-- A reader that missed the sample (it matched while it was on its
+           way) asks for it at the next regular heartbeat: 50 ms, not Fast
+           DDS's 3 s, or a service found dead in that time has no name. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
+    </data_writer>
+    <data_reader profile_name="heartbeat_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>10000</max_samples>
+          <max_instances>10000</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <!-- No data-sharing: see the note at the top. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>100000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
     </data_reader>
   </profiles>
 </dds>

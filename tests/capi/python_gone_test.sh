@@ -35,7 +35,9 @@ touch "$WORK/flags/killed"
 wait $plant  # its status is the test's (set -e)
 wait $controller || true  # an aborted run may exit non-zero; what it says is checked below
 grep -q "no answer within 1.0* s from .*gone-cpss" "$WORK/plant.log" || { cat "$WORK/plant.log"; exit 1; }
-# The controller ends with an error that names the stabilizer (today: its
-# missing events, not the plant's reason; docs/INTEGRATION.md).
-grep -q "error: .*gone-cpss" "$WORK/run.log" || { cat "$WORK/run.log"; exit 1; }
-echo "the other side gone: $(grep -o 'exchange of step.*' "$WORK/plant.log" | head -1); the controller: $(grep -m1 -o 'error: .*' "$WORK/run.log")"
+# The controller reports the plant's reason, and that the dead stabilizer's
+# events never came (its heartbeat lease ran out: it does not wait 15 s for
+# them and fail).
+grep -q "^outcome    aborted: .*no answer within 1.0* s from gone-cpss" "$WORK/run.log" || { cat "$WORK/run.log"; exit 1; }
+grep -q "none received: the process of gone-cpss was lost" "$WORK/run.log" || { cat "$WORK/run.log"; exit 1; }
+echo "the other side gone: $(grep -o 'exchange of step.*' "$WORK/plant.log" | head -1); the controller: $(grep -m1 -o '^outcome.*' "$WORK/run.log")"

@@ -155,6 +155,29 @@ TEST(ScenarioFile, CosimRetransmitAfterIsReadAndMustBeShorterThanTheTimeout) {
     expectError(y, "cosim.retransmit_after", "must lie in [0.001 s, timeout)", lineOf(y, "cosim:"));
 }
 
+TEST(ScenarioFile, ALostStabilizersPolicyIsReadAndAFallbackNeedsAStabilizerThatDamps) {
+    ScenarioText t;
+    t.pss = "{model: none}";
+    using P = CosimSettings::LostStabilizerPolicy;
+    EXPECT_EQ(parseScenario(t.str() + "cosim: {exchange_step: 0.01}\n", "ok.yaml").cosim.onStabilizerLost, P::Wait);
+    EXPECT_EQ(parseScenario(t.str() + "cosim: {on_stabilizer_lost: Abort}\n", "ok.yaml").cosim.onStabilizerLost, P::Abort);
+    const Scenario fb = parseScenario(
+        t.str() + "cosim: {on_stabilizer_lost: fallback, fallback_stabilizer: {kind: cpss, K: 7, Tw: 1.2, T1: 0.14, T2: 0.02, "
+                  "VSmax: 0.08, VSmin: -0.09}}\n",
+        "ok.yaml");
+    EXPECT_EQ(fb.cosim.onStabilizerLost, P::Fallback);
+    ASSERT_TRUE(fb.cosim.fallbackStabilizer && fb.cosim.fallbackStabilizer->leadLag);
+    EXPECT_DOUBLE_EQ(fb.cosim.fallbackStabilizer->leadLag->gain, 7.0);
+    std::string y = t.str() + "cosim: {on_stabilizer_lost: retry}\n";
+    expectError(y, "cosim.on_stabilizer_lost", "must be wait, fallback or abort, got 'retry'", lineOf(y, "cosim:"));
+    y = t.str() + "cosim: {on_stabilizer_lost: fallback}\n";
+    expectError(y, "cosim.on_stabilizer_lost", "fallback needs cosim.fallback_stabilizer", lineOf(y, "cosim:"));
+    y = t.str() + "cosim: {on_stabilizer_lost: fallback, fallback_stabilizer: {kind: none}}\n";
+    expectError(y, "cosim.fallback_stabilizer", "must be a stabilizer that damps", lineOf(y, "cosim:"));
+    y = t.str() + "cosim: {fallback_stabilizer: {kind: ann, model_id: m}}\n";
+    expectError(y, "cosim.fallback_stabilizer", "an ann fallback needs model_dir", lineOf(y, "cosim:"));
+}
+
 TEST(ScenarioFile, St1aRateFeedbackWithoutRegulatorLagIsAnErrorAtItsKey) {
     ScenarioText t;
     t.exciter = "{model: ST1A, TR: 0.02, TC: 0, TB: 0, KA: 210,\n  TA: 0, VRMAX: 6.43, VRMIN: -6, KC: 0.038,\n  KF: 0.1, TF: 1}";

@@ -306,6 +306,15 @@ std::string fieldsOf(const Scenario& s) {
     f.add("cosim.policy", static_cast<long long>(c.badValuePolicy));
     f.add("cosim.timeout", c.stabilizerTimeoutS);
     f.add("cosim.retransmit_after", c.retransmitAfterS);
+    f.add("cosim.on_stabilizer_lost", static_cast<long long>(c.onStabilizerLost));
+    f.add("cosim.fallback", c.fallbackStabilizer.has_value());
+    if (c.fallbackStabilizer) {
+        f.add("fb.kind", c.fallbackStabilizer->kind);
+        f.add("fb.leadLag", c.fallbackStabilizer->leadLag.has_value());
+        if (c.fallbackStabilizer->leadLag) addLeadLag(f, "fb.", *c.fallbackStabilizer->leadLag);
+        f.add("fb.standard", c.fallbackStabilizer->standardPss.has_value());
+        if (c.fallbackStabilizer->standardPss) addStandardPss(f, "fb.", *c.fallbackStabilizer->standardPss);
+    }
     const auto& st = c.stabilizer;
     f.add("st.kind", st.kind);
     f.add("st.leadLag", st.leadLag.has_value());
@@ -434,6 +443,12 @@ std::vector<std::string> testTexts() {
                     "assurance: {rate_limit: 4, supervisor: false, residual_sigmas: 5, residual_hold: 0.4, "
                     "envelope_margin: 0.8, envelope_hold: 0.3, saturation_hold: 1.5, transfer_time: 0.1}}}\n");
     texts.push_back(ext.str() + cosim + "{kind: ann, model_id: published_7}}\n");
+    // A lost stabilizer's policy, with the plant's own fallback.
+    texts.push_back(ext.str() + "cosim: {on_stabilizer_lost: fallback, stabilizer: {kind: cpss, K: 9, Tw: 1.4, T1: 0.15, T2: 0.03, "
+                    "VSmax: 0.1, VSmin: -0.1}, fallback_stabilizer: {kind: cpss, K: 7, Tw: 1.2, T1: 0.14, T2: 0.02, "
+                    "VSmax: 0.08, VSmin: -0.09}}\n");
+    texts.push_back(ext.str() + "cosim: {on_stabilizer_lost: abort, stabilizer: {kind: cpss, K: 9, Tw: 1.4, T1: 0.15, T2: 0.03, "
+                    "VSmax: 0.1, VSmin: -0.1}}\n");
     texts.push_back(ext.str() + cosim +
                     "{kind: none, excitation: {band_low_Hz: 0.15, band_high_Hz: 2.0, min: -0.03, max: 0.04, "
                     "sinusoids: 25, trials: 3, seed: 4}}}\n");

@@ -61,6 +61,28 @@ TEST(OutputGate, NonFiniteOrOutOfRangeValuesAreReplacedByThePolicyNeverPassedOn)
     EXPECT_DOUBLE_EQ(holdLast.combined(), 0.1);
 }
 
+TEST(OutputGate, AHandedOverStabilizerIsAnsweredForByTheSubstituteAndItsOwnAnswersAreIgnored) {
+    OutputGate gate("r", {"a", "b"}, config::CosimSettings{});
+    EXPECT_FALSE(gate.handOver("stranger"));
+    EXPECT_FALSE(gate.anyHandedOver());
+    gate.beginStep(3);
+    EXPECT_EQ(gate.offer("r", "a", 3, 0.01), Verdict::Accepted);
+    ASSERT_TRUE(gate.handOver("b"));  // b found dead while step 3 waits for it
+    EXPECT_FALSE(gate.complete());
+    gate.substitute(0.04);
+    ASSERT_TRUE(gate.complete());
+    EXPECT_DOUBLE_EQ(gate.combined(), 0.05);
+    gate.beginStep(4);
+    gate.substitute(-0.02);
+    EXPECT_FALSE(gate.complete());  // a still answers for itself
+    EXPECT_EQ(gate.offer("r", "b", 4, 0.09), Verdict::HandedOver);  // b was not dead after all: ignored
+    EXPECT_EQ(gate.offer("r", "a", 4, 0.03), Verdict::Accepted);
+    ASSERT_TRUE(gate.complete());
+    EXPECT_DOUBLE_EQ(gate.combined(), 0.01);
+    EXPECT_EQ(gate.counters().ignoredAfterHandOver, 1u);
+    EXPECT_EQ(gate.counters().total(), 0u);  // not a dropped sample
+}
+
 TEST(OutputGate, WaitsForEveryStabilizerOfTheRunAndSumsThem) {
     OutputGate gate("r", {"a", "b"}, config::CosimSettings{});
     gate.beginStep(0);
