@@ -131,6 +131,7 @@ int runCommand(const RunOptions& o) {
         summary["stabilizer_id"] = report.stabilizerId;
         summary["peak_abs_dw_pu"] = report.peakAbsDwPu;
         summary["steps"] = report.steps;
+        summary["lockstep_wall_s"] = report.lockstepWallS;  // the plant's clock, state 0 to the final state
         summary["samples"] = countersJson(report.counters);
         summary["flagged"] = report.flagged;
         summary["stabilizer_events"] = report.stabilizerEvents;

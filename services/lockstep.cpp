@@ -61,7 +61,7 @@ OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view s
         return Verdict::UnknownSender;
     }
     if (step < step_) {
-        ++counters_.droppedStale;
+        ++(resentSteps_.count(step) ? counters_.answersToResentStates : counters_.droppedStale);
         return Verdict::Stale;
     }
     if (step > step_) {
@@ -74,7 +74,7 @@ OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view s
         return Verdict::HandedOver;
     }
     if (answered_[index]) {
-        ++counters_.droppedDuplicate;
+        ++(resentSteps_.count(step) ? counters_.answersToResentStates : counters_.droppedDuplicate);
         return Verdict::Duplicate;
     }
     answered_[index] = true;

@@ -4,12 +4,14 @@
 // this code, which is why their trajectories are identical to the last bit.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include "config/scenario.h"
@@ -33,6 +35,7 @@ struct SampleCounters {
     std::uint32_t badValues = 0;           // NaN/Inf or |u| > output_limit: replaced by the policy
     std::uint32_t retransmittedStates = 0; // the plant published a state again: an answer was missing (not a drop)
     std::uint32_t ignoredAfterHandOver = 0; // answers of a stabilizer the plant's fallback had replaced (not a drop)
+    std::uint32_t answersToResentStates = 0; // a second answer (or a late first) to a state the plant sent again (not a drop)
     std::uint64_t total() const {
         return droppedOtherRun + droppedStale + droppedFuture + droppedDuplicate + droppedUnknownSender + badValues;
     }
@@ -54,13 +57,23 @@ public:
     // the same bits every time.
     double combined() const;
     const SampleCounters& counters() const { return counters_; }
-    void countRetransmission() { ++counters_.retransmittedStates; }
+    // The plant sent this step's state again: a second answer to it is the
+    // plant's own doing, counted apart from the drops.
+    void countRetransmission() {
+        ++counters_.retransmittedStates;
+        resentSteps_.insert(step_);
+    }
     // A stabilizer found dead, replaced by the plant's fallback to the end
     // of the run: from now on substitute() answers for it at every step, and
     // its own answers (if it was not dead after all) are ignored and counted.
     // False if the id is not one of the run's.
     bool handOver(std::string_view stabilizerId);
     bool anyHandedOver() const { return handedOverCount_ > 0; }
+    // This step's answer from that stabilizer is in.
+    bool answered(std::string_view stabilizerId) const {
+        const auto it = std::find(ids_.begin(), ids_.end(), stabilizerId);
+        return it != ids_.end() && answered_[static_cast<std::size_t>(it - ids_.begin())];
+    }
     // This step's answer for every handed-over stabilizer that has none.
     void substitute(double upssPu);
     const std::vector<std::string>& stabilizerIds() const { return ids_; }
@@ -74,6 +87,7 @@ private:
     std::size_t answeredCount_ = 0;
     std::vector<double> lastGood_;
     std::vector<double> applied_;  // this step's value per stabilizer (0 until it answers)
+    std::unordered_set<std::uint64_t> resentSteps_;
     std::vector<bool> handedOver_;
     std::size_t handedOverCount_ = 0;
     SampleCounters counters_;

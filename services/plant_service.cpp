@@ -90,7 +90,9 @@ public:
         publishLocked(lock, plant_.state());
         driveLocked(lock);
         while (!done_) {
-            cv_.wait_for(lock, std::chrono::milliseconds(5));
+            // Awake when the current state's retransmission falls due (its
+            // delay follows the measured answer time), every 5 ms at most.
+            cv_.wait_until(lock, std::min(Clock::now() + std::chrono::milliseconds(5), lastSent_ + retransmitDelay()));
             if (done_ || driving_) continue;  // a driver busy integrating is not a silent stabilizer
             if (!pendingLost_.empty() || waiting_) {
                 applyLostPolicy(lock);
@@ -98,7 +100,7 @@ public:
             }
             const bool stop = stopRequested();
             const auto now = Clock::now();
-            if (!stop && now - lastSent_ < retransmitAfter_) continue;
+            if (!stop && now - lastSent_ < retransmitDelay()) continue;
             if (!stop && now - stepStarted_ <= timeout_) {
                 // Take whatever is there even if no handler ran (a missed
                 // notification), then, if an answer is still missing, publish
@@ -110,6 +112,7 @@ public:
                 if (done_ || driving_ || gate_.complete()) continue;
                 driving_ = true;
                 gate_.countRetransmission();
+                ++resentThisStep_;
                 lastSent_ = Clock::now();
                 lock.unlock();
                 states_.write(message_);
@@ -138,6 +141,33 @@ private:
         return b;
     }
 
+    // How long after sending a state its missing answer makes the plant send
+    // it again: TCP's estimator (RFC 6298: smoothed answer time plus four
+    // times its mean deviation) on the answer times of states answered at
+    // the first sending, at least kMinRetransmit, doubled from the third
+    // sending of the same state on, at most cosim.retransmit_after (also
+    // the value until the first answer). On one host answers take tens of
+    // microseconds, so a lost sample costs about 1 ms instead of 20 ms.
+    void sampleAnswerTime(Clock::duration r) {
+        if (!haveAnswerTime_) {
+            srtt_ = r;
+            rttvar_ = r / 2;
+            haveAnswerTime_ = true;
+        } else {
+            const Clock::duration err = srtt_ > r ? srtt_ - r : r - srtt_;
+            rttvar_ = (3 * rttvar_ + err) / 4;
+            srtt_ = (7 * srtt_ + r) / 8;
+        }
+        rto_ = std::clamp<Clock::duration>(srtt_ + 4 * rttvar_, kMinRetransmit, retransmitAfter_);
+    }
+    Clock::duration retransmitDelay() const {
+        // The first two sendings again after one delay each: a lost sample
+        // is random, not congestion; then doubling, for a stabilizer slower
+        // than its estimate.
+        const unsigned doublings = resentThisStep_ < 2 ? 0u : std::min(resentThisStep_ - 1, 10u);
+        return std::min<Clock::duration>(rto_ * (Clock::rep{1} << doublings), retransmitAfter_);
+    }
+
     // Publishes the current state as the final one (an aborted run).
     void endRunLocked(std::unique_lock<std::mutex>& lock) {
         StepState last = plant_.state();
@@ -163,6 +193,15 @@ private:
         const auto lost = pendingLost_;
         pendingLost_.clear();
         for (const auto& [id, detected] : lost) {
+            if (gate_.answered(id)) {
+                // It answered the state it is said to have died on: a
+                // heartbeat that did not come in time (a starved process),
+                // not a death. Noted; it may be found lost again.
+                events_.push_back("stabilizer '" + id + "': its DDS liveliness lease ran out at step " +
+                                  std::to_string(now.step) + " but it had answered that state: not treated as lost");
+                lostIds_.erase(std::find(lostIds_.begin(), lostIds_.end(), id));
+                continue;
+            }
             const std::string what = "stabilizer '" + id + "' lost at step " + std::to_string(now.step) + " (t = " +
                                      fmt("%.6g", now.outputs.tS) + " s): its DDS liveliness lease ran out " +
                                      fmt("%.0f", std::chrono::duration<double, std::milli>(detected - stepStarted_).count()) +
@@ -216,6 +255,9 @@ private:
     // Called with driving_ set; clears it on return.
     void driveLocked(std::unique_lock<std::mutex>& lock) {
         while (!done_ && gate_.complete()) {
+            // Karn's rule: a state sent again gives no answer time (which
+            // copy was answered is not known).
+            if (resentThisStep_ == 0) sampleAnswerTime(Clock::now() - stepStarted_);
             plant_.advance(gate_.combined());
             StepState s = plant_.state();
             if (stopRequested() && !s.finalStep) {
@@ -236,6 +278,7 @@ private:
         if (s.finalStep) done_ = true;
         else {
             gate_.beginStep(s.step);
+            resentThisStep_ = 0;
             if (fallback_) {
                 // Once per state, like a stabilizer service (never for a
                 // state sent again), from the same inputs.
@@ -288,6 +331,13 @@ private:
     // Loopback answers take tens of microseconds; a lost sample is rare.
     // Checked every 5 ms (the service thread's wait).
     const Clock::duration retransmitAfter_;
+    // Below this a retransmission would mostly repeat a state whose answer
+    // is on its way (a descheduled process), not one that was lost.
+    static constexpr Clock::duration kMinRetransmit = std::chrono::milliseconds(1);
+    Clock::duration srtt_{}, rttvar_{};
+    bool haveAnswerTime_ = false;
+    Clock::duration rto_ = retransmitAfter_;
+    unsigned resentThisStep_ = 0;  // times the current state was sent again
     const LostPolicy policy_;
     std::unique_ptr<stabilizers::Stabilizer> fallback_;
     double fallbackU_ = 0.0;  // its output for the current state

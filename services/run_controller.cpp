@@ -250,7 +250,10 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
             send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
             throw std::runtime_error("run " + runId + " stopped by signal");
         }
-        if (Clock::now() - lastProgress > std::chrono::milliseconds(100) && !resultSeen && liveliness_.lost(*plantId))
+        // Lost, and no record for a second (a live plant's record comes every
+        // 50 ms, repaired within a few heartbeats under packet loss): failing
+        // a run is not undone, so a heartbeat lost by chance must not do it.
+        if (Clock::now() - lastProgress > std::chrono::seconds(1) && !resultSeen && liveliness_.lost(*plantId))
             throw std::runtime_error("run " + runId + ": plant " + *plantId + " lost (its DDS heartbeat lease ran out) after step " +
                                      std::to_string(nextStep == 0 ? 0 : nextStep - 1) + " of its record");
         if (Clock::now() - lastProgress > std::chrono::seconds(60))

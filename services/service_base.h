@@ -80,7 +80,7 @@ protected:
 private:
     dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> status_;
     // One sample; its writer's liveliness lease says this process is alive,
-    // renewed by heartbeatThread_ every quarter lease.
+    // renewed by heartbeatThread_ every tenth of the lease.
     dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> heartbeat_;
     std::mutex heartbeatMutex_;
     std::condition_variable heartbeatStop_;

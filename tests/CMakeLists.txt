@@ -68,6 +68,12 @@ set_tests_properties(two_test_suites_at_once PROPERTIES TIMEOUT 330 RUN_SERIAL T
 add_test(NAME services_killed_mid_run
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/services_killed_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(services_killed_mid_run PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# Packet loss by nftables (0, 1, 10, 30 %) on the loopback of the test's own
+# network namespace, UDP only: traces byte-identical. Needs root: 77 = skipped.
+add_test(NAME packet_loss_keeps_the_trace
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/packet_loss_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml
+                 ${PROJECT_SOURCE_DIR}/services/dds/stabnet_qos.xml)
+set_tests_properties(packet_loss_keeps_the_trace PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # Without a usable /dev/shm (a read-only tmpfs in the test's own mount
 # namespace): UDP with one warning, traces unchanged. Needs root: 77 = skipped.
 add_test(NAME no_shared_memory_falls_back_to_udp

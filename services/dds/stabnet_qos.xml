@@ -242,7 +242,7 @@
 
     <!-- stabnet/service_heartbeat: one sample per service; what counts is
          the writer's liveliness. Each service asserts it from a thread of its
-         own every quarter lease (a heartbeat with the liveliness flag), so a
+         own ten times per lease (a heartbeat with the liveliness flag), so a
          reader hears that the writer is gone once lease_duration passes
          without one (a killed process, a cut cable). The plant applies
          cosim.on_stabilizer_lost then (docs/PROTOCOL.md). MANUAL_BY_TOPIC,

@@ -169,7 +169,8 @@ pids+=($!)
 timeout 120 "$STABNET" stabilizer --kind cpss --local --domain $DOMAIN --partition "$partition" --id kept-cpss2 \
   > "$WORK/ctlkill-stabilizer.log" 2>&1 &
 pids+=($!)
-"$STABNET" run "$WORK/lost_abort.yaml" --mode external --local --domain $DOMAIN --partition "$partition" \
+# The default policy (wait): this part is about the controller.
+"$STABNET" run "$WORK/lost_wait.yaml" --mode external --local --domain $DOMAIN --partition "$partition" \
   --out "$WORK/ctlkill" > "$WORK/ctlkill-run.log" 2>&1 &
 victim=$!
 pids+=($victim)

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Packet loss made by the kernel: the three-process lockstep (plant,
+# CPSS, controller) in a network namespace of the test's own, over UDP on
+# its loopback only (a QoS file without the shared-memory transport, derived
+# from the shipped one), with nftables dropping 0, 1, 10 and 30 % of the
+# packets entering lo (both directions: every packet enters lo once). Each
+# trace must be byte-identical to the in-process reference; the plant's
+# lockstep wall time (its run summary's lockstep_wall_s) is printed beside
+# the loss-free one. Speed is not asserted here (docs/PERFORMANCE.md has the
+# measured figures); identity is. Needs root and nft: exit 77 (skipped)
+# otherwise. The namespace goes with the test's processes.
+set -euo pipefail
+STABNET=$1
+SCENARIO=$2
+QOS_SHIPPED=$3
+if [ "$(id -u)" -ne 0 ] || ! command -v nft > /dev/null || ! command -v unshare > /dev/null; then
+  echo "needs root, nft and unshare: skipped"
+  exit 77
+fi
+if [ "${STABNET_IN_NETNS:-}" != 1 ]; then
+  # Re-run this script inside a new network namespace (and mount namespace,
+  # for nothing else to see): only lo exists there, down until set up.
+  exec env STABNET_IN_NETNS=1 unshare --net --mount "$0" "$@"
+fi
+source "$(dirname "$0")/../processes.sh"  # WORK, pids, the exit trap
+ip link set lo up
+DOMAIN=54
+name=$(basename "$SCENARIO" .yaml)
+
+# UDP only: the shipped profiles without the shared-memory transport (the
+# loss must hit every sample).
+python3 - "$QOS_SHIPPED" "$WORK/udp_only.xml" <<'EOF'
+import re, sys
+text = open(sys.argv[1]).read()
+# The local profile's list of transports it uses, not the descriptor.
+used = re.compile(r"(<userTransports>.*?)\s*<transport_id>stabnet_shm</transport_id>(.*?</userTransports>)", re.S)
+out, n = used.subn(r"\1\2", text)
+if n != 1:
+    sys.exit("the shipped QoS file's local profile does not list stabnet_shm in userTransports once")
+open(sys.argv[2], "w").write(out)
+EOF
+
+timeout 60 "$STABNET" run "$SCENARIO" --mode direct --out "$WORK/direct" > /dev/null
+
+set_loss() {  # percent
+  nft delete table inet stabnet_loss 2>/dev/null || true
+  [ "$1" -eq 0 ] && return 0
+  nft add table inet stabnet_loss
+  nft add chain inet stabnet_loss input '{ type filter hook input priority 0; policy accept; }'
+  nft add rule inet stabnet_loss input iifname lo numgen random mod 100 '<' "$1" counter drop
+}
+
+wall_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["lockstep_wall_s"])' "$1"; }
+resent_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["samples"]["retransmitted_states"])' "$1"; }
+
+base=""
+for loss in 0 1 10 30; do
+  set_loss $loss
+  partition="loss-$loss-$$"
+  timeout 120 "$STABNET" plant --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" --id loss-plant \
+    > "$WORK/plant-$loss.log" 2>&1 &
+  pids+=($!)
+  timeout 120 "$STABNET" stabilizer --kind cpss --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
+    --id loss-cpss > "$WORK/stabilizer-$loss.log" 2>&1 &
+  pids+=($!)
+  timeout 120 "$STABNET" run "$SCENARIO" --mode external --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
+    --out "$WORK/loss$loss" > "$WORK/run-$loss.log" 2>&1
+  cmp "$WORK/loss$loss/$name.csv" "$WORK/direct/$name.csv"
+  dropped=0
+  [ $loss -gt 0 ] && dropped=$(nft list table inet stabnet_loss | sed -n 's/.*counter packets \([0-9]*\).*/\1/p')
+  wall=$(wall_of "$WORK/loss$loss/${name}_summary.json")
+  resent=$(resent_of "$WORK/loss$loss/${name}_summary.json")
+  [ -z "$base" ] && base=$wall
+  ratio=$(python3 -c 'import sys; print(f"{float(sys.argv[1]) / float(sys.argv[2]):.2f}")' "$wall" "$base")
+  if [ $loss -gt 0 ] && [ "$dropped" -eq 0 ]; then echo "$loss %: nftables dropped nothing"; exit 1; fi
+  echo "loss $loss %: trace byte-identical ($(wc -l < "$WORK/direct/$name.csv") rows); $dropped packets dropped, $resent states sent again; lockstep ${wall} s = ${ratio} x the loss-free run"
+  for p in "${pids[@]}"; do timeout 20 tail --pid="$p" -f /dev/null || true; done
+  pids=()
+done
+set_loss 0
