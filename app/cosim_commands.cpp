@@ -161,6 +161,7 @@ int runCommand(const RunOptions& o) {
 
 int plantCommand(const services::dds::ConnectionSettings& dds, const std::string& id, bool once) {
     services::PlantService service(dds, id);
+    service.logRunsTo(&std::cout);
     std::cout << "plant service " << id << " on domain " << dds.domainId << ", partition " << dds.partition
               << " (QoS " << services::dds::qosFileInUse(dds) << ")" << std::endl;
     service.serve(once);

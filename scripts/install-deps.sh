@@ -7,7 +7,8 @@
 # the C API's oct-file for the Octave language, octave/, and octave for
 # octave-cli, which runs the Octave CPSS in its test, ctest capi_octave_cpss:
 # about 50 MB to download, 150 MB installed; nftables for nft, which drops
-# packets in the packet-loss test's own network namespace).
+# packets in the packet-loss test's own network namespace; fastdds-tools for
+# `fastdds discovery`, the Discovery Server of the discovery_server test).
 # Idempotent: packages already present are not touched, and apt is not
 # called at all when everything is installed.
 set -euo pipefail
@@ -19,7 +20,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
-  gnuplot-nox iproute2 nftables
+  gnuplot-nox iproute2 nftables fastdds-tools
   python3
   liboctave-dev octave
 )

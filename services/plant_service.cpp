@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <iostream>
 #include <condition_variable>
 #include <mutex>
 #include <vector>
@@ -452,9 +451,10 @@ void PlantService::serveRun(const cosim::RunControl& command) {
 
 void PlantService::finish(const std::string&) {
     // One line per run in the service's log: what an operator looks for.
-    std::cout << "run " << result_.run_id().to_string() << ": " << result_.outcome().to_string()
-              << (result_.reason().to_string().empty() ? "" : ": " + result_.reason().to_string()) << ", " << result_.steps() << " steps"
-              << std::endl;
+    if (runLog_)
+        *runLog_ << "run " << result_.run_id().to_string() << ": " << result_.outcome().to_string()
+                 << (result_.reason().to_string().empty() ? "" : ": " + result_.reason().to_string()) << ", " << result_.steps()
+                 << " steps" << std::endl;
     publishResult();
     plant_.reset();
 }

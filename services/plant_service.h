@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,10 @@ class PlantService : public ServiceBase {
 public:
     PlantService(const dds::ConnectionSettings& settings, const std::string& serviceId);
     ~PlantService() override;
+    // One line per finished run (id, outcome, reason, steps) to `log`: the
+    // standalone service's log (stabnet plant); nullptr, the default, says
+    // nothing (services inside a controller's process).
+    void logRunsTo(std::ostream* log) { runLog_ = log; }
 
 private:
     // The lifecycle's hooks (ServiceBase): the plant from the scenario; a
@@ -40,6 +45,7 @@ private:
     std::unique_ptr<LockstepPlant> plant_;
     std::vector<std::string> stabilizerIds_;
     cosim::RunResult result_;
+    std::ostream* runLog_ = nullptr;
 };
 
 }  // namespace stabnet::services

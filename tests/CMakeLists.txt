@@ -74,6 +74,12 @@ add_test(NAME packet_loss_keeps_the_trace
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/packet_loss_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml
                  ${PROJECT_SOURCE_DIR}/services/dds/stabnet_qos.xml)
 set_tests_properties(packet_loss_keeps_the_trace PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# Discovery through a Fast DDS Discovery Server (fastdds discovery) in the
+# test's own network namespace, multi-host profile: trace identical; without
+# the server nothing is found. Needs root and fastdds-tools: 77 = skipped.
+add_test(NAME discovery_server
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/discovery_server_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(discovery_server PROPERTIES TIMEOUT 200 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # Without a usable /dev/shm (a read-only tmpfs in the test's own mount
 # namespace): UDP with one warning, traces unchanged. Needs root: 77 = skipped.
 add_test(NAME no_shared_memory_falls_back_to_udp
