@@ -276,8 +276,10 @@ double fullLockstep(const config::Scenario& sc, const std::string& partition, bo
             children.push_back(c);
         }
     } else {
-        plantService = std::make_unique<services::PlantService>(s, "bench-plant-embedded");
-        stabilizerService = std::make_unique<services::StabilizerService>(s, "bench-cpss-embedded", "cpss");
+        auto inProcess = s;
+        inProcess.heartbeat = false;  // services in this process die with it (ConnectionSettings::heartbeat)
+        plantService = std::make_unique<services::PlantService>(inProcess, "bench-plant-embedded");
+        stabilizerService = std::make_unique<services::StabilizerService>(inProcess, "bench-cpss-embedded", "cpss");
         a = std::thread([&] { plantService->serve(true); });
         b = std::thread([&] { stabilizerService->serve(true); });
     }

@@ -78,7 +78,8 @@ int runCommand(const RunOptions& o) {
         std::exception_ptr serviceError;
         std::mutex serviceErrorMutex;
         if (o.mode == RunMode::Embedded) {
-            dds.localOnly = true;  // everything is in this process: nothing needs to leave the host
+            dds.localOnly = true;   // everything is in this process: nothing needs to leave the host
+            dds.heartbeat = false;  // and dies with it (ConnectionSettings::heartbeat)
             // A private partition unless one was given: concurrent embedded
             // runs on one machine never see each other.
             if (!o.partitionGiven) {

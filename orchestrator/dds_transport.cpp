@@ -27,7 +27,8 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
     const int workers = embedded ? std::max(1, o.jobs) : 1;
     services::dds::ConnectionSettings base = o.dds;
     if (embedded) {
-        base.localOnly = true;  // everything is in this process
+        base.localOnly = true;   // everything is in this process
+        base.heartbeat = false;  // and dies with it (ConnectionSettings::heartbeat)
         base.partition = "stabnet-orch-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());
     }
     // One partition per worker: its own plant and stabilizers, so two

@@ -17,7 +17,6 @@ ServiceBase::ServiceBase(const dds::ConnectionSettings& settings, std::string se
       role_(std::move(role)),
       kind_(std::move(kind)),
       status_(participant_, topic::kServiceStatus, "state_writer"),
-      heartbeat_(participant_, topic::kServiceHeartbeat, "heartbeat_writer"),
       control_(participant_, topic::kRunControl, "state_reader") {
     checkId(id_, "service id");
     cosim::ServiceStatus s;
@@ -25,8 +24,11 @@ ServiceBase::ServiceBase(const dds::ConnectionSettings& settings, std::string se
     s.role(role_.c_str());
     s.kind(kind_.c_str());
     s.version(kStabnetVersion.c_str());
-    heartbeat_.write(s);
-    const auto lease = heartbeat_.livelinessLease();
+    if (!settings.heartbeat) return;
+    heartbeat_ = std::make_unique<dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType>>(
+        participant_, topic::kServiceHeartbeat, "heartbeat_writer");
+    heartbeat_->write(s);
+    const auto lease = heartbeat_->livelinessLease();
     if (lease != std::chrono::nanoseconds::max()) {
         // Ten chances per lease: a live service is declared lost only if ten
         // heartbeats in a row are lost (at 30 % packet loss, measured, one
@@ -34,7 +36,7 @@ ServiceBase::ServiceBase(const dds::ConnectionSettings& settings, std::string se
         const auto period = std::max<std::chrono::nanoseconds>(lease / 10, std::chrono::milliseconds(1));
         heartbeatThread_ = std::thread([this, period] {
             std::unique_lock<std::mutex> lock(heartbeatMutex_);
-            while (!heartbeatStop_.wait_for(lock, period, [this] { return stopHeartbeat_; })) heartbeat_.assertLiveliness();
+            while (!heartbeatStop_.wait_for(lock, period, [this] { return stopHeartbeat_; })) heartbeat_->assertLiveliness();
         });
     }
 }

@@ -18,6 +18,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <set>
@@ -81,7 +82,7 @@ private:
     dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> status_;
     // One sample; its writer's liveliness lease says this process is alive,
     // renewed by heartbeatThread_ every tenth of the lease.
-    dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> heartbeat_;
+    std::unique_ptr<dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType>> heartbeat_;  // null: settings.heartbeat off
     std::mutex heartbeatMutex_;
     std::condition_variable heartbeatStop_;
     bool stopHeartbeat_ = false;

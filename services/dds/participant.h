@@ -39,6 +39,13 @@ struct ConnectionSettings {
     std::string partition = "stabnet";  // experiments in other partitions never see each other
     std::string qosFile;                // empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else stabnet's own
     bool localOnly = false;             // this host only: shared memory and 127.0.0.1 (profile stabnet_participant_local)
+    // A service writes its heartbeat (services/liveliness.h). Off for
+    // services that share a process with their controller (the embedded
+    // mode): they cannot die apart, and a dozen finite-lease writers
+    // matched at once inside one process is where Fast DDS 2.9's liveliness
+    // bookkeeping is weakest (one start of the shipped experiment crashed
+    // there, 0.2 s in, while its services matched).
+    bool heartbeat = true;
     // The plant's and the stabilizers' step readers: best effort always, the
     // lockstep retransmits a state whose answer is missing.
     static const char* lockstepReaderProfile() { return "lockstep_reader"; }
