@@ -82,12 +82,4 @@ bool ServiceLiveliness::lost(const std::string& serviceId) {
     return anyLost && !anyAlive;
 }
 
-bool ServiceLiveliness::known(const std::string& serviceId) {
-    std::lock_guard<std::mutex> lock(m_);
-    takeSamples();
-    for (const auto& [key, id] : idOfWriter_)
-        if (id == serviceId) return true;
-    return false;
-}
-
 }  // namespace stabnet::services

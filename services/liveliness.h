@@ -42,8 +42,6 @@ public:
     void setHandler(Handler handler);
     // The service's heartbeat writer lost its liveliness and has not regained it.
     bool lost(const std::string& serviceId);
-    // Its heartbeat was seen (the service speaks this topic).
-    bool known(const std::string& serviceId);
 
 private:
     using WriterKey = std::array<unsigned char, 16>;  // the writer's GUID
