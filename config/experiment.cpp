@@ -198,6 +198,10 @@ HorizonVariant readHorizonVariant(MapReader& v) {
     h.backtracks = static_cast<int>(v.number("backtracks", h.backtracks));
     if (h.backtracks < 0 || h.backtracks > 10) v.failAt("backtracks", "must be in 0..10");
     h.imitate = v.text("imitate", "");
+    h.imitationRestarts = static_cast<int>(v.number("imitation_restarts", h.imitationRestarts));
+    if (h.imitationRestarts < 0 || h.imitationRestarts > 20) v.failAt("imitation_restarts", "must be in 0..20");
+    h.refitIdentifier = v.flag("identifier_refit", h.refitIdentifier);
+    h.identifyWithTeacher = v.flag("identify_with_teacher", h.identifyWithTeacher);
     h.minDampingRatio = v.number("min_damping", h.minDampingRatio);
     if (!(h.minDampingRatio >= -1.0 && h.minDampingRatio < 1.0)) v.failAt("min_damping", "must be in [-1, 1)");
     h.dwScalePu = v.number("dw_scale", h.dwScalePu);

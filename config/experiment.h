@@ -46,6 +46,15 @@ struct HorizonVariant {
     // validation.stabilizers (a tuned one is tuned before); empty: the
     // identification scenario's CPSS.
     std::string imitate;
+    // Imitations tried from other initial weights while the loop has a mode
+    // damped below minDampingRatio (or a training run is unstable).
+    int imitationRestarts = 3;
+    // Identify again in the imitated controller's loop (a multisine added to
+    // its output) and fit the identifier on both loops' records.
+    bool refitIdentifier = false;
+    // Identify also in the loop of the CPSS imitated (`imitate`), and imitate
+    // on those records too.
+    bool identifyWithTeacher = false;
 };
 
 // A neural controller trained one way (the published 1-step, an N-step

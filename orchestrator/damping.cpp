@@ -25,23 +25,6 @@ std::string linearisationKey(const config::Scenario& sc) {
            std::to_string(sc.cosim.computationDelaySteps);
 }
 
-std::string describeOperatingPoint(const config::Scenario& sc) {
-    std::ostringstream s;
-    s.precision(4);
-    const auto& op = sc.operatingPoint;
-    s << "P = " << op.pPu << " pu";
-    if (op.qPu) s << ", Q = " << *op.qPu << " pu";
-    if (op.vInfPu) s << ", Vinf = " << *op.vInfPu << " pu";
-    s << ", Et = " << op.etPu << " pu; circuits X";
-    bool first = true;
-    for (const auto& c : sc.network.circuits) {
-        s << (first ? " " : ", ") << c.x << (c.inService ? "" : " (out)");
-        first = false;
-    }
-    s << " pu";
-    return s.str();
-}
-
 DampingCell dampingCellOf(const config::Scenario& sc, const config::StabilizerEntry& st, std::uint64_t seed,
                     const StabilizerFactory& factory) {
     DampingCell c;
@@ -75,6 +58,23 @@ DampingCell dampingCellOf(const config::Scenario& sc, const config::StabilizerEn
 }
 
 }  // namespace
+
+std::string describeOperatingPoint(const config::Scenario& sc) {
+    std::ostringstream s;
+    s.precision(4);
+    const auto& op = sc.operatingPoint;
+    s << "P = " << op.pPu << " pu";
+    if (op.qPu) s << ", Q = " << *op.qPu << " pu";
+    if (op.vInfPu) s << ", Vinf = " << *op.vInfPu << " pu";
+    s << ", Et = " << op.etPu << " pu; circuits X";
+    bool first = true;
+    for (const auto& c : sc.network.circuits) {
+        s << (first ? " " : ", ") << c.x << (c.inService ? "" : " (out)");
+        first = false;
+    }
+    s << " pu";
+    return s.str();
+}
 
 std::vector<DampingRow> closedLoopDamping(const config::Experiment& x, const std::vector<SeedArtifacts>& seeds,
                                           const StabilizerFactory& factory) {

@@ -25,6 +25,10 @@ namespace stabnet::orchestrator {
 using StabilizerFactory =
     std::function<std::unique_ptr<stabilizers::Stabilizer>(const stabilizers::StabilizerConfig&, double stepS)>;
 
+// "P = 0.9 pu, Q = 0.3 pu, Et = 1 pu; circuits X 0.5, 0.93 pu": what the
+// linearisation and a training set's reach depend on.
+std::string describeOperatingPoint(const config::Scenario& sc);
+
 // One row per distinct operating point of the validation and held-out files
 // over the sweep points. A failure of one analysis is a cell's note, not an error.
 std::vector<DampingRow> closedLoopDamping(const config::Experiment& x, const std::vector<SeedArtifacts>& seeds,

@@ -90,7 +90,7 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
     std::vector<std::string> parts = {"horizon-v1", readTextFile(x.identificationScenario), std::to_string(seed.seed),
                                       exact(h_.sampleTimeS), exact(x.upssLimitPu)};
     for (auto c : h_.identifier.structure.channels) parts.push_back(ann::toString(c));
-    for (double v : {h_.minDampingRatio, h_.horizon.trustRatio, double(h_.horizon.timeWeighted), double(h_.identifier.structure.increments), double(h_.identifier.structure.delays),
+    for (double v : {double(h_.imitationRestarts), double(h_.refitIdentifier), double(h_.identifyWithTeacher), h_.minDampingRatio, h_.horizon.trustRatio, double(h_.horizon.timeWeighted), double(h_.identifier.structure.increments), double(h_.identifier.structure.delays),
                      double(h_.identifier.structure.hiddenNeurons), double(h_.identifier.lm.maxEpochs),
                      double(h_.identifier.freeRun.enabled), double(h_.identifier.freeRun.windowSteps),
                      double(h_.identifier.freeRun.windowStride), double(h_.identifier.freeRun.lm.maxEpochs),
@@ -153,10 +153,10 @@ void HorizonControllerPhase::run() {
 
     // A scenario's run with the CPSS held over Ts, recorded at Ts.
     auto heldCpssRecord = [&](config::Scenario sc, const std::string& tag, std::optional<ann::ExcitationSignal> signal,
-                              std::vector<ann::Segment>& segments) {
+                              std::vector<ann::Segment>& segments, const control::LeadLagPssParams& with) {
         stabilizers::StabilizerConfig st;
         st.kind = "cpss";
-        st.leadLag = cpss;
+        st.leadLag = with;
         st.sampleTimeS = Ts;
         st.excitation = signal;
         sc = config::withStabilizer(sc, st, "(CPSS held over " + exact(Ts) + " s)");
@@ -178,113 +178,145 @@ void HorizonControllerPhase::run() {
         const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
         config::Scenario sc = config::composeScenario(x.identificationScenario, point, "ident", &none);
         std::vector<ann::Segment> segs;
-        idRecords.push_back(heldCpssRecord(sc, "ident", signal, segs));
+        idRecords.push_back(heldCpssRecord(sc, "ident", signal, segs, cpss));
         idSegments.push_back(segs);
         ann::writeDatasetCsv((dir_ / ("identification_" + std::to_string(idRecords.size()) + ".csv")).string(), idRecords.back());
     }
     const config::Scenario idPlain = config::loadScenario(x.identificationScenario);
 
-    // 2. The identifier.
+    // 2. The identifier, and its checks. Fitted on the records of the CPSS
+    // loop (one per training point) and, when refitted, also on those of
+    // the imitated controller's loop: `cpssRecords` of `records` are the
+    // CPSS's, the ones its closed-loop check can replay.
     ann::PlantModelTrainingSettings ids = h_.identifier;
     ids.seed = art_.seed;
-    ann::PlantModelTrainingReport idr;
-    ctx_.say("controller", what + ": identifier (series-parallel, then free run)");
-    const ann::NarxIdentifier model = ann::trainPlantModel(idRecords, ids, idr, idSegments);
-    // Its checks: closed loop with the CPSS on each record's test block and
-    // on the first validation scenario (never trained on).
-    json closedTests = json::array();
-    double worstClosedTest = 0.0;
-    for (std::size_t r = 0; r < idRecords.size(); ++r) {
-        const std::size_t n = idRecords[r].size();
-        const auto testFrom = static_cast<std::size_t>(std::floor((ids.trainFraction + ids.validationFraction) * static_cast<double>(n)));
-        std::vector<ann::Segment> testSegs;
-        for (const auto& sg : idSegments[r]) {
-            const std::size_t a = std::max(sg.first, testFrom);
-            if (sg.last > a) testSegs.push_back({a, sg.last});
+    ann::NarxIdentifier model;
+    json idTraining;
+    auto fitIdentifier = [&](const std::vector<ann::Dataset>& records, const std::vector<std::vector<ann::Segment>>& recordSegs,
+                             std::size_t cpssRecords, const std::string& stage) {
+        ann::PlantModelTrainingReport idr;
+        ctx_.say("controller", what + ": identifier (series-parallel, then free run), " + stage);
+        model = ann::trainPlantModel(records, ids, idr, recordSegs);
+        // Its checks: closed loop with the CPSS on each record's test block and
+        // on the first validation scenario (never trained on).
+        json closedTests = json::array();
+        double worstClosedTest = 0.0;
+        for (std::size_t r = 0; r < cpssRecords; ++r) {
+            const std::size_t n = records[r].size();
+            const auto testFrom = static_cast<std::size_t>(std::floor((ids.trainFraction + ids.validationFraction) * static_cast<double>(n)));
+            std::vector<ann::Segment> testSegs;
+            for (const auto& sg : recordSegs[r]) {
+                const std::size_t a = std::max(sg.first, testFrom);
+                if (sg.last > a) testSegs.push_back({a, sg.last});
+            }
+            const ann::PredictionError e = ann::closedLoopFreeRunError(model, records[r], cpss, testSegs);
+            worstClosedTest = std::max(worstClosedTest, e.nrmse);
+            json j = errorJson(e);
+            j["point"] = x.trainingPoints[r].label;
+            closedTests.push_back(j);
         }
-        const ann::PredictionError e = ann::closedLoopFreeRunError(model, idRecords[r], cpss, testSegs);
-        worstClosedTest = std::max(worstClosedTest, e.nrmse);
-        json j = errorJson(e);
-        j["point"] = x.trainingPoints[r].label;
-        closedTests.push_back(j);
-    }
-    json validationCheck = json::object();
-    if (!x.validationScenarios.empty()) {
-        const std::string& vf = x.validationScenarios.front();
-        const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
-        std::vector<ann::Segment> vs;
-        const ann::Dataset vd = heldCpssRecord(config::composeScenario(vf, config::SweepPoint{}, "idcheck", &none), "check",
-                                               std::nullopt, vs);
-        std::vector<double> free;
-        const ann::PredictionError closed = ann::closedLoopFreeRunError(model, vd, cpss, vs, &free);
-        const ann::PredictionError windows = ann::windowedFreeRunError(model, vd, vs, ids.freeRun.windowSteps, ids.freeRun.windowSteps);
-        validationCheck = {{"scenario", fs::path(vf).filename().string()},
-                           {"closed_loop_free_run", errorJson(closed)},
-                           {"windowed_free_run", errorJson(windows)},
-                           {"one_step", errorJson(model.oneStepError(vd))}};
-        std::FILE* f = std::fopen((dir_ / "identifier_validation.csv").c_str(), "w");
-        if (f) {
-            std::fprintf(f, "time_s,omega_pu,omega_closed_loop_free_run_pu\n");
-            for (std::size_t k = 0; k < vd.size(); ++k) std::fprintf(f, "%.17g,%.17g,%.17g\n", vd.timeS[k], vd.omegaPu[k], free[k]);
-            std::fclose(f);
+        json validationCheck = json::object();
+        if (!x.validationScenarios.empty()) {
+            const std::string& vf = x.validationScenarios.front();
+            const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+            std::vector<ann::Segment> vs;
+            const ann::Dataset vd = heldCpssRecord(config::composeScenario(vf, config::SweepPoint{}, "idcheck", &none), "check",
+                                                   std::nullopt, vs, cpss);
+            std::vector<double> free;
+            const ann::PredictionError closed = ann::closedLoopFreeRunError(model, vd, cpss, vs, &free);
+            const ann::PredictionError windows = ann::windowedFreeRunError(model, vd, vs, ids.freeRun.windowSteps, ids.freeRun.windowSteps);
+            validationCheck = {{"scenario", fs::path(vf).filename().string()},
+                               {"closed_loop_free_run", errorJson(closed)},
+                               {"windowed_free_run", errorJson(windows)},
+                               {"one_step", errorJson(model.oneStepError(vd))}};
+            std::FILE* f = std::fopen((dir_ / "identifier_validation.csv").c_str(), "w");
+            if (f) {
+                std::fprintf(f, "time_s,omega_pu,omega_closed_loop_free_run_pu\n");
+                for (std::size_t k = 0; k < vd.size(); ++k) std::fprintf(f, "%.17g,%.17g,%.17g\n", vd.timeS[k], vd.omegaPu[k], free[k]);
+                std::fclose(f);
+            }
         }
+        // Its input sensitivity against the plant's: a 0.001 pu Vref step at
+        // rest without a PSS (it enters the AVR's summing point, as UPSS does).
+        json sensitivity;
+        {
+            config::Scenario step = idPlain;
+            step.events.clear();
+            plant::Event e;
+            e.tS = 1.0;
+            e.type = plant::Event::Type::VoltageReferenceStep;
+            e.deltaPu = 0.001;
+            step.events.push_back(e);
+            step.simulation.tEndS = 1.0 + 8 * Ts + 2 * h;
+            stabilizers::StabilizerConfig none;
+            step = config::withStabilizer(step, none, "(Vref step for the sensitivity check)");
+            const ann::Dataset sd = recordRun(transport, step, runName("sens"), "sensitivity run").decimated(factor);
+            std::size_t at = 0;
+            while (at < sd.size() && sd.timeS[at] < 1.0 - 1e-9) ++at;
+            std::vector<double> plantResp, rest;
+            for (int j = 1; j <= 6 && at + static_cast<std::size_t>(j) < sd.size(); ++j)
+                plantResp.push_back((sd.omegaPu[at + static_cast<std::size_t>(j)] - sd.omegaPu[at]) / 0.001);
+            for (auto c : model.structure().channels) rest.push_back(sd.channel(c)[at]);
+            std::vector<double> modelResp = ann::modelStepResponse(model, rest, 0.001, static_cast<int>(plantResp.size()));
+            for (double& v : modelResp) v /= 0.001;
+            const double p = plantResp.empty() ? 0.0 : plantResp.back(), m = modelResp.empty() ? 0.0 : modelResp.back();
+            sensitivity = {{"samples_after_step", plantResp.size()},
+                           {"plant_dw_per_du", plantResp},
+                           {"model_dw_per_du", modelResp},
+                           {"sign_agrees", p * m > 0.0},
+                           {"size_ratio", p != 0.0 ? m / p : 0.0}};
+        }
+        idTraining = {{"method", "series-parallel then free run (Levenberg-Marquardt)"},
+                      {"fitted_on", stage},
+                      {"records", records.size()},
+                      {"sample_time_s", Ts},
+                      {"seed", idr.keptSeed},
+                      {"samples", {{"train", idr.trainSamples}, {"validation", idr.validationSamples}, {"test", idr.testSamples}}},
+                      {"series_parallel", lmJson(idr.seriesParallel)},
+                      {"free_run", lmJson(idr.freeRun)},
+                      {"free_run_validation_nrmse_before", idr.freeRunValidationBefore},
+                      {"free_run_validation_nrmse_after", idr.freeRunValidationAfter},
+                      {"one_step_test", errorJson(idr.oneStepTest)},
+                      {"windowed_free_run_test", errorJson(idr.windowedFreeRunTest)},
+                      {"closed_loop_free_run_test", closedTests},
+                      {"closed_loop_free_run_test_worst_nrmse", worstClosedTest},
+                      {"validation_check", validationCheck},
+                      {"sensitivity", sensitivity},
+                      {"wall_s", idr.wallS}};
+        ann::saveModel((dir_ / "identifier.json").string(), ann::toJson(model, idTraining));
+    };
+    // The records of the imitated CPSS's loop (identify_with_teacher): the
+    // identification scenario again, the CPSS the controller imitates in the
+    // loop and a multisine of another realisation added, at every training
+    // point. The controller's imitation and the identifier then see the
+    // states that loop visits, which the identification CPSS's loop does not
+    // (a CPSS tuned to a gain 5 times Kundur's moves the electromechanical
+    // mode to 4.6 Hz).
+    const control::LeadLagPssParams teacher = imitated_.value_or(cpss);
+    std::vector<ann::Dataset> fitRecords = idRecords;
+    std::vector<std::vector<ann::Segment>> fitSegments = idSegments;
+    std::string fitStage = "records of the CPSS loop";
+    if (h_.identifyWithTeacher && imitated_) {
+        ann::ExcitationSignal teacherSignal = x.signal;
+        teacherSignal.multisine.seed = art_.seed + 500;
+        for (const auto& point : x.trainingPoints) {
+            ctx_.say("controller", what + ": identification in the imitated CPSS's loop, " + point.label + " " + transport.where());
+            const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+            std::vector<ann::Segment> segs;
+            fitRecords.push_back(heldCpssRecord(config::composeScenario(x.identificationScenario, point, "teacher", &none), "teacher",
+                                                teacherSignal, segs, teacher));
+            fitSegments.push_back(segs);
+            ann::writeDatasetCsv((dir_ / ("identification_teacher_loop_" + std::to_string(fitRecords.size() - idRecords.size()) + ".csv")).string(),
+                                 fitRecords.back());
+        }
+        fitStage = "records of the CPSS loop and of the imitated CPSS's loop";
     }
-    // Its input sensitivity against the plant's: a 0.001 pu Vref step at
-    // rest without a PSS (it enters the AVR's summing point, as UPSS does).
-    json sensitivity;
-    {
-        config::Scenario step = idPlain;
-        step.events.clear();
-        plant::Event e;
-        e.tS = 1.0;
-        e.type = plant::Event::Type::VoltageReferenceStep;
-        e.deltaPu = 0.001;
-        step.events.push_back(e);
-        step.simulation.tEndS = 1.0 + 8 * Ts + 2 * h;
-        stabilizers::StabilizerConfig none;
-        step = config::withStabilizer(step, none, "(Vref step for the sensitivity check)");
-        const ann::Dataset sd = recordRun(transport, step, runName("sens"), "sensitivity run").decimated(factor);
-        std::size_t at = 0;
-        while (at < sd.size() && sd.timeS[at] < 1.0 - 1e-9) ++at;
-        std::vector<double> plantResp, rest;
-        for (int j = 1; j <= 6 && at + static_cast<std::size_t>(j) < sd.size(); ++j)
-            plantResp.push_back((sd.omegaPu[at + static_cast<std::size_t>(j)] - sd.omegaPu[at]) / 0.001);
-        for (auto c : model.structure().channels) rest.push_back(sd.channel(c)[at]);
-        std::vector<double> modelResp = ann::modelStepResponse(model, rest, 0.001, static_cast<int>(plantResp.size()));
-        for (double& v : modelResp) v /= 0.001;
-        const double p = plantResp.empty() ? 0.0 : plantResp.back(), m = modelResp.empty() ? 0.0 : modelResp.back();
-        sensitivity = {{"samples_after_step", plantResp.size()},
-                       {"plant_dw_per_du", plantResp},
-                       {"model_dw_per_du", modelResp},
-                       {"sign_agrees", p * m > 0.0},
-                       {"size_ratio", p != 0.0 ? m / p : 0.0}};
-    }
-    const json idTraining = {{"method", "series-parallel then free run (Levenberg-Marquardt)"},
-                             {"sample_time_s", Ts},
-                             {"seed", idr.keptSeed},
-                             {"samples", {{"train", idr.trainSamples}, {"validation", idr.validationSamples}, {"test", idr.testSamples}}},
-                             {"series_parallel", lmJson(idr.seriesParallel)},
-                             {"free_run", lmJson(idr.freeRun)},
-                             {"free_run_validation_nrmse_before", idr.freeRunValidationBefore},
-                             {"free_run_validation_nrmse_after", idr.freeRunValidationAfter},
-                             {"one_step_test", errorJson(idr.oneStepTest)},
-                             {"windowed_free_run_test", errorJson(idr.windowedFreeRunTest)},
-                             {"closed_loop_free_run_test", closedTests},
-                             {"closed_loop_free_run_test_worst_nrmse", worstClosedTest},
-                             {"validation_check", validationCheck},
-                             {"sensitivity", sensitivity},
-                             {"wall_s", idr.wallS}};
-    ann::saveModel((dir_ / "identifier.json").string(), ann::toJson(model, idTraining));
+    fitIdentifier(fitRecords, fitSegments, idRecords.size(), fitStage);
 
-    // 3. The controller: imitation of the CPSS.
+    // 3. The controller: imitation of the CPSS (below, once the plant can judge it).
     ann::NeuralController nc(ann::ControllerStructure{}, Ts, h_.dwScalePu, -x.upssLimitPu, x.upssLimitPu);
-    nc.network().initialise(art_.seed);
     ann::LmSettings imitationLm;
     imitationLm.maxEpochs = 200;
-    const control::LeadLagPssParams teacher = imitated_.value_or(cpss);
-    const ann::ImitationReport imitation = ann::imitateLeadLag(nc, idRecords, teacher, imitationLm);
-    ctx_.say("controller", what + ": imitation of the CPSS " + (h_.imitate.empty() ? "of the identification run" : h_.imitate) +
-                               ", held-out u NRMSE " + exact(imitation.heldOutNrmse));
 
     // The training set: its disturbances at its operating points.
     const std::vector<std::string>& files = x.trainingScenarios;
@@ -300,11 +332,16 @@ void HorizonControllerPhase::run() {
     };
     // checkDamping false: the starting point (its records are the first
     // round's start states whatever its damping).
-    auto evaluate = [&](const ann::NeuralController& c, const std::string& tag, bool checkDamping) {
+    // A candidate's model directory (the current identifier and controller
+    // c), published to the transport's services under an id.
+    auto publish = [&](const ann::NeuralController& c, const std::string& tag) {
         const fs::path cdir = dir_ / "candidates" / tag;
         ann::saveModel((cdir / "identifier.json").string(), ann::toJson(model, idTraining));
         ann::saveModel((cdir / "controller.json").string(), ann::toJson(c));
-        const std::string id = transport.publishModel(x.name + "/seed" + seedS + "/" + variant_.name + "/" + tag, cdir.string());
+        return std::make_pair(cdir, transport.publishModel(x.name + "/seed" + seedS + "/" + variant_.name + "/" + tag, cdir.string()));
+    };
+    auto evaluate = [&](const ann::NeuralController& c, const std::string& tag, bool checkDamping) {
+        const auto [cdir, id] = publish(c, tag);
         PlantCost pc;
         // The small-signal check first: every oscillatory mode of the loop
         // linearised at rest at each training point (stabnet modal --stabilizer).
@@ -345,7 +382,94 @@ void HorizonControllerPhase::run() {
         return pc;
     };
 
-    PlantCost current = evaluate(nc, "imitation", false);
+    // The imitation, tried again from other initial weights while its loop,
+    // linearised at rest at a training point, has a mode damped below
+    // min_damping or a training run loses synchronism: the fit is teacher
+    // forced (u(k) on the CPSS's own past outputs), so nothing in it sees the
+    // network's recursion on its own outputs (seed 2 of the shipped run
+    // deployed a 25 Hz mode damped 0.03 before this check). Where no attempt
+    // passes, the best damped one is the start.
+    ann::ImitationReport imitation;
+    PlantCost current;
+    json imitationAttempts = json::array();
+    {
+        int chosen = -1;
+        for (int attempt = 0; attempt <= h_.imitationRestarts; ++attempt) {
+            ann::NeuralController c = nc;
+            c.network().initialise(art_.seed + 7919ULL * static_cast<std::uint64_t>(attempt));
+            const ann::ImitationReport rep = ann::imitateLeadLag(c, fitRecords, teacher, imitationLm);
+            PlantCost pc = evaluate(c, "imitation" + std::to_string(attempt), false);
+            const bool passes = pc.feasible && pc.minDamping >= h_.minDampingRatio;
+            imitationAttempts.push_back({{"attempt", attempt},
+                                         {"held_out_u_nrmse", rep.heldOutNrmse},
+                                         {"min_damping", std::isfinite(pc.minDamping) ? json(pc.minDamping) : json(nullptr)},
+                                         {"plant_itae", std::isfinite(pc.itae) ? json(pc.itae) : json(nullptr)},
+                                         {"passes", passes}});
+            ctx_.say("controller", what + ": imitation of the CPSS " + (h_.imitate.empty() ? "of the identification run" : h_.imitate) +
+                                       " (attempt " + std::to_string(attempt + 1) + "): held-out u NRMSE " + exact(rep.heldOutNrmse) +
+                                       ", least damping " + exact(pc.minDamping) + ", training-set ITAE " + exact(pc.itae) +
+                                       (passes ? "" : " (below min_damping " + exact(h_.minDampingRatio) + " or unstable)"));
+            const bool better = chosen < 0 || (passes && !current.feasible) || (!passes && pc.minDamping > current.minDamping);
+            if (better || passes) {
+                nc = c;
+                imitation = rep;
+                current = std::move(pc);
+                chosen = attempt;
+            }
+            if (passes) break;
+        }
+    }
+
+    // 3b. The identifier refitted on the loop it is used in: the horizon
+    // training runs the identifier with the controller from the imitated
+    // controller's closed-loop states, which the CPSS-loop records did not
+    // visit (seed 1 of the shipped run: 454 of 574 start states untrusted).
+    // The identification scenario is run again with the imitated controller
+    // and a multisine of another realisation added to its output, at every
+    // training point, and the identifier fitted on both loops' records.
+    json refit = json::object();
+    if (h_.refitIdentifier) {
+        // How many of the imitation's start states the identifier, run with
+        // the controller, reproduces (HorizonTrainer's trust test).
+        auto trust = [&]() -> json {
+            try {
+                ann::NeuralController probe = nc;
+                const ann::HorizonTrainer t(model, probe, h_.horizon, current.records);
+                return {{"trusted", t.starts()}, {"untrusted", t.untrustedStarts()}};
+            } catch (const std::invalid_argument& e) {
+                return {{"error", e.what()}};
+            }
+        };
+        const json before = trust();
+        const auto [cdir, id] = publish(nc, "refit");
+        ann::ExcitationSignal refitSignal = x.signal;
+        refitSignal.multisine.seed = art_.seed + 1000;
+        std::vector<ann::Dataset> records = fitRecords;
+        std::vector<std::vector<ann::Segment>> segs = fitSegments;
+        for (const auto& point : x.trainingPoints) {
+            ctx_.say("controller", what + ": identification in the imitated controller's loop, " + point.label + " " + transport.where());
+            const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+            stabilizers::StabilizerConfig st = learner.stabilizerConfig(cdir.string(), id);
+            st.excitation = refitSignal;
+            const config::Scenario sc = config::withStabilizer(config::composeScenario(x.identificationScenario, point, "refit", &none),
+                                                               st, "(imitated controller and multisine)");
+            const ann::Dataset d = recordRun(transport, sc, runName("refit"), "identification run in the controller's loop").decimated(factor);
+            segs.push_back(recordSegments(sc, d));
+            records.push_back(d);
+            ann::writeDatasetCsv(
+                (dir_ / ("identification_controller_loop_" + std::to_string(records.size() - fitRecords.size()) + ".csv")).string(), d);
+        }
+        fitIdentifier(records, segs, idRecords.size(), fitStage + " and of the imitated controller's loop");
+        const json after = trust();
+        refit = {{"records", records.size() - fitRecords.size()}, {"starts_before", before}, {"starts_after", after}};
+        auto text = [](const json& j) {
+            return j.contains("error") ? "none trusted (" + j["error"].get<std::string>() + ")"
+                                       : j["untrusted"].dump() + " of " +
+                                             std::to_string(j["trusted"].get<std::size_t>() + j["untrusted"].get<std::size_t>()) + " untrusted";
+        };
+        ctx_.say("controller", what + ": identifier refitted: start states " + text(before) + " before, " + text(after) + " after");
+    }
+
     // The imitation's closed-loop records at Ts: the first round's start states.
     for (std::size_t i = 0; i < current.records.size(); ++i)
         ann::writeDatasetCsv((dir_ / ("training_record_" + std::to_string(i + 1) + ".csv")).string(), current.records[i].data);
@@ -357,7 +481,6 @@ void HorizonControllerPhase::run() {
                       {"min_damping", std::isfinite(current.minDamping) ? json(current.minDamping) : json(nullptr)},
                       {"kept", true},
                       {"runs", current.runs}});
-    ctx_.say("controller", what + ": imitation: training-set ITAE " + exact(current.itae));
     std::vector<std::string> logLines;
     for (int r = 1; r <= h_.rounds; ++r) {
         ann::NeuralController trial = nc;
@@ -401,8 +524,13 @@ void HorizonControllerPhase::run() {
     }
     nc.network().setWeights(keep.best());
     fs::remove_all(dir_ / "candidates");
+    // The deployed controller's least damped mode: the last kept candidate's.
+    double deployedDamping = current.minDamping;
     va_.training = {{"variant", variant_.name},
                     {"method", "horizon"},
+                    {"identifier", idTraining},
+                    {"min_damping_required", h_.minDampingRatio},
+                    {"deployed_min_damping", std::isfinite(deployedDamping) ? json(deployedDamping) : json(nullptr)},
                     {"sample_time_s", Ts},
                     {"seed", art_.seed},
                     {"horizon", h_.horizon.horizon},
@@ -411,7 +539,9 @@ void HorizonControllerPhase::run() {
                     {"imitation", {{"teacher", h_.imitate.empty() ? "the identification scenario's CPSS" : h_.imitate},
                                    {"teacher_params", {{"K", teacher.gain}, {"Tw", teacher.tWashoutS}, {"T1", teacher.t1S},
                                                        {"T2", teacher.t2S}, {"T3", teacher.t3S}, {"T4", teacher.t4S}}},
-                                   {"held_out_u_nrmse", imitation.heldOutNrmse}, {"samples", imitation.samples}, {"lm", lmJson(imitation.lm)}}},
+                                   {"held_out_u_nrmse", imitation.heldOutNrmse}, {"samples", imitation.samples}, {"lm", lmJson(imitation.lm)},
+                                   {"attempts", imitationAttempts}}},
+                    {"identifier_refit", refit},
                     {"training_set_itae_start", rounds.front()["plant_itae"]},
                     {"training_set_itae_final", keep.bestCost()},
                     {"updates_kept", keep.accepted()},

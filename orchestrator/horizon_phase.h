@@ -8,7 +8,12 @@
 //      checked in closed loop with the CPSS on the test block and on the
 //      first validation scenario, and its input sensitivity against the
 //      plant's (a Vref step, which enters the AVR where UPSS does);
-//   3. the controller: imitation of the CPSS, then rounds of horizon
+//   (optional, identify_with_teacher: identification in the imitated CPSS's
+//   loop too, and both loops' records for the identifier and the imitation);
+//   3. the controller: imitation of the CPSS (tried again from other initial
+//      weights while its loop has a mode damped below min_damping; optional,
+//      identifier_refit: the identifier fitted again with a record of the
+//      imitated controller's own loop), then rounds of horizon
 //      training through the frozen identifier from states of closed-loop
 //      runs of the training disturbances at the training operating points;
 //      each update kept only if it lowers the ITAE measured on the plant

@@ -1,6 +1,7 @@
 #include "orchestrator/report.h"
 
 #include "orchestrator/comparison.h"
+#include "orchestrator/damping.h"
 
 #include "formats/csv_table.h"
 #include "formats/simulator_record.h"
@@ -438,6 +439,114 @@ OverlayResult overlay(const config::ValidationOverlay& o, std::size_t index, con
 
 }  // namespace
 
+// Which operating points the training runs (controller.training at
+// controller.training_points) and the validation runs (every validation and
+// held-out file at every sweep point) are at, and which are in both: from
+// the scenarios as composed for those runs.
+std::string trainingAndValidationPoints(const config::Experiment& x) {
+    std::vector<std::string> training, online, validation;
+    auto add = [](std::vector<std::string>& v, const std::string& s) {
+        if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
+    };
+    auto at = [](const std::string& f, const config::SweepPoint& p) {
+        return describeOperatingPoint(config::composeScenario(f, p, "point", nullptr));
+    };
+    bool anyOnline = false;
+    for (const auto& v : x.variants) anyOnline = anyOnline || !v.horizonMethod;
+    for (const auto& f : x.trainingScenarios) {
+        for (const auto& p : x.trainingPoints) add(training, at(f, p));
+        if (anyOnline) add(online, at(f, config::SweepPoint{}));
+    }
+    if (anyOnline) add(online, at(x.identificationScenario, config::SweepPoint{}));
+    for (const auto* list : {&x.validationScenarios, &x.heldOutScenarios})
+        for (const auto& f : *list)
+            for (const auto& p : x.points) add(validation, at(f, p));
+    auto shared = [&](const std::vector<std::string>& v) {
+        std::vector<std::string> out;
+        for (const auto& t : v)
+            if (std::find(validation.begin(), validation.end(), t) != validation.end()) out.push_back(t);
+        return out;
+    };
+    auto join = [](const std::vector<std::string>& v) {
+        std::string s;
+        for (const auto& e : v) s += (s.empty() ? "" : "; ") + e;
+        return s.empty() ? std::string("none") : s;
+    };
+    std::string text = "Operating points of the identification and training of the controllers trained over a horizon and of "
+                       "the CPSS tuning (controller.training_points): " + join(training) + "; of these, also validated at: " +
+                       join(shared(training)) + ".";
+    if (anyOnline)
+        text += " The online (published) variants identify and train at their files' own points: " + join(online) +
+                "; of these, also validated at: " + join(shared(online)) + ".";
+    return text + " Validation and held-out runs: " + join(validation) + ".";
+}
+
+// The variants trained over a horizon: the identifier's acceptance checks
+// and the controller's training, per seed, from the training records the
+// phase saved (controller.json "training").
+template <class Heading, class Para, class Table>
+void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Table table) {
+    auto number = [](const json& j, const char* key, int digits = 3) {
+        return j.contains(key) && j[key].is_number() ? num(j[key].get<double>(), digits) : std::string("—");
+    };
+    std::vector<std::vector<std::string>> ident = {{"variant", "seed", "fitted on", "records", "dw/du sign as the plant's",
+                                                    "dw/du size / plant's", "closed-loop free-run NRMSE, test (worst point)",
+                                                    "closed-loop free-run NRMSE, validation"}};
+    std::vector<std::vector<std::string>> ctrl = {{"variant", "seed", "imitation attempts", "imitation held-out u NRMSE",
+                                                   "training-set ITAE, start", "training-set ITAE, final", "updates kept / refused",
+                                                   "least damping deployed (required)", "untrusted starts before / after refit"}};
+    std::string validationName;
+    for (const auto& s : d.seeds)
+        for (const auto& v : s.variants) {
+            const json& t = v.training;
+            if (t.value("method", std::string()) != "horizon") continue;
+            const std::string seed = std::to_string(s.seed);
+            if (t.contains("identifier")) {
+                const json& i = t["identifier"];
+                const json sens = i.value("sensitivity", json::object());
+                const json check = i.value("validation_check", json::object());
+                if (check.contains("scenario")) validationName = check["scenario"].get<std::string>();
+                ident.push_back({v.name, seed, i.value("fitted_on", std::string("—")), i.value("records", json(0)).dump(),
+                                 sens.contains("sign_agrees") ? (sens["sign_agrees"].get<bool>() ? "yes" : "no") : "—",
+                                 number(sens, "size_ratio"), number(i, "closed_loop_free_run_test_worst_nrmse"),
+                                 check.contains("closed_loop_free_run") ? number(check["closed_loop_free_run"], "nrmse") : "—"});
+            }
+            const json im = t.value("imitation", json::object());
+            std::string attempts = "—";
+            if (im.contains("attempts") && im["attempts"].is_array() && !im["attempts"].empty()) {
+                int passed = 0;
+                for (const auto& a : im["attempts"]) passed += a.value("passes", false) ? 1 : 0;
+                attempts = std::to_string(im["attempts"].size()) + " (" + std::to_string(passed) + " passed)";
+            }
+            std::string refit = "not refitted";
+            if (t.contains("identifier_refit") && t["identifier_refit"].contains("starts_before")) {
+                auto count = [](const json& j) {
+                    return j.contains("untrusted") ? j["untrusted"].dump() + " of " +
+                                                         std::to_string(j["trusted"].get<std::size_t>() + j["untrusted"].get<std::size_t>())
+                                                   : std::string("all");
+                };
+                refit = count(t["identifier_refit"]["starts_before"]) + " / " + count(t["identifier_refit"]["starts_after"]);
+            }
+            ctrl.push_back({v.name, seed, attempts, number(im, "held_out_u_nrmse"), number(t, "training_set_itae_start", 4),
+                            number(t, "training_set_itae_final", 4),
+                            t.value("updates_kept", json(0)).dump() + " / " + t.value("updates_rejected", json(0)).dump(),
+                            number(t, "deployed_min_damping") + " (" + number(t, "min_damping_required") + ")", refit});
+        }
+    if (ctrl.size() == 1) return;
+    heading("Neural PSS trained over a horizon");
+    para("Identifier: sensitivity dw/du of the model against the plant's after a 0.001 pu Vref step at rest (it enters the "
+         "AVR where UPSS does); closed-loop free run: the model and the identification CPSS in a loop from the recorded "
+         "state, on each training point's test block and on " + (validationName.empty() ? std::string("the first validation scenario") : validationName) +
+         " (never trained on).");
+    table(ident);
+    para("Controller: imitation of a CPSS, tried again from other initial weights while the loop linearised at rest has a mode "
+         "damped below the required ratio or a training run is unstable; then horizon training through the identifier, each "
+         "update kept only if the training-set ITAE measured on the plant falls (pu s², the sum over the training "
+         "disturbances and operating points). Least damping: of every oscillatory mode of the deployed controller's loop "
+         "linearised at rest at the training points.");
+    table(ctrl);
+}
+
 void writeReport(const ReportData& d, bool figures, std::string& metricsPath, std::string& markdownPath,
                  std::string& htmlPath) {
     const config::Experiment& x = *d.experiment;
@@ -497,6 +606,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                    "' every ::1 using 1:2 with lines lw 2 title 'plant', '' every ::1 using 1:3 with lines lw 1 dt 2 title "
                    "'NI one step ahead', '' every ::1 using 1:($4 > 0.9 && $4 < 1.1 ? $4 : 1/0) with lines lw 1 title 'NI free run'");
         for (const auto& v : s.variants)
+            if (v.training.contains("episodes"))  // online training: its per-step error and dJ/du
             figure("controller_training_" + v.name, "Controller training, " + v.name + ", seed " + std::to_string(s.seed) +
                                                         ": error wd - w^(k+1) and back-propagated error dJ/du (study Fig. 13)",
                    "set multiplot layout 2,1\nset xlabel 'training step'\nset ylabel 'error (pu)'\nplot '" + v.trainingCsv +
@@ -517,6 +627,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
                                         e["outcome"].get<std::string>()});
         table(rows);
     }
+    horizonTrainingSection(d, heading, para, table);
 
     // Validation, per point and scenario.
     json runsJ = json::array();
@@ -545,6 +656,7 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
             heading("Held-out cases" + where);
             para("Validation cases listed under validation.held_out in the experiment file: the loader checked that none of "
                  "them is an identification or training file.");
+            para(trainingAndValidationPoints(x));
         }
         for (const auto& sc : scenarios) {
             heading(sc, 3);

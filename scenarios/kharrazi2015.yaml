@@ -18,9 +18,10 @@ identifier: {delays: 2, hidden: 10, restarts: 1, max_epochs: 1000}
 controller:
   training: [kharrazi2015_training.yaml]
   # The operating points of every training run (the horizon-trained
-  # controller's identification and training, the CPSS tuning); the
-  # held-out cases are at P = 0.7 and 1.0.
-  training_points: [{label: P0.8, set: {operating_point.P: 0.8}}, {label: P0.9, set: {operating_point.P: 0.9}}]
+  # controller's identification and training, the CPSS tuning): none of them
+  # is a validation point (the study's cases are at P = 0.9 and 1.0, the
+  # held-out ones at 0.7, 0.9 and 1.0; the report lists them).
+  training_points: [{label: P0.8, set: {operating_point.P: 0.8}}, {label: P0.95, set: {operating_point.P: 0.95}}]
   episodes: 3
   umax: 0.1                 # pu, the NC's output limits +/- umax
   variants:

@@ -342,6 +342,44 @@ TEST(Cli, DefaultExperimentNeuralModalIsTheReportsDampingCell) {
     fs::remove_all(work);
 }
 
+// The shipped neural PSS as trained: every seed's imitation chose an attempt
+// whose loop passes the damping check when one did, the deployed
+// controller's least damping is at least the required one then, and the
+// report's row for that seed says what controller.json holds.
+TEST(Cli, DefaultExperimentHorizonTrainingIsInTheReportAndDeploysNoPoorlyDampedLoop) {
+    const fs::path dir = defaultExperimentDir();
+    if (dir.empty()) GTEST_SKIP() << "run by ctest cli_default_experiment_values after cli_run_default_experiment";
+    const std::string md = slurp(dir / "report.md");
+    ASSERT_NE(md.find("## Neural PSS trained over a horizon"), std::string::npos);
+    int seeds = 0;
+    for (const auto& seedDir : fs::directory_iterator(dir)) {
+        const fs::path model = seedDir.path() / "neural_horizon" / "controller.json";
+        if (!fs::exists(model)) continue;
+        ++seeds;
+        const json t = json::parse(slurp(model))["training"];
+        const std::string seed = std::to_string(t["seed"].get<int>());
+        const json& attempts = t["imitation"]["attempts"];
+        ASSERT_FALSE(attempts.empty());
+        bool anyPassed = false;
+        for (const auto& a : attempts) anyPassed = anyPassed || a["passes"].get<bool>();
+        const double required = t["min_damping_required"], deployed = t["deployed_min_damping"];
+        if (anyPassed) {
+            EXPECT_TRUE(attempts.back()["passes"].get<bool>()) << "seed " << seed << ": the attempts stop at the first that passes";
+            EXPECT_GE(deployed, required) << "seed " << seed;
+        }
+        int passed = 0;
+        for (const auto& a : attempts) passed += a["passes"].get<bool>() ? 1 : 0;
+        const std::string row = "| neural_horizon | " + seed + " | " + std::to_string(attempts.size()) + " (" + std::to_string(passed) +
+                                " passed) | ";
+        EXPECT_NE(md.find(row), std::string::npos) << row;
+        const std::string kept = t["updates_kept"].dump() + " / " + t["updates_rejected"].dump();
+        EXPECT_NE(md.find(kept, md.find(row)), std::string::npos) << kept;
+        // The identifier's acceptance record travels with the controller's.
+        EXPECT_TRUE(t["identifier"]["sensitivity"].contains("sign_agrees")) << "seed " << seed;
+    }
+    EXPECT_EQ(seeds, 3);
+}
+
 // `simulate --comtrade` writes the record beside the trace, from the scenario
 // (60 Hz, trigger at the fault); `export-comtrade` writes the same trace
 // again at another stem with the frequency asked for, and refuses to guess one.

@@ -821,6 +821,28 @@ TEST(ExperimentVariants, KeepTheirRulesAndTheTrainingSectionsRules) {
               std::string::npos);
 }
 
+// The horizon method's imitation restarts and the identifier's extra
+// records (identify_with_teacher, identifier_refit): read, defaulted, and
+// out of range named at the key.
+TEST(ExperimentVariants, HorizonImitationRestartsAndRefitKeys) {
+    const Experiment x = loadExperiment(experimentWith(
+        "    - {name: a, method: horizon}\n"
+        "    - {name: b, method: horizon, imitation_restarts: 5, identifier_refit: true, identify_with_teacher: true}\n"));
+    ASSERT_EQ(x.variants.size(), 2u);
+    ASSERT_TRUE(x.variants[0].horizonMethod && x.variants[1].horizonMethod);
+    const HorizonVariant defaults;
+    EXPECT_EQ(x.variants[0].horizonMethod->imitationRestarts, defaults.imitationRestarts);
+    EXPECT_FALSE(x.variants[0].horizonMethod->refitIdentifier);
+    EXPECT_FALSE(x.variants[0].horizonMethod->identifyWithTeacher);
+    EXPECT_EQ(x.variants[1].horizonMethod->imitationRestarts, 5);
+    EXPECT_TRUE(x.variants[1].horizonMethod->refitIdentifier);
+    EXPECT_TRUE(x.variants[1].horizonMethod->identifyWithTeacher);
+    const std::string msg = experimentError("    - {name: a, method: horizon, imitation_restarts: 21}\n");
+    EXPECT_NE(msg.find("controller.variants[1].imitation_restarts: must be in 0..20"), std::string::npos) << msg;
+    const std::string flag = experimentError("    - {name: a, method: horizon, identifier_refit: maybe}\n");
+    EXPECT_NE(flag.find("controller.variants[1].identifier_refit"), std::string::npos) << flag;
+}
+
 TEST(ScenarioTraining, TheOldKeyEffortNamesItsNewName) {
     ScenarioText t;
     t.pss = "{model: none}";
