@@ -80,6 +80,13 @@ set_tests_properties(packet_loss_keeps_the_trace PROPERTIES TIMEOUT 400 RUN_SERI
 add_test(NAME discovery_server
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/discovery_server_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(discovery_server PROPERTIES TIMEOUT 200 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# Four namespace hosts (plant, CPSS, neural PSS, orchestrator; each its own
+# /dev/shm, a bridge, 198.18.0.1-4, multicast discovery): a shortened shipped
+# experiment, phases and validation, byte-identical to the embedded run.
+# Needs root: 77 = skipped.
+add_test(NAME multi_host_namespaces
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multi_host_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(multi_host_namespaces PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # Without a usable /dev/shm (a read-only tmpfs in the test's own mount
 # namespace): UDP with one warning, traces unchanged. Needs root: 77 = skipped.
 add_test(NAME no_shared_memory_falls_back_to_udp

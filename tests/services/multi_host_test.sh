@@ -1,0 +1,146 @@
+#!/usr/bin/env bash
+# Four hosts made of network namespaces, as a user would deploy them on four
+# machines: the plant; the CPSS (and the no-PSS stabilizer the horizon
+# phase's sensitivity run uses); the neural PSS (which also trains the
+# identifier and the online controllers); and the orchestrator. Each host
+# has its own loopback, its own /dev/shm (so Fast DDS's shared-memory
+# transport cannot join them) and one veth to a bridge;
+# addresses 198.18.0.1-4/24; default multicast discovery, no --local (the
+# multi-host participant profile). A shortened version of the shipped
+# experiment (identification, the identifier, the published 1-step controller
+# and one trained over a horizon, validation) runs across them; its records,
+# models and traces must be byte-identical to the same experiment run
+# embedded (every service in the orchestrator's process, as `stabnet run`
+# does).
+# Everything lives in a network and mount namespace of the test's own
+# (unshare): the bridge, the veths, the hosts' namespaces and their /dev/shm
+# go when the test ends, however it ends. Needs root: exit 77 (skipped)
+# otherwise.
+set -euo pipefail
+STABNET=$1
+SRC=$2
+if [ "$(id -u)" -ne 0 ] || ! command -v unshare > /dev/null || ! command -v ip > /dev/null; then
+  echo "needs root, unshare and ip (iproute2): skipped"
+  exit 77
+fi
+if [ "${STABNET_IN_NETNS:-}" != 1 ]; then
+  exec env STABNET_IN_NETNS=1 unshare --net --mount "$0" "$@"
+fi
+source "$(dirname "$0")/../processes.sh"  # WORK, pids, the exit trap
+ip link set lo up
+# The hosts' namespace files on a tmpfs of this mount namespace: nothing of
+# them outlives the test.
+mkdir -p /run/netns
+mount -t tmpfs tmpfs /run/netns
+ip link add br0 type bridge stp_state 0 forward_delay 0  # ports forward at once
+ip link set br0 up
+HOSTS=(plant cpss ann orch)
+for i in "${!HOSTS[@]}"; do
+  h=${HOSTS[$i]}
+  ip netns add "$h"
+  ip link add "v-$h" type veth peer name eth0 netns "$h"
+  ip link set "v-$h" master br0 up
+  ip -n "$h" link set lo up
+  ip -n "$h" addr add "198.18.0.$((i + 1))/24" dev eth0
+  ip -n "$h" link set eth0 up
+  ip -n "$h" link set eth0 multicast on
+done
+# on HOST CMD...: run on a host, with a /dev/shm of its own.
+on() {
+  local host=$1
+  shift
+  ip netns exec "$host" sh -c 'mount -t tmpfs -o size=512m tmpfs /dev/shm && exec "$@"' sh "$@"
+}
+
+DOMAIN=61
+PARTITION="mh-$$-$RANDOM"
+DDS=(--domain $DOMAIN --partition "$PARTITION")
+S="$SRC/scenarios"
+cat > "$WORK/short.yaml" <<YAML
+experiment: short_multi_host
+description: shortened study, one service per namespace host
+identification:
+  scenario: $S/kharrazi2015_identification.yaml
+  signal: {kind: multisine, band_low_Hz: 0.1, band_high_Hz: 3.0, min: -0.05, max: 0.05, sinusoids: 30, trials: 10}
+identifier: {max_epochs: 30}
+controller:
+  training: [$S/kharrazi2015_training.yaml]
+  training_points: [{label: P0.8, set: {operating_point.P: 0.8}}, {label: P0.95, set: {operating_point.P: 0.95}}]
+  episodes: 1
+  umax: 0.1
+  variants:
+    - {name: n1, horizon: 1, learning_rate: 0.05}
+    - {name: nh, method: horizon, sample_time: 0.02, horizon: 30, discount: 0.985, effort_weight: 0.01,
+       epochs_per_round: 2, rounds: 1, backtracks: 1, max_epochs: 20, free_run_epochs: 5, imitation_restarts: 1}
+validation:
+  scenarios: [$S/kharrazi2015_a.yaml, $S/kharrazi2015_c.yaml]
+  held_out: [$S/kharrazi2015_heldout_trip.yaml]
+  stabilizers:
+    - {name: none, kind: none}
+    - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}
+    - {name: n1, kind: ann, variant: n1}
+    - {name: nh, kind: ann, variant: nh, assurance: {residual_hold: 1.5}}
+report: {baseline: cpss, candidate: nh}
+seeds: [7]
+YAML
+
+# The reference: the same experiment embedded, in this (test) namespace.
+timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode embedded --domain $DOMAIN --partition "$PARTITION-ref" \
+  --out "$WORK/embedded" --no-figures > "$WORK/embedded.log" 2>&1
+
+on plant timeout 400 "$STABNET" plant "${DDS[@]}" --id mh-plant > "$WORK/plant.log" 2>&1 &
+pids+=($!)
+on cpss timeout 400 "$STABNET" stabilizer --kind cpss "${DDS[@]}" --id mh-cpss > "$WORK/stabilizer-cpss.log" 2>&1 &
+pids+=($!)
+# The horizon phase's sensitivity run has no PSS: the none stabilizer, on the CPSS's host.
+on cpss timeout 400 "$STABNET" stabilizer --kind none "${DDS[@]}" --id mh-none > "$WORK/stabilizer-none.log" 2>&1 &
+pids+=($!)
+on ann timeout 400 "$STABNET" stabilizer --kind ann "${DDS[@]}" --id mh-ann > "$WORK/stabilizer-ann.log" 2>&1 &
+pids+=($!)
+start=$(date +%s%N)
+on orch timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/hosts" --no-figures \
+  > "$WORK/orchestrate.log" 2>&1
+wall_ms=$((($(date +%s%N) - start) / 1000000))
+grep -q "report .*report.html" "$WORK/orchestrate.log"
+# The lockstep crossed the wire: the plant host's interface carried it.
+plant_rx=$(ip -n plant -j -s link show eth0 | python3 -c 'import json, sys; print(json.load(sys.stdin)[0]["stats64"]["rx"]["bytes"])')
+[ "$plant_rx" -gt 1000000 ] || { echo "the plant host received only $plant_rx bytes on its interface"; exit 1; }
+
+# Where the phases and runs ran, from their records: over DDS on the other hosts.
+grep -q "identification.*over DDS" "$WORK/orchestrate.log"
+grep -q "training on service mh-ann over DDS" "$WORK/orchestrate.log"
+grep -q '"trained_by": "mh-ann"' "$WORK/hosts/seed_7/identifier.json"
+grep -q '"via": "dds-external mh-plant + mh-ann"' "$WORK/hosts/metrics.json"
+grep -q '"via": "dds-external mh-plant + mh-cpss"' "$WORK/hosts/metrics.json"
+if grep -q '"via": "dds-embedded' "$WORK/hosts/metrics.json"; then echo "a run did not leave the orchestrator's host"; exit 1; fi
+
+# The same records, models and traces as the embedded run, byte for byte.
+n=0
+for f in identification.csv identifier.json n1/controller.json n1/controller_training.csv nh/identifier.json \
+         nh/controller.json nh/identification_1.csv nh/identification_2.csv; do
+  # identifier.json says who trained it (the service or this process) and how long it took: compare the rest.
+  case "$f" in
+    *.json) python3 - "$WORK/hosts/seed_7/$f" "$WORK/embedded/seed_7/$f" <<'PY'
+import json, sys
+def strip(j):
+    if isinstance(j, dict):
+        return {k: strip(v) for k, v in j.items() if k not in ("trained_by", "wall_s")}
+    if isinstance(j, list):
+        return [strip(v) for v in j]
+    return j
+a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
+if a != b:
+    sys.exit(sys.argv[1] + ": differs from the embedded run's")
+PY
+      ;;
+    *) cmp "$WORK/hosts/seed_7/$f" "$WORK/embedded/seed_7/$f" ;;
+  esac
+  n=$((n + 1))
+done
+t=0
+for f in "$WORK"/embedded/traces/*.csv; do
+  cmp "$f" "$WORK/hosts/traces/$(basename "$f")"
+  t=$((t + 1))
+done
+[ $t -eq 12 ] || { echo "expected 12 traces (3 scenarios x none, cpss, n1, nh), got $t"; exit 1; }
+echo "four namespace hosts (plant, cpss, ann, orchestrator; own /dev/shm, multicast discovery): $n records and models and $t traces byte-identical to the embedded run; orchestrate took ${wall_ms} ms; the plant host received $((plant_rx / 1000000)) MB on its interface"
