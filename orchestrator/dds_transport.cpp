@@ -24,15 +24,18 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
       session_(services::uniqueTag()),
       kinds_(kinds) {
     const bool embedded = o.mode == OrchestratorOptions::Mode::Embedded;
-    const int workers = embedded ? std::max(1, o.jobs) : 1;
+    const int workers = std::max(1, o.jobs);
     services::dds::ConnectionSettings base = o.dds;
     if (embedded) {
         base.localOnly = true;   // everything is in this process
         base.heartbeat = false;  // and dies with it (ConnectionSettings::heartbeat)
         base.partition = "stabnet-orch-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());
     }
-    // One partition per worker: its own plant and stabilizers, so two
-    // workers never pick the same idle service.
+    // Embedded: one partition per worker, its own plant and stabilizers.
+    // External: every worker on the options' partition, a work queue over
+    // all the services found there, on any number of hosts; the workers'
+    // shared claims keep two of them off one service.
+    if (!embedded) claims_ = std::make_shared<services::ServiceClaims>();
     for (int w = 0; w < workers; ++w) {
         auto ps = base;
         if (embedded) ps.partition += "-w" + std::to_string(w);
@@ -68,6 +71,7 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
             });
         }
         controllers_[0] = std::make_unique<services::RunController>(partitions_[0], "orchestrator-phases");
+        controllers_[0]->shareClaims(claims_);
         controllers_[0]->requireServices(kinds, std::chrono::seconds(10));
     } catch (...) {
         stopServices();
@@ -102,6 +106,7 @@ services::RunController& DdsTransport::controller(int worker) {
     if (!c) {
         c = std::make_unique<services::RunController>(partitions_[static_cast<std::size_t>(worker)],
                                                       "orchestrator-w" + std::to_string(worker));
+        c->shareClaims(claims_);
         c->requireServices(kinds_, std::chrono::seconds(10));
     }
     return *c;
@@ -109,6 +114,10 @@ services::RunController& DdsTransport::controller(int worker) {
 
 RunOutcome DdsTransport::run(const config::Scenario& scenario, const std::string& runName, const StateSink& sink, int worker) {
     const services::RunReport r = controller(worker).execute(scenario, runName, sink);
+    if (!r.lostStabilizer.empty())
+        throw services::ServiceLost("run " + r.runId + " on plant " + r.plantId + " aborted: its stabilizer " + r.lostStabilizer +
+                                        " was lost (" + r.reason + ")",
+                                    r.lostStabilizer);
     RunOutcome o;
     o.outcome = r.outcome;
     o.reason = r.reason;
@@ -123,7 +132,15 @@ TrainedIdentifier DdsTransport::trainIdentifier(const ann::Dataset& d, const ann
                                                 const std::string& jobName, const std::function<void(int)>&, int worker) {
     // On the neural service's host: the record and the settings travel in a
     // training job, the identifier comes back on model_parameters.
-    const std::string service = controller(worker).idleStabilizer("ann", std::chrono::seconds(10));
+    services::RunController& c = controller(worker);
+    const std::string service = c.idleStabilizer("ann", std::chrono::seconds(10));  // claimed with shared claims
+    struct Release {
+        const std::shared_ptr<services::ServiceClaims>& claims;
+        std::string id;
+        ~Release() {
+            if (claims) claims->release({id});
+        }
+    } release{c.claims(), service};
     const std::string jobId = sessionId(jobName, 64);
     if (progress_) progress_("identifier", jobName + ": training on service " + service + " over DDS", -1.0);
     const json trained = training_.at(static_cast<std::size_t>(worker))

@@ -4,7 +4,8 @@
 // online (training episodes). In embedded mode the services are started
 // here, one set per worker, each set in a DDS partition of its own; in
 // external mode they are other processes on the options' domain and
-// partition (one worker).
+// partition, on any number of hosts, and the workers (--jobs) share them as
+// a work queue (services::ServiceClaims).
 #pragma once
 
 #include <exception>
@@ -69,6 +70,7 @@ private:
     // workers' controllers are made by their own thread when it starts.
     std::vector<std::unique_ptr<services::RunController>> controllers_;
     std::mutex controllersMutex_;
+    std::shared_ptr<services::ServiceClaims> claims_;  // external mode: the workers' work queue
 };
 
 }  // namespace stabnet::orchestrator

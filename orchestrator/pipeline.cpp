@@ -12,6 +12,7 @@
 #include "config/stabilizer_file.h"
 #include "orchestrator/phases.h"
 #include "plant/trace_csv.h"
+#include "services/service_lost.h"
 #include "stabilizers/ann/dataset_csv.h"
 #include "stabilizers/ann/model_file.h"
 
@@ -265,6 +266,9 @@ void CpssTuningPhase::run() {
 
 namespace {
 
+// Starts of a validation run whose plant or stabilizer was lost mid-run.
+constexpr int kRunAttempts = 3;
+
 double limitOf(const config::StabilizerEntry& e, double annLimit) {
     if (e.kind == "cpss") return std::max(std::abs(e.leadLag->vsMaxPu), std::abs(e.leadLag->vsMinPu));
     if (e.kind == "ann") return annLimit;
@@ -331,14 +335,31 @@ void ValidationPhase::run() {
                 ValidationJob& job = jobs[i];
                 RunTrace tr;
                 const std::string csvPath = (ctx_.runDir / "traces" / (job.record.name + ".csv")).string();
-                plant::TraceCsv csv(csvPath);
-                const RunOutcome r = ctx_.transport.run(job.scenario, job.record.name, [&](const services::StepState& s) {
-                    csv.write(s.outputs);
-                    tr.tS.push_back(s.outputs.tS);
-                    tr.dwPu.push_back(s.outputs.dwPu);
-                    tr.deltaDeg.push_back(s.outputs.deltaRad * 180.0 / M_PI);
-                    tr.upssPu.push_back(s.outputs.upssPu);
-                }, w);
+                RunOutcome r;
+                // A run whose plant or stabilizer process went away is run
+                // again from the start, on whatever services are idle then
+                // (a work queue over the services found); its trace starts
+                // afresh, and the record says why.
+                for (int attempt = 1;; ++attempt) {
+                    tr = RunTrace{};
+                    try {
+                        plant::TraceCsv csv(csvPath);
+                        r = ctx_.transport.run(job.scenario, job.record.name, [&](const services::StepState& s) {
+                            csv.write(s.outputs);
+                            tr.tS.push_back(s.outputs.tS);
+                            tr.dwPu.push_back(s.outputs.dwPu);
+                            tr.deltaDeg.push_back(s.outputs.deltaRad * 180.0 / M_PI);
+                            tr.upssPu.push_back(s.outputs.upssPu);
+                        }, w);
+                        break;
+                    } catch (const services::ServiceLost& e) {
+                        if (attempt >= kRunAttempts) throw;
+                        job.record.requeued.push_back(e.what());
+                        std::lock_guard<std::mutex> lock(mu);
+                        ctx_.say("validation", job.record.name + ": " + e.what() + "; run again (attempt " +
+                                                   std::to_string(attempt + 1) + " of " + std::to_string(kRunAttempts) + ")");
+                    }
+                }
                 job.record.outcome = r.outcome;
                 job.record.reason = r.reason;
                 job.record.counters = r.counters;

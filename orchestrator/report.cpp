@@ -146,7 +146,22 @@ std::string whereTheRunsRan(const std::vector<RunRecord>& runs) {
     for (const auto& [mode, n] : count)
         s += (s.empty() ? "" : "; ") + std::to_string(n) + " " + meaning(mode) + " (" + mode + ")";
     if (s.empty()) return "No closed-loop run is recorded.";
-    return "Where the closed-loop runs ran, from their records: " + s + ".";
+    // External services: how many runs each plant service ran, and the runs
+    // started again after a service was lost.
+    std::map<std::string, int> perPlant;
+    std::size_t requeued = 0;
+    for (const auto& r : runs) {
+        if (r.via.rfind("dds-external ", 0) == 0) {
+            const std::string rest = r.via.substr(13);
+            ++perPlant[rest.substr(0, rest.find(" + "))];
+        }
+        requeued += r.requeued.empty() ? 0 : 1;
+    }
+    std::string plants;
+    for (const auto& [id, n] : perPlant) plants += (plants.empty() ? "" : ", ") + id + " " + std::to_string(n);
+    return "Where the closed-loop runs ran, from their records: " + s + "." +
+           (perPlant.size() > 1 ? " Runs per plant service: " + plants + "." : "") +
+           (requeued ? " " + std::to_string(requeued) + " run(s) started again after a service was lost (metrics.json, \"requeued\")." : "");
 }
 
 
@@ -639,7 +654,8 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
         runsJ.push_back({{"run", r.name}, {"point", r.point}, {"scenario", r.scenario}, {"role", r.role}, {"stabilizer", r.stabilizer},
                          {"kind", r.kind}, {"seed", r.seed}, {"outcome", r.outcome}, {"reason", r.reason},
                          {"trace_csv", r.tracePath}, {"metrics", metricsJson(r.metrics)}, {"counters", c},
-                         {"supervisor_hand_overs", r.events.size()}, {"stabilizer_events", r.events}, {"via", r.via}});
+                         {"supervisor_hand_overs", r.events.size()}, {"stabilizer_events", r.events}, {"via", r.via},
+                         {"requeued", r.requeued}});
     }
     json verdicts = json::array();
     json overlaysJ = json::array();

@@ -36,6 +36,7 @@ struct RunRecord {
     std::vector<std::string> events;  // the stabilizer's events (supervisor hand-overs), one text each
     std::string via;                  // direct, or the DDS services that ran it
     services::SampleCounters counters;
+    std::vector<std::string> requeued;  // why each earlier start of it ended (a service lost), if any
 };
 
 // The closed-loop damping of the electromechanical mode (orchestrator/damping.h computes it).

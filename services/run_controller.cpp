@@ -20,6 +20,24 @@ RunController::RunController(const dds::ConnectionSettings& settings, std::strin
       events_(participant_, topic::kStabilizerEvent, "state_reader"),
       liveliness_(participant_) {}
 
+bool ServiceClaims::claim(const std::vector<std::string>& ids) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& id : ids)
+        if (held_.count(id)) return false;
+    held_.insert(ids.begin(), ids.end());
+    return true;
+}
+
+void ServiceClaims::release(const std::vector<std::string>& ids) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& id : ids) held_.erase(id);
+}
+
+bool ServiceClaims::held(const std::string& id) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return held_.count(id) > 0;
+}
+
 void RunController::refreshStatuses() {
     cosim::ServiceStatus s;
     while (statuses_.take(s)) known_[s.service_id().to_string()] = s;
@@ -27,10 +45,13 @@ void RunController::refreshStatuses() {
 
 // A service of another protocol version cannot serve this controller's
 // runs: it is never chosen, and when it is all there is, the error says so.
-std::optional<std::string> RunController::findIdle(const std::string& role, const std::string& kind) const {
+// A service whose process was lost (its heartbeat lease ran out) is not
+// idle, whatever its last status said.
+std::optional<std::string> RunController::findIdle(const std::string& role, const std::string& kind) {
     for (const auto& [id, s] : known_)
         if (s.role().to_string() == role && s.state() == cosim::SERVICE_IDLE &&
-            (kind.empty() || s.kind().to_string() == kind) && s.version().to_string() == kStabnetVersion)
+            (kind.empty() || s.kind().to_string() == kind) && s.version().to_string() == kStabnetVersion &&
+            !(claims_ && claims_->held(id)) && !liveliness_.lost(id))
             return id;
     return std::nullopt;
 }
@@ -49,7 +70,8 @@ std::string RunController::idleStabilizer(const std::string& kind, std::chrono::
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline && !stopRequested()) {
         refreshStatuses();
-        if (auto id = findIdle("stabilizer", kind)) return *id;
+        if (auto id = findIdle("stabilizer", kind))
+            if (!claims_ || claims_->claim({*id})) return *id;
         statuses_.wait(std::chrono::milliseconds(50));
     }
     throw std::runtime_error("no idle stabilizer of kind '" + kind + "' within " + std::to_string(timeout.count()) +
@@ -159,14 +181,33 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
     report.runId = runId;
     const std::string kind = scenario.cosim.stabilizer.kind;
 
-    // Discovery: an idle plant and an idle stabilizer of the right kind.
+    // Discovery: an idle plant and an idle stabilizer of the right kind, and
+    // with shared claims ones no other worker of this process holds (while
+    // one does, its run will give it back: wait on, past the timeout).
     std::optional<std::string> plantId, stabilizerId;
-    const auto discoveryDeadline = Clock::now() + discoveryTimeout;
+    bool claimed = false;
+    auto heldHere = [&](const std::string& role, const std::string& k) {
+        if (!claims_) return false;
+        for (const auto& [id, st] : known_)
+            if (st.role().to_string() == role && (k.empty() || st.kind().to_string() == k) && claims_->held(id) &&
+                !liveliness_.lost(id))
+                return true;
+        return false;
+    };
+    auto discoveryDeadline = Clock::now() + discoveryTimeout;
     while (Clock::now() < discoveryDeadline && !stopRequested()) {
         refreshStatuses();
         plantId = findIdle("plant", "");
         stabilizerId = findIdle("stabilizer", kind);
-        if (plantId && stabilizerId && record_.matchedWriters() >= 1) break;
+        if (plantId && stabilizerId && record_.matchedWriters() >= 1) {
+            if (!claims_ || claims_->claim({*plantId, *stabilizerId})) {
+                claimed = claims_ != nullptr;
+                break;
+            }
+            plantId.reset();
+        }
+        if ((!plantId && heldHere("plant", "")) || (!stabilizerId && heldHere("stabilizer", kind)))
+            discoveryDeadline = std::max(discoveryDeadline, Clock::now() + discoveryTimeout);
         statuses_.wait(std::chrono::milliseconds(50));
     }
     if (!plantId || !stabilizerId)
@@ -176,6 +217,14 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
                                  (!plantId ? otherVersions("plant", "") : otherVersions("stabilizer", kind)));
     report.plantId = *plantId;
     report.stabilizerId = *stabilizerId;
+    // Given back on every way out of the run.
+    struct Release {
+        std::shared_ptr<ServiceClaims> claims;
+        std::vector<std::string> ids;
+        ~Release() {
+            if (claims) claims->release(ids);
+        }
+    } release{claimed ? claims_ : nullptr, {*plantId, *stabilizerId}};
 
     // Leftover records of earlier runs are not this run's.
     cosim::PlantRecord leftover;
@@ -202,6 +251,11 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
             if (const std::string why = failedPrepare(id); !why.empty()) {
                 send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
                 throw std::runtime_error("run " + runId + " could not be prepared: " + why);
+            }
+        for (const auto& id : {*plantId, *stabilizerId})
+            if (liveliness_.lost(id)) {
+                send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
+                throw ServiceLost("run " + runId + ": " + id + " lost (its DDS heartbeat lease ran out) before the run started", id);
             }
         if (Clock::now() > readyDeadline || stopRequested()) {
             send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
@@ -254,8 +308,9 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
         // 50 ms, repaired within a few heartbeats under packet loss): failing
         // a run is not undone, so a heartbeat lost by chance must not do it.
         if (Clock::now() - lastProgress > std::chrono::seconds(1) && !resultSeen && liveliness_.lost(*plantId))
-            throw std::runtime_error("run " + runId + ": plant " + *plantId + " lost (its DDS heartbeat lease ran out) after step " +
-                                     std::to_string(nextStep == 0 ? 0 : nextStep - 1) + " of its record");
+            throw ServiceLost("run " + runId + ": plant " + *plantId + " lost (its DDS heartbeat lease ran out) after step " +
+                                  std::to_string(nextStep == 0 ? 0 : nextStep - 1) + " of its record",
+                              *plantId);
         if (Clock::now() - lastProgress > std::chrono::seconds(60))
             throw std::runtime_error("run " + runId + ": no progress from the plant for 60 s");
         if (!(finalSeen && resultSeen)) record_.wait(std::chrono::milliseconds(20));
@@ -267,6 +322,7 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
     report.counters = countersOf(result);
     report.flagged = result.flagged();
     report.lockstepWallS = result.lockstep_wall_s();
+    if (report.outcome == "aborted" && liveliness_.lost(*stabilizerId)) report.lostStabilizer = *stabilizerId;
     // The stabilizer writes what happened inside it before its IDLE.
     report.stabilizerEvents = stabilizerEvents(runId, *stabilizerId, std::chrono::seconds(15));
     return report;

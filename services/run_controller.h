@@ -6,15 +6,37 @@
 
 #include <functional>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
+#include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "services/dds/participant.h"
 #include "services/liveliness.h"
+#include "services/service_lost.h"
 #include "services/topics.h"
 
 namespace stabnet::services {
+
+// The services held by the controllers of one process (an orchestrator's
+// workers on one domain and partition, a work queue over every plant and
+// stabilizer service found): a run claims its plant and stabilizer before
+// PREPARE and releases them when it is over, so two workers never pick the
+// same idle service. (Services know nothing of it: two orchestrators on one
+// partition are not coordinated; give each its own partition.)
+class ServiceClaims {
+public:
+    bool claim(const std::vector<std::string>& ids);  // all of them, or none (false)
+    void release(const std::vector<std::string>& ids);
+    bool held(const std::string& id) const;
+
+private:
+    mutable std::mutex mutex_;
+    std::set<std::string> held_;
+};
 
 struct RunReport {
     std::string runId;  // on the wire: the run's name, '@' and a tag of its own (RunController::runIdFor)
@@ -31,6 +53,9 @@ struct RunReport {
     // text as its Stabilizer::eventLog() gave it, from stabnet/stabilizer_event.
     // Empty also for a stabilizer that does not announce "stabilizer_events".
     std::vector<std::string> stabilizerEvents;
+    // The stabilizer, when the plant aborted the run because it lost it (a
+    // lost plant throws ServiceLost).
+    std::string lostStabilizer;
 };
 
 // '@' and 8 random hex digits: appended to the ids of runs, training jobs
@@ -72,14 +97,21 @@ public:
 
     // The id of an idle stabilizer service of `kind` (for work that is not a
     // run: a training job); throws, listing the services seen, after timeout.
+    // With shared claims it is one no other worker holds, and it is claimed
+    // for the caller (release it with claims()->release).
     std::string idleStabilizer(const std::string& kind, std::chrono::seconds timeout);
+
+    // Share the claims of the other controllers of this process (nullptr:
+    // none; a controller alone needs none).
+    void shareClaims(std::shared_ptr<ServiceClaims> claims) { claims_ = std::move(claims); }
+    const std::shared_ptr<ServiceClaims>& claims() const { return claims_; }
 
 private:
     void refreshStatuses();
     // The run's events from the stabilizer (if it announces them), waiting up to timeout.
     std::vector<std::string> stabilizerEvents(const std::string& runId, const std::string& stabilizerId,
                                               std::chrono::seconds timeout);
-    std::optional<std::string> findIdle(const std::string& role, const std::string& kind) const;
+    std::optional<std::string> findIdle(const std::string& role, const std::string& kind);
     // "; service X runs stabnet A, this controller B: ..." for each such service of the role and kind, or "".
     std::string otherVersions(const std::string& role, const std::string& kind) const;
     std::string describeServices() const;
@@ -94,6 +126,7 @@ private:
     dds::Reader<cosim::StabilizerEvents, cosim::StabilizerEventsPubSubType> events_;
     ServiceLiveliness liveliness_;  // a lost stabilizer sends no events: do not wait for them
     std::map<std::string, cosim::ServiceStatus> known_;
+    std::shared_ptr<ServiceClaims> claims_;
 };
 
 }  // namespace stabnet::services

@@ -87,6 +87,14 @@ set_tests_properties(discovery_server PROPERTIES TIMEOUT 200 RUN_SERIAL TRUE SKI
 add_test(NAME multi_host_namespaces
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multi_host_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
 set_tests_properties(multi_host_namespaces PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# Scale-out: three namespace hosts each with a plant and the none, cpss and
+# ann stabilizers, the orchestrator (--mode external --jobs 3) on a fourth:
+# runs spread over all three plants, traces identical to the embedded run;
+# validation on 1, 2, 3 hosts timed; a plant killed mid-validation has its run
+# started again elsewhere. Needs root: 77 = skipped.
+add_test(NAME scale_out_work_queue
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/scale_out_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(scale_out_work_queue PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # Without a usable /dev/shm (a read-only tmpfs in the test's own mount
 # namespace): UDP with one warning, traces unchanged. Needs root: 77 = skipped.
 add_test(NAME no_shared_memory_falls_back_to_udp

@@ -215,6 +215,21 @@ DdsRun runOverDds(const config::Scenario& sc, const std::string& partition, cons
 
 }  // namespace
 
+// The orchestrator's work queue: a plant and a stabilizer are claimed
+// together or not at all, so two workers never share one; released ids are
+// free again. (The claims across hosts: ctest scale_out_work_queue.)
+TEST(ServiceClaims, ClaimAllOrNoneAndReleaseFreesThem) {
+    services::ServiceClaims claims;
+    EXPECT_TRUE(claims.claim({"w1-plant", "w1-cpss"}));
+    EXPECT_FALSE(claims.claim({"w2-plant", "w1-cpss"}));  // the stabilizer is held: neither is taken
+    EXPECT_FALSE(claims.held("w2-plant"));
+    EXPECT_TRUE(claims.claim({"w2-plant", "w2-cpss"}));
+    claims.release({"w1-plant", "w1-cpss"});
+    EXPECT_FALSE(claims.held("w1-cpss"));
+    EXPECT_TRUE(claims.held("w2-cpss"));
+    EXPECT_TRUE(claims.claim({"w1-plant", "w1-cpss"}));
+}
+
 TEST(Lockstep, OverDdsIsBitIdenticalToTheInProcessReference) {
     const config::Scenario sc = shortScenario();
     const DdsRun run = runOverDds(sc, "t-identical", "a");

@@ -19,38 +19,9 @@
 set -euo pipefail
 STABNET=$1
 SRC=$2
-if [ "$(id -u)" -ne 0 ] || ! command -v unshare > /dev/null || ! command -v ip > /dev/null; then
-  echo "needs root, unshare and ip (iproute2): skipped"
-  exit 77
-fi
-if [ "${STABNET_IN_NETNS:-}" != 1 ]; then
-  exec env STABNET_IN_NETNS=1 unshare --net --mount "$0" "$@"
-fi
-source "$(dirname "$0")/../processes.sh"  # WORK, pids, the exit trap
-ip link set lo up
-# The hosts' namespace files on a tmpfs of this mount namespace: nothing of
-# them outlives the test.
-mkdir -p /run/netns
-mount -t tmpfs tmpfs /run/netns
-ip link add br0 type bridge stp_state 0 forward_delay 0  # ports forward at once
-ip link set br0 up
-HOSTS=(plant cpss ann orch)
-for i in "${!HOSTS[@]}"; do
-  h=${HOSTS[$i]}
-  ip netns add "$h"
-  ip link add "v-$h" type veth peer name eth0 netns "$h"
-  ip link set "v-$h" master br0 up
-  ip -n "$h" link set lo up
-  ip -n "$h" addr add "198.18.0.$((i + 1))/24" dev eth0
-  ip -n "$h" link set eth0 up
-  ip -n "$h" link set eth0 multicast on
-done
-# on HOST CMD...: run on a host, with a /dev/shm of its own.
-on() {
-  local host=$1
-  shift
-  ip netns exec "$host" sh -c 'mount -t tmpfs -o size=512m tmpfs /dev/shm && exec "$@"' sh "$@"
-}
+# shellcheck source=namespace_hosts.sh
+source "$(dirname "$0")/namespace_hosts.sh"  # re-runs this script in a namespace of its own; make_hosts, on
+make_hosts plant cpss ann orch
 
 DOMAIN=61
 PARTITION="mh-$$-$RANDOM"
@@ -88,15 +59,11 @@ YAML
 timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode embedded --domain $DOMAIN --partition "$PARTITION-ref" \
   --out "$WORK/embedded" --no-figures > "$WORK/embedded.log" 2>&1
 
-on plant timeout 400 "$STABNET" plant "${DDS[@]}" --id mh-plant > "$WORK/plant.log" 2>&1 &
-pids+=($!)
-on cpss timeout 400 "$STABNET" stabilizer --kind cpss "${DDS[@]}" --id mh-cpss > "$WORK/stabilizer-cpss.log" 2>&1 &
-pids+=($!)
+on_bg plant "$WORK/plant.log" timeout 400 "$STABNET" plant "${DDS[@]}" --id mh-plant
+on_bg cpss "$WORK/stabilizer-cpss.log" timeout 400 "$STABNET" stabilizer --kind cpss "${DDS[@]}" --id mh-cpss
 # The horizon phase's sensitivity run has no PSS: the none stabilizer, on the CPSS's host.
-on cpss timeout 400 "$STABNET" stabilizer --kind none "${DDS[@]}" --id mh-none > "$WORK/stabilizer-none.log" 2>&1 &
-pids+=($!)
-on ann timeout 400 "$STABNET" stabilizer --kind ann "${DDS[@]}" --id mh-ann > "$WORK/stabilizer-ann.log" 2>&1 &
-pids+=($!)
+on_bg cpss "$WORK/stabilizer-none.log" timeout 400 "$STABNET" stabilizer --kind none "${DDS[@]}" --id mh-none
+on_bg ann "$WORK/stabilizer-ann.log" timeout 400 "$STABNET" stabilizer --kind ann "${DDS[@]}" --id mh-ann
 start=$(date +%s%N)
 on orch timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/hosts" --no-figures \
   > "$WORK/orchestrate.log" 2>&1
