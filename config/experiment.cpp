@@ -292,6 +292,8 @@ Experiment loadExperiment(const std::string& path) {
         std::vector<YAML::Mark> studyMarks, heldOutMarks;
         x.validationScenarios = fileList(v, "scenarios", path, &studyMarks);
         if (v.has("held_out")) x.heldOutScenarios = fileList(v, "held_out", path, &heldOutMarks);
+        x.runAttempts = static_cast<int>(v.number("run_attempts", x.runAttempts));
+        if (x.runAttempts < 1 || x.runAttempts > 10) v.failAt("run_attempts", "must be in 1..10 (1: a run whose service is lost fails)");
         // Training set and test set are disjoint: no file validates what it trained.
         auto checkDisjoint = [&](const std::vector<std::string>& files, const std::vector<YAML::Mark>& marks,
                                  const std::string& field) {

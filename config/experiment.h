@@ -129,6 +129,9 @@ struct Experiment {
     std::vector<ControllerVariant> variants;
     std::vector<std::string> validationScenarios;  // the study's disturbances (validation.scenarios)
     std::vector<std::string> heldOutScenarios;     // held-out cases (validation.held_out), none used in training
+    // Starts of a validation run whose plant or stabilizer process is lost
+    // mid-run (validation.run_attempts; 1: such a run fails the experiment).
+    int runAttempts = 3;
     std::vector<StabilizerEntry> stabilizers;
     std::vector<ValidationOverlay> overlays;       // validation.overlays
     std::map<std::string, CpssTuning> cpssTunings;  // by entry name: the cpss entries with a tune section

@@ -266,9 +266,6 @@ void CpssTuningPhase::run() {
 
 namespace {
 
-// Starts of a validation run whose plant or stabilizer was lost mid-run.
-constexpr int kRunAttempts = 3;
-
 double limitOf(const config::StabilizerEntry& e, double annLimit) {
     if (e.kind == "cpss") return std::max(std::abs(e.leadLag->vsMaxPu), std::abs(e.leadLag->vsMinPu));
     if (e.kind == "ann") return annLimit;
@@ -353,11 +350,11 @@ void ValidationPhase::run() {
                         }, w);
                         break;
                     } catch (const services::ServiceLost& e) {
-                        if (attempt >= kRunAttempts) throw;
+                        if (attempt >= ctx_.experiment.runAttempts) throw;
                         job.record.requeued.push_back(e.what());
                         std::lock_guard<std::mutex> lock(mu);
                         ctx_.say("validation", job.record.name + ": " + e.what() + "; run again (attempt " +
-                                                   std::to_string(attempt + 1) + " of " + std::to_string(kRunAttempts) + ")");
+                                                   std::to_string(attempt + 1) + " of " + std::to_string(ctx_.experiment.runAttempts) + ")");
                     }
                 }
                 job.record.outcome = r.outcome;

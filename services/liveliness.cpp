@@ -27,22 +27,33 @@ void ServiceLiveliness::setHandler(Handler handler) {
     handler_ = std::move(handler);
 }
 
-void ServiceLiveliness::takeSamples() {
+// Outside m_: Fast DDS calls the reader's listener with the reader's own
+// lock held (intraprocess delivery does), and the listener then takes m_; a
+// take() under m_ would be the other order, a deadlock (seen: two test
+// suites at once, a controller in findIdle and a delivery thread stuck on
+// each other's lock).
+std::vector<std::pair<ServiceLiveliness::WriterKey, std::string>> ServiceLiveliness::drain() {
+    std::vector<std::pair<WriterKey, std::string>> samples;
     cosim::ServiceStatus s;
     eprosima::fastdds::dds::InstanceHandle_t writer;
-    while (reader_.take(s, writer)) {
-        const WriterKey key = keyOf(writer);
-        idOfWriter_[key] = s.service_id().to_string();
+    while (reader_.take(s, writer)) samples.emplace_back(keyOf(writer), s.service_id().to_string());
+    return samples;
+}
+
+void ServiceLiveliness::merge(const std::vector<std::pair<WriterKey, std::string>>& samples) {
+    for (const auto& [key, id] : samples) {
+        idOfWriter_[key] = id;
         // Lost before its sample came: name it now.
-        if (lostWriters_.count(key)) lateLost_.push_back(s.service_id().to_string());
+        if (lostWriters_.count(key)) lateLost_.push_back(id);
     }
 }
 
 void ServiceLiveliness::takeAndReport() {
     std::vector<std::string> late;
+    const auto samples = drain();
     {
         std::lock_guard<std::mutex> lock(m_);
-        takeSamples();
+        merge(samples);
         late.swap(lateLost_);
     }
     std::lock_guard<std::mutex> lock(handlerMutex_);
@@ -58,9 +69,10 @@ void ServiceLiveliness::onChange(const eprosima::fastdds::dds::LivelinessChanged
     const bool back = status.alive_count_change > 0 && status.not_alive_count_change < 0;
     if (!gone && !back) return;
     std::string id;
+    const auto samples = drain();
     {
         std::lock_guard<std::mutex> lock(m_);
-        takeSamples();
+        merge(samples);
         const WriterKey key = keyOf(status.last_publication_handle);
         if (gone) lostWriters_.insert(key);
         else lostWriters_.erase(key);
@@ -73,8 +85,9 @@ void ServiceLiveliness::onChange(const eprosima::fastdds::dds::LivelinessChanged
 }
 
 bool ServiceLiveliness::lost(const std::string& serviceId) {
+    const auto samples = drain();
     std::lock_guard<std::mutex> lock(m_);
-    takeSamples();
+    merge(samples);
     bool anyAlive = false, anyLost = false;
     for (const auto& [key, id] : idOfWriter_)
         if (id == serviceId) (lostWriters_.count(key) ? anyLost : anyAlive) = true;

@@ -19,6 +19,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "services/dds/participant.h"
@@ -46,7 +47,10 @@ public:
 private:
     using WriterKey = std::array<unsigned char, 16>;  // the writer's GUID
     static WriterKey keyOf(const eprosima::fastdds::dds::InstanceHandle_t& h);
-    void takeSamples();    // with m_ held
+    // The heartbeat samples waiting (writer, service id): taken without m_,
+    // then merged with m_ held (always in that order: see drain()).
+    std::vector<std::pair<WriterKey, std::string>> drain();
+    void merge(const std::vector<std::pair<WriterKey, std::string>>& samples);
     void takeAndReport();  // the reader's data handler
     void onChange(const eprosima::fastdds::dds::LivelinessChangedStatus& status);
 

@@ -245,6 +245,7 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
             return id + ": " + it->second.message().to_string();
         return "";
     };
+    std::map<std::string, Clock::time_point> lostSince;
     while (!(isReady(*plantId) && isReady(*stabilizerId))) {
         refreshStatuses();
         for (const auto& id : {*plantId, *stabilizerId})
@@ -252,11 +253,19 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
                 send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
                 throw std::runtime_error("run " + runId + " could not be prepared: " + why);
             }
-        for (const auto& id : {*plantId, *stabilizerId})
-            if (liveliness_.lost(id)) {
+        // Lost for a second on end (a heartbeat late under load is not a
+        // death: the lease is 100 ms), and not ready: it will not be.
+        for (const auto& id : {*plantId, *stabilizerId}) {
+            if (!liveliness_.lost(id)) {
+                lostSince.erase(id);
+                continue;
+            }
+            const auto since = lostSince.emplace(id, Clock::now()).first->second;
+            if (!isReady(id) && Clock::now() - since > std::chrono::seconds(1)) {
                 send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
                 throw ServiceLost("run " + runId + ": " + id + " lost (its DDS heartbeat lease ran out) before the run started", id);
             }
+        }
         if (Clock::now() > readyDeadline || stopRequested()) {
             send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
             throw std::runtime_error("run " + runId + ": services not ready within 30 s: " + describeServices());

@@ -821,6 +821,32 @@ TEST(ExperimentVariants, KeepTheirRulesAndTheTrainingSectionsRules) {
               std::string::npos);
 }
 
+// validation.run_attempts: how often a run whose service is lost is started.
+TEST(ExperimentValidation, RunAttemptsDefaultAndRange) {
+    EXPECT_EQ(loadExperiment(experimentWith("    - {name: a}\n")).runAttempts, 3);
+    const fs::path dir = fs::path(experimentWith("    - {name: a}\n")).parent_path();
+    std::ifstream in(dir / "x.yaml");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find("validation:\n");
+    ASSERT_NE(at, std::string::npos) << text;
+    for (const auto& [value, ok] : std::vector<std::pair<std::string, bool>>{{"1", true}, {"0", false}, {"11", false}}) {
+        std::string t = text;
+        t.insert(at + 12, "  run_attempts: " + value + "\n");
+        const fs::path f = dir / ("attempts_" + value + ".yaml");
+        std::ofstream(f) << t;
+        if (ok) {
+            EXPECT_EQ(loadExperiment(f.string()).runAttempts, 1);
+        } else {
+            try {
+                loadExperiment(f.string());
+                ADD_FAILURE() << "run_attempts " << value << " accepted";
+            } catch (const ScenarioError& e) {
+                EXPECT_NE(std::string(e.what()).find("validation.run_attempts: must be in 1..10"), std::string::npos) << e.what();
+            }
+        }
+    }
+}
+
 // The horizon method's imitation restarts and the identifier's extra
 // records (identify_with_teacher, identifier_refit): read, defaulted, and
 // out of range named at the key.

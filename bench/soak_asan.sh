@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# A long lockstep under AddressSanitizer and LeakSanitizer: a plant process,
+# a CPSS process and a controller (`stabnet run --mode external`), each the
+# ASan+UBSan build of stabnet, on this host (--local), for STEPS exchange
+# steps (default 1,000,000: scenarios/cosim_cpss_a.yaml lengthened to
+# STEPS x 10 ms). Prints each process's resident memory (VmRSS) a few
+# seconds in and at the end of the run, and fails if LeakSanitizer or
+# AddressSanitizer reports anything, a process fails, or the trace has not
+# STEPS + 1 rows. Not a ctest (it takes minutes): docs/PERFORMANCE.md has the
+# figures.
+#   bench/soak_asan.sh ASAN_STABNET [STEPS]
+# (make build-asan builds only the unit tests; the binary:
+#  cmake --build build-asan --target stabnet)
+set -euo pipefail
+STABNET=$1
+STEPS=${2:-1000000}
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+source "$SRC/tests/processes.sh"  # WORK, pids, the exit trap
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=23
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+DOMAIN=71
+PARTITION="soak-$$-$RANDOM"
+DDS=(--local --domain $DOMAIN --partition "$PARTITION")
+T_END=$(python3 -c "print($STEPS * 0.01)")
+sed -e "s/^simulation: .*/simulation: {t_end: $T_END, output_step: 0.01}/" -e 's/^name: .*/name: soak/' \
+  "$SRC/scenarios/cosim_cpss_a.yaml" > "$WORK/soak.yaml"
+grep -q "t_end: $T_END" "$WORK/soak.yaml" || { echo "could not lengthen the scenario"; exit 1; }
+
+timeout 7200 "$STABNET" plant --once "${DDS[@]}" --id soak-plant > "$WORK/plant.log" 2>&1 &
+plant=$!
+pids+=($plant)
+timeout 7200 "$STABNET" stabilizer --kind cpss --once "${DDS[@]}" --id soak-cpss > "$WORK/stabilizer.log" 2>&1 &
+stab=$!
+pids+=($stab)
+start=$(date +%s)
+timeout 7200 "$STABNET" run "$WORK/soak.yaml" --mode external "${DDS[@]}" --out "$WORK/out" > "$WORK/run.log" 2>&1 &
+run=$!
+pids+=($run)
+# timeout's child is the process to measure.
+child() { pgrep -P "$1" | head -1; }
+rss() { awk '/VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
+sleep 5
+declare -A first last
+for name in plant stab run; do
+  p=$(child "${!name}")
+  first[$name]=$(rss "$p")
+done
+# Sample until the controller ends (the last sample is the end of the run).
+while kill -0 $run 2>/dev/null; do
+  for name in plant stab run; do
+    p=$(child "${!name}")
+    [ -n "$p" ] && v=$(rss "$p") && [ "$v" != 0 ] && last[$name]=$v
+  done
+  sleep 2
+done
+rc=0
+wait $run || rc=$?
+wait $plant || rc=$((rc ? rc : $?))
+wait $stab || rc=$((rc ? rc : $?))
+pids=()
+wall=$(($(date +%s) - start))
+for f in plant stabilizer run; do
+  if grep -q "ERROR: \(AddressSanitizer\|LeakSanitizer\)\|runtime error:" "$WORK/$f.log"; then
+    echo "== $f.log"; grep -A30 "ERROR: \|runtime error:" "$WORK/$f.log" | head -60; exit 1
+  fi
+done
+[ $rc -eq 0 ] || { echo "a process failed (exit code $rc)"; tail -20 "$WORK/run.log"; exit 1; }
+rows=$(($(wc -l < "$WORK/out/soak.csv") - 1))
+[ "$rows" -eq $((STEPS + 1)) ] || { echo "the trace has $rows rows, not $((STEPS + 1))"; exit 1; }
+echo "soak: $STEPS lockstep steps under ASan+LSan+UBSan in $wall s, no sanitizer report, $rows trace rows"
+for name in plant stab run; do
+  echo "  $name: VmRSS ${first[$name]} kB 5 s in, ${last[$name]} kB at the end"
+done
