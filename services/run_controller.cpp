@@ -210,6 +210,7 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
             discoveryDeadline = std::max(discoveryDeadline, Clock::now() + discoveryTimeout);
         statuses_.wait(std::chrono::milliseconds(50));
     }
+    if (claims_ && !claimed) plantId.reset();  // the time ran out before a pair could be claimed: not found
     if (!plantId || !stabilizerId)
         throw std::runtime_error("no idle " + std::string(!plantId ? "plant" : "stabilizer of kind '" + kind + "'") +
                                  " found within " + std::to_string(discoveryTimeout.count()) +
