@@ -192,13 +192,36 @@ void HorizonControllerPhase::run() {
     ids.seed = art_.seed;
     ann::NarxIdentifier model;
     json idTraining;
+    // What the checks replay, recorded once (a refit checks again on the same
+    // records): the first validation scenario with the CPSS held over Ts
+    // (never trained on), and a 0.001 pu Vref step at rest without a PSS (it
+    // enters the AVR's summing point, as UPSS does).
+    std::optional<ann::HorizonRecord> check;
+    if (!x.validationScenarios.empty()) {
+        const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+        check.emplace();
+        check->data = heldCpssRecord(config::composeScenario(x.validationScenarios.front(), config::SweepPoint{}, "idcheck", &none),
+                                     "check", std::nullopt, check->segments, cpss);
+    }
+    const ann::Dataset stepRecord = [&] {
+        config::Scenario step = idPlain;
+        step.events.clear();
+        plant::Event e;
+        e.tS = 1.0;
+        e.type = plant::Event::Type::VoltageReferenceStep;
+        e.deltaPu = 0.001;
+        step.events.push_back(e);
+        step.simulation.tEndS = 1.0 + 8 * Ts + 2 * h;
+        step = config::withStabilizer(step, stabilizers::StabilizerConfig{}, "(Vref step for the sensitivity check)");
+        return recordRun(transport, step, runName("sens"), "sensitivity run").decimated(factor);
+    }();
     auto fitIdentifier = [&](const std::vector<ann::Dataset>& records, const std::vector<std::vector<ann::Segment>>& recordSegs,
                              std::size_t cpssRecords, const std::string& stage) {
         ann::PlantModelTrainingReport idr;
         ctx_.say("controller", what + ": identifier (series-parallel, then free run), " + stage);
         model = ann::trainPlantModel(records, ids, idr, recordSegs);
-        // Its checks: closed loop with the CPSS on each record's test block and
-        // on the first validation scenario (never trained on).
+        // Its checks: closed loop with the CPSS on each CPSS record's test
+        // block and on the first validation scenario.
         json closedTests = json::array();
         double worstClosedTest = 0.0;
         for (std::size_t r = 0; r < cpssRecords; ++r) {
@@ -216,12 +239,10 @@ void HorizonControllerPhase::run() {
             closedTests.push_back(j);
         }
         json validationCheck = json::object();
-        if (!x.validationScenarios.empty()) {
+        if (check) {
             const std::string& vf = x.validationScenarios.front();
-            const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
-            std::vector<ann::Segment> vs;
-            const ann::Dataset vd = heldCpssRecord(config::composeScenario(vf, config::SweepPoint{}, "idcheck", &none), "check",
-                                                   std::nullopt, vs, cpss);
+            const ann::Dataset& vd = check->data;
+            const std::vector<ann::Segment>& vs = check->segments;
             std::vector<double> free;
             const ann::PredictionError closed = ann::closedLoopFreeRunError(model, vd, cpss, vs, &free);
             const ann::PredictionError windows = ann::windowedFreeRunError(model, vd, vs, ids.freeRun.windowSteps, ids.freeRun.windowSteps);
@@ -236,21 +257,10 @@ void HorizonControllerPhase::run() {
                 std::fclose(f);
             }
         }
-        // Its input sensitivity against the plant's: a 0.001 pu Vref step at
-        // rest without a PSS (it enters the AVR's summing point, as UPSS does).
+        // Its input sensitivity against the plant's (the Vref step above).
         json sensitivity;
         {
-            config::Scenario step = idPlain;
-            step.events.clear();
-            plant::Event e;
-            e.tS = 1.0;
-            e.type = plant::Event::Type::VoltageReferenceStep;
-            e.deltaPu = 0.001;
-            step.events.push_back(e);
-            step.simulation.tEndS = 1.0 + 8 * Ts + 2 * h;
-            stabilizers::StabilizerConfig none;
-            step = config::withStabilizer(step, none, "(Vref step for the sensitivity check)");
-            const ann::Dataset sd = recordRun(transport, step, runName("sens"), "sensitivity run").decimated(factor);
+            const ann::Dataset& sd = stepRecord;
             std::size_t at = 0;
             while (at < sd.size() && sd.timeS[at] < 1.0 - 1e-9) ++at;
             std::vector<double> plantResp, rest;
@@ -392,8 +402,8 @@ void HorizonControllerPhase::run() {
     ann::ImitationReport imitation;
     PlantCost current;
     json imitationAttempts = json::array();
+    int chosenAttempt = -1;
     {
-        int chosen = -1;
         for (int attempt = 0; attempt <= h_.imitationRestarts; ++attempt) {
             ann::NeuralController c = nc;
             c.network().initialise(art_.seed + 7919ULL * static_cast<std::uint64_t>(attempt));
@@ -409,12 +419,12 @@ void HorizonControllerPhase::run() {
                                        " (attempt " + std::to_string(attempt + 1) + "): held-out u NRMSE " + exact(rep.heldOutNrmse) +
                                        ", least damping " + exact(pc.minDamping) + ", training-set ITAE " + exact(pc.itae) +
                                        (passes ? "" : " (below min_damping " + exact(h_.minDampingRatio) + " or unstable)"));
-            const bool better = chosen < 0 || (passes && !current.feasible) || (!passes && pc.minDamping > current.minDamping);
-            if (better || passes) {
+            // The first that passes; until one does, the best damped so far.
+            if (passes || chosenAttempt < 0 || pc.minDamping > current.minDamping) {
                 nc = c;
                 imitation = rep;
                 current = std::move(pc);
-                chosen = attempt;
+                chosenAttempt = attempt;
             }
             if (passes) break;
         }
@@ -524,13 +534,12 @@ void HorizonControllerPhase::run() {
     }
     nc.network().setWeights(keep.best());
     fs::remove_all(dir_ / "candidates");
-    // The deployed controller's least damped mode: the last kept candidate's.
-    double deployedDamping = current.minDamping;
     va_.training = {{"variant", variant_.name},
                     {"method", "horizon"},
                     {"identifier", idTraining},
                     {"min_damping_required", h_.minDampingRatio},
-                    {"deployed_min_damping", std::isfinite(deployedDamping) ? json(deployedDamping) : json(nullptr)},
+                    // the last kept candidate's (or the imitation's) least damped mode
+                    {"deployed_min_damping", std::isfinite(current.minDamping) ? json(current.minDamping) : json(nullptr)},
                     {"sample_time_s", Ts},
                     {"seed", art_.seed},
                     {"horizon", h_.horizon.horizon},
@@ -540,7 +549,7 @@ void HorizonControllerPhase::run() {
                                    {"teacher_params", {{"K", teacher.gain}, {"Tw", teacher.tWashoutS}, {"T1", teacher.t1S},
                                                        {"T2", teacher.t2S}, {"T3", teacher.t3S}, {"T4", teacher.t4S}}},
                                    {"held_out_u_nrmse", imitation.heldOutNrmse}, {"samples", imitation.samples}, {"lm", lmJson(imitation.lm)},
-                                   {"attempts", imitationAttempts}}},
+                                   {"attempts", imitationAttempts}, {"chosen_attempt", chosenAttempt}}},
                     {"identifier_refit", refit},
                     {"training_set_itae_start", rounds.front()["plant_itae"]},
                     {"training_set_itae_final", keep.bestCost()},

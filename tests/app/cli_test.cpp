@@ -363,9 +363,19 @@ TEST(Cli, DefaultExperimentHorizonTrainingIsInTheReportAndDeploysNoPoorlyDampedL
         bool anyPassed = false;
         for (const auto& a : attempts) anyPassed = anyPassed || a["passes"].get<bool>();
         const double required = t["min_damping_required"], deployed = t["deployed_min_damping"];
+        const int chosen = t["imitation"]["chosen_attempt"];
         if (anyPassed) {
             EXPECT_TRUE(attempts.back()["passes"].get<bool>()) << "seed " << seed << ": the attempts stop at the first that passes";
+            EXPECT_EQ(chosen, attempts.back()["attempt"].get<int>()) << "seed " << seed;
             EXPECT_GE(deployed, required) << "seed " << seed;
+        } else {
+            // None passed: the start is the best damped attempt.
+            const double best = attempts.at(static_cast<std::size_t>(chosen))["min_damping"].get<double>();
+            for (const auto& a : attempts) {
+                if (!a["min_damping"].is_number()) continue;
+                EXPECT_LE(a["min_damping"].get<double>(), best)
+                    << "seed " << seed << ": attempt " << a["attempt"] << " was better damped than the one chosen";
+            }
         }
         int passed = 0;
         for (const auto& a : attempts) passed += a["passes"].get<bool>() ? 1 : 0;
