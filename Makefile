@@ -49,8 +49,10 @@ test: build build-asan
 	  ./$(ASAN_BUILD)/tests/stabnet_unit_tests --gtest_brief=1
 
 bench: build
+	@scripts/install-deps.sh --bench
 	./$(BUILD)/stabnet_plant_bench
 	./$(BUILD)/stabnet_ann_bench
+	bench/identifier_vs_sklearn.py --stabnet ./$(BUILD)/stabnet
 	./$(BUILD)/stabnet bench cosim
 
 clean:

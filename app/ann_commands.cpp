@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -31,7 +32,7 @@ struct IdentifyOptions {
 };
 
 struct TrainIdOptions {
-    std::string data, out = "out/model/identifier.json", validate, test;
+    std::string data, out = "out/model/identifier.json", validate, test, predictions;
     ann::IdentifierTrainingSettings settings;
     bool quiet = false;
 };
@@ -67,6 +68,28 @@ int identify(const IdentifyOptions& o) {
               << "outcome  " << outcome.outcome << ", peak |dw| " << outcome.peakAbsDwPu << " pu\n"
               << "data CSV " << o.out << "\n";
     return 0;
+}
+
+// The trained model's one-step prediction of every sample of the record, with
+// the block (train, validation, test) that the sample's target belongs to,
+// so that another tool can be compared on exactly the same split and error.
+void writeOneStepPredictions(const std::string& path, const ann::Dataset& d, const ann::NarxIdentifier& id,
+                             const ann::IdentifierTrainingSettings& s) {
+    const std::size_t n = d.size();
+    const auto nTrain = static_cast<std::size_t>(std::floor(s.trainFraction * static_cast<double>(n)));
+    const auto nVal = static_cast<std::size_t>(std::floor(s.validationFraction * static_cast<double>(n)));
+    const std::vector<double> p = id.oneStepPrediction(d);
+    if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
+    std::ofstream f(path);
+    if (!f) throw std::runtime_error(path + ": cannot write the predictions");
+    f << "time_s,upss_pu,omega_pu,one_step_omega_pu,block\n" << std::setprecision(17);
+    for (std::size_t k = 0; k < n; ++k) {
+        const char* block = k < nTrain ? "train" : k < nTrain + nVal ? "validation" : "test";
+        f << d.timeS[k] << ',' << d.upssPu[k] << ',' << d.omegaPu[k] << ',';
+        if (std::isfinite(p[k])) f << p[k];
+        f << ',' << block << '\n';
+    }
+    if (!f) throw std::runtime_error(path + ": write failed");
 }
 
 int trainIdentifier(const TrainIdOptions& o) {
@@ -120,6 +143,10 @@ int trainIdentifier(const TrainIdOptions& o) {
     }
     ann::saveModel(o.out, ann::toJson(id, training));
     std::cout << "model    " << o.out << "\n";
+    if (!o.predictions.empty()) {
+        writeOneStepPredictions(o.predictions, d, id, o.settings);
+        std::cout << "one-step predictions " << o.predictions << "\n";
+    }
     return 0;
 }
 
@@ -184,8 +211,14 @@ std::function<int()> addAnnCommands(CLI::App& cli) {
     c2->add_option("--restarts", ti->settings.restarts, "Training runs from seed, seed+1, ...; the best validation error is kept")
         ->capture_default_str();
     c2->add_option("--max-epochs", ti->settings.lm.maxEpochs, "Levenberg-Marquardt epochs at most")->capture_default_str();
+    c2->add_option("--min-gradient", ti->settings.lm.minGradient,
+                   "Stop when the gradient of the training mean squared error (2 |J'e| / N, normalised units) is below this")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
     c2->add_option("--validate", ti->validate, "Scenario to validate on (one-step and free-run NRMSE)")->check(CLI::ExistingFile);
     c2->add_option("--test", ti->test, "Another record (CSV) to test on (one-step and free-run NRMSE)")->check(CLI::ExistingFile);
+    c2->add_option("--predictions", ti->predictions,
+                   "CSV to write: every sample's one-step prediction and the block (train, validation, test) of its target");
     c2->add_flag("--quiet", ti->quiet, "No per-epoch lines");
 
     auto tc = std::make_shared<TrainNcOptions>();

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "app/ann_commands.h"
+#include "common/heap_tuning.h"
 #include "app/bench_cosim.h"
 #include "app/formats_commands.h"
 #include "app/orchestrate_command.h"
@@ -201,6 +202,7 @@ int sampledModal(const std::string& file, const std::string& kindOrModel, bool a
 }  // namespace
 
 int main(int argc, char** argv) {
+    stabnet::common::keepFreedHeapForReuse();
     CLI::App cli{"stabnet: design, train and compare power system stabilizers on a SMIB plant"};
     cli.require_subcommand(1);
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "common/heap_tuning.h"
 #include "orchestrator/direct_transport.h"
 #include "orchestrator/phases.h"
 #include "stabilizers/ann/excitation.h"
@@ -105,4 +106,11 @@ BENCHMARK(BM_ControllerForward)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+    stabnet::common::keepFreedHeapForReuse();  // as the command line does
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

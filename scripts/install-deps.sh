@@ -11,6 +11,10 @@
 # `fastdds discovery`, the Discovery Server of the discovery_server test).
 # Idempotent: packages already present are not touched, and apt is not
 # called at all when everything is installed.
+#
+# --bench also installs what `make bench` needs beyond the build:
+# python3-sklearn (with numpy and scipy) for bench/identifier_vs_sklearn.py,
+# the identifier's training beside scikit-learn's MLPRegressor.
 set -euo pipefail
 
 PACKAGES=(
@@ -24,6 +28,12 @@ PACKAGES=(
   python3
   liboctave-dev octave
 )
+if [ "${1:-}" = "--bench" ]; then
+  PACKAGES+=(python3-sklearn)
+elif [ -n "${1:-}" ]; then
+  echo "install-deps: unknown option '$1' (known: --bench)" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -166,22 +166,31 @@ void DenseNetwork::forwardBatch(const Eigen::MatrixXd& samples, Eigen::VectorXd&
     y = ws.activations.back().col(0);
     if (!jacobian) return;
     jacobian->resize(n, numWeights());
-    // delta(l): dy/dz(l), one row per sample, one column per neuron.
-    ws.delta.setOnes(n, 1);
-    if (output_ == OutputActivation::Tanh) ws.delta.array() = 1.0 - ws.activations.back().array().square();
+    // deltas(l): dy/dz(l), one row per sample, one column per neuron of layer l.
+    ws.deltas.resize(numLayers());
+    ws.back.resize(numLayers());
+    Eigen::MatrixXd& out = ws.deltas[numLayers() - 1];
+    out.resize(n, 1);
+    if (output_ == OutputActivation::Tanh)
+        out.array() = 1.0 - ws.activations.back().array().square();
+    else
+        out.setOnes();
     for (std::size_t l = numLayers(); l-- > 0;) {
         const LayerView v = layer(l);
         const Eigen::Index rows = v.w.rows(), cols = v.w.cols();
         const Eigen::MatrixXd& in = l == 0 ? samples : ws.activations[l];
+        const Eigen::MatrixXd& delta = ws.deltas[l];
         for (Eigen::Index c = 0; c < cols; ++c)
             for (Eigen::Index r = 0; r < rows; ++r)
-                jacobian->col(offsets_[l] + c * rows + r).array() = ws.delta.col(r).array() * in.col(c).array();
-        jacobian->middleCols(offsets_[l] + rows * cols, rows) = ws.delta;
+                jacobian->col(offsets_[l] + c * rows + r).array() = delta.col(r).array() * in.col(c).array();
+        jacobian->middleCols(offsets_[l] + rows * cols, rows) = delta;
         if (l == 0) break;
-        ws.back.resize(n, cols);
-        ws.back.noalias() = ws.delta * v.w;
-        ws.delta.resize(n, cols);
-        ws.delta.array() = ws.back.array() * (1.0 - in.array().square());
+        Eigen::MatrixXd& back = ws.back[l];
+        back.resize(n, cols);
+        back.noalias() = delta * v.w;
+        Eigen::MatrixXd& below = ws.deltas[l - 1];
+        below.resize(n, cols);
+        below.array() = back.array() * (1.0 - in.array().square());
     }
 }
 

@@ -83,9 +83,13 @@ public:
     // matrix); outputs y (N) and, when jacobian is not null, the N x
     // numWeights Jacobian dy/dw. This is Levenberg-Marquardt's inner loop;
     // the workspace keeps its buffers between calls.
+    // Every buffer keeps its shape per layer, so that calls with the same
+    // number of rows allocate nothing (LM calls it a few times per epoch).
     struct BatchWorkspace {
         std::vector<Eigen::MatrixXd> activations;  // N x size of each layer
-        Eigen::MatrixXd delta, back, jacobian;
+        std::vector<Eigen::MatrixXd> deltas;       // dy/dz of each layer's neurons, N x size
+        std::vector<Eigen::MatrixXd> back;         // deltas(l) W(l), before the derivative of layer l's tanh
+        Eigen::MatrixXd jacobian;
         Eigen::VectorXd y, error;
     };
     void forwardBatch(const Eigen::MatrixXd& samples, Eigen::VectorXd& y, Eigen::MatrixXd* jacobian,

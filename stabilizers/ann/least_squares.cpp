@@ -15,7 +15,8 @@ LmResult minimiseLevenbergMarquardt(LeastSquaresProblem& problem, const LmSettin
     Eigen::VectorXd p = problem.parameters();
     const Eigen::Index np = p.size();
     Eigen::MatrixXd jtj(np, np), lhs(np, np);
-    Eigen::VectorXd jte(np);
+    Eigen::VectorXd jte(np), step(np), trial(np);
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(np);  // kept: no allocation per trial
     double cost = problem.evaluate(&jtj, &jte);
     if (!std::isfinite(cost)) throw std::invalid_argument("Levenberg-Marquardt: the starting cost is not finite");
     double v0 = problem.validationCost();
@@ -41,9 +42,11 @@ LmResult minimiseLevenbergMarquardt(LeastSquaresProblem& problem, const LmSettin
         while (mu <= s.muMax) {
             lhs = jtj;
             lhs.diagonal().array() += mu;
-            const Eigen::VectorXd step = lhs.ldlt().solve(jte);
+            ldlt.compute(lhs);
+            step = ldlt.solve(jte);
             if (step.allFinite()) {
-                problem.setParameters(p + step);
+                trial = p + step;
+                problem.setParameters(trial);
                 cost2 = problem.evaluate(nullptr, nullptr);
                 if (std::isfinite(cost2) && cost2 < cost) {
                     p += step;

@@ -11,10 +11,9 @@ namespace stabnet::stabilizers::ann {
 namespace {
 double mse(const DenseNetwork& net, const Eigen::MatrixXd& x, const Eigen::VectorXd& t) {
     if (t.size() == 0) return 0.0;
-    Eigen::VectorXd y;
     thread_local DenseNetwork::BatchWorkspace ws;
-    net.forwardBatch(x, y, nullptr, ws);
-    return (t - y).squaredNorm() / static_cast<double>(t.size());
+    net.forwardBatch(x, ws.y, nullptr, ws);
+    return (t - ws.y).squaredNorm() / static_cast<double>(t.size());
 }
 }  // namespace
 

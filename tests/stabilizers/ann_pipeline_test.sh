@@ -13,7 +13,7 @@ DOMAIN=24
 
 timeout 60 "$STABNET" identify "$SRC/scenarios/kharrazi2015_identification.yaml" --out "$WORK/id.csv" > "$WORK/identify.log"
 timeout 60 "$STABNET" train-identifier --data "$WORK/id.csv" --out "$WORK/model/identifier.json" --max-epochs 40 --quiet \
-  --validate "$SRC/scenarios/cosim_cpss_a.yaml" > "$WORK/train_id.log"
+  --validate "$SRC/scenarios/cosim_cpss_a.yaml" --predictions "$WORK/predictions.csv" > "$WORK/train_id.log"
 # The identifier's own test block: its one-step NRMSE is a finite number,
 # well below 1 (the NRMSE of predicting the mean) and below persistence
 # (w^(k+1) = w(k), the bar any one-step predictor must clear), and it was
@@ -36,6 +36,34 @@ if not 1 <= t["epochs"] <= 40:
 if problems:
     sys.exit("identifier: " + "; ".join(problems))
 print(f"identifier: one-step NRMSE {nrmse:.4g} < persistence {persistence:.4g}, {rows} samples")
+PY
+# --predictions (what bench/identifier_vs_sklearn.py compares another tool
+# on): one row per sample of the record, the blocks 70/15/15 in time order,
+# and the test block's one-step NRMSE computed from the file equal to the
+# one the model file records.
+python3 - "$WORK/predictions.csv" "$WORK/model/identifier.json" "$WORK/id.csv" <<'PY'
+import csv, json, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+recorded = json.load(open(sys.argv[2]))["training"]["one_step_test"]["nrmse"]
+n = sum(1 for _ in open(sys.argv[3])) - 1
+blocks = [r["block"] for r in rows]
+problems = []
+if len(rows) != n:
+    problems.append(f"{len(rows)} rows for {n} samples")
+ntrain, nval = math.floor(0.7 * n), math.floor(0.15 * n)
+expected = ["train"] * ntrain + ["validation"] * nval + ["test"] * (n - ntrain - nval)
+if blocks != expected:
+    problems.append("blocks are not train/validation/test 70/15/15 in time order")
+if any(r["one_step_omega_pu"] for r in rows[:3]) or not all(r["one_step_omega_pu"] for r in rows[3:]):
+    problems.append("a prediction is missing after the first n+1 = 3 samples, or present before")
+test = [(float(r["omega_pu"]), float(r["one_step_omega_pu"])) for r in rows if r["block"] == "test"]
+mean = sum(w for w, _ in test) / len(test)
+computed = math.sqrt(sum((w - p) ** 2 for w, p in test) / sum((w - mean) ** 2 for w, _ in test))
+if not abs(computed - recorded) <= 1e-9 * recorded:
+    problems.append(f"test-block NRMSE from the file {computed!r}, the model file records {recorded!r}")
+if problems:
+    sys.exit("predictions: " + "; ".join(problems))
+print(f"predictions: {len(rows)} rows, test-block one-step NRMSE {computed:.6g} as recorded")
 PY
 timeout 120 "$STABNET" train-controller --identifier "$WORK/model/identifier.json" --scenario "$SRC/scenarios/cosim_cpss_a.yaml" \
   --episodes 1 --out "$WORK/model" > "$WORK/train_nc.log"
