@@ -30,6 +30,9 @@ endif()
 # vector units (AVX2/FMA) than with the x86-64 baseline (SSE2). Turn off for
 # a binary that must run on other machines.
 option(STABNET_NATIVE "Compile for this machine's CPU (-march=native)" ON)
+# libFuzzer targets for the loaders (fuzz/): clang only, a build folder of
+# their own (`make fuzz`); everything compiled with coverage and ASan/UBSan.
+option(STABNET_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -58,6 +61,16 @@ if(STABNET_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(STABNET_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "STABNET_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # clang warns where GCC does not: warnings stay warnings in this build.
+  target_compile_options(stabnet_warnings INTERFACE -Wno-error)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # The order of the directories is the order in which Ninja (1.11, Debian 12)
 # starts the compilations that are ready: it takes the first one in
 # build.ninja, not the longest. The generated IDL code first (fastddsgen, a
@@ -80,6 +93,10 @@ add_subdirectory(formats)
 # Not in the program: the C API library and its Octave interface.
 add_subdirectory(capi)
 add_subdirectory(octave)  # optional: needs mkoctfile
+
+if(STABNET_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 enable_testing()
 add_subdirectory(tests)

@@ -4,9 +4,11 @@
 JOBS ?= $(shell nproc)
 BUILD ?= build
 ASAN_BUILD ?= build-asan
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 40
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps build build-app build-asan demo test bench clean
+.PHONY: all deps build build-app build-asan build-fuzz fuzz demo test bench clean
 
 # Ninja schedules single object files across library boundaries (the Makefile
 # generator waits for each library before starting the next one), which on
@@ -38,15 +40,26 @@ build-asan: deps
 	$(call configure,$(ASAN_BUILD),-DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTABNET_SANITIZE=ON -DSTABNET_UNITY=OFF)
 	cmake --build $(ASAN_BUILD) -j$(JOBS) --target stabnet_unit_tests
 
+# The loaders' libFuzzer targets (fuzz/): clang, coverage, ASan + UBSan.
+build-fuzz: deps
+	$(call configure,$(FUZZ_BUILD),-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DSTABNET_FUZZ=ON -DSTABNET_BUILD_BENCH=OFF)
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target stabnet_fuzz_scenario stabnet_fuzz_model stabnet_fuzz_dataset_csv
+
+# Each target FUZZ_SECONDS on a seed corpus of the shipped files.
+fuzz: build build-fuzz
+	tests/fuzz/run_fuzzers.sh $(FUZZ_BUILD) ./$(BUILD)/stabnet . $(FUZZ_SECONDS)
+
 demo: build-app
 	./$(BUILD)/stabnet run --out $(DEMO_OUT)
 	@echo "demo: the report is $(DEMO_OUT)/report.html ($(DEMO_OUT)/report.md)"
 
-test: build build-asan
+test: build build-asan build-fuzz
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 	@echo "== unit tests under AddressSanitizer + UndefinedBehaviorSanitizer =="
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ./$(ASAN_BUILD)/tests/stabnet_unit_tests --gtest_brief=1
+	@echo "== the loaders under libFuzzer ($(FUZZ_SECONDS) s each) =="
+	tests/fuzz/run_fuzzers.sh $(FUZZ_BUILD) ./$(BUILD)/stabnet . $(FUZZ_SECONDS)
 
 bench: build
 	@scripts/install-deps.sh --bench
@@ -56,4 +69,4 @@ bench: build
 	./$(BUILD)/stabnet bench cosim
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) out

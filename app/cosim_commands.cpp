@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -31,7 +32,8 @@ json countersJson(const services::SampleCounters& c) {
     return {{"dropped_other_run", c.droppedOtherRun}, {"dropped_stale", c.droppedStale},
             {"dropped_future", c.droppedFuture},      {"dropped_duplicate", c.droppedDuplicate},
             {"dropped_unknown_sender", c.droppedUnknownSender}, {"bad_values", c.badValues},
-            {"retransmitted_states", c.retransmittedStates}};
+            {"retransmitted_states", c.retransmittedStates},
+            {"deadline_misses", c.deadlineMisses}, {"slowest_answer_s", c.slowestAnswerS}};
 }
 
 const char* modeName(RunMode m) {
@@ -137,6 +139,10 @@ int runCommand(const RunOptions& o) {
         summary["flagged"] = report.flagged;
         summary["stabilizer_events"] = report.stabilizerEvents;
         for (const auto& e : report.stabilizerEvents) std::cout << "stabilizer " << e << "\n";
+        std::cout << "answers    " << report.counters.deadlineMisses << " of " << report.steps
+                  << " steps later than the deadline (" << 1e3 * sc.cosim.effectiveAnswerDeadlineS() << " ms), the slowest "
+                  << 1e3 * report.counters.slowestAnswerS << " ms\n";
+        summary["answer_deadline_s"] = sc.cosim.effectiveAnswerDeadlineS();
         summary["domain"] = dds.domainId;
         summary["partition"] = dds.partition;
     }
@@ -170,13 +176,17 @@ int plantCommand(const services::dds::ConnectionSettings& dds, const std::string
 }
 
 int stabilizerCommand(const services::dds::ConnectionSettings& dds, const std::string& id, const std::string& kind,
-                      const std::string& modelDir, bool once) {
+                      const std::string& modelDir, bool once, double answerDelayMs, unsigned slowEvery) {
     std::shared_ptr<const stabilizers::ann::AnnModel> annModel;
     if (!modelDir.empty())
         annModel = std::make_shared<const stabilizers::ann::AnnModel>(stabilizers::ann::loadModelDirectory(modelDir));
     services::StabilizerService service(dds, id, kind, annModel);
     std::cout << "stabilizer service " << id << " (" << kind << ") on domain " << dds.domainId << ", partition "
               << dds.partition << std::endl;
+    if (answerDelayMs > 0.0) {
+        service.slowAnswers(std::chrono::microseconds(std::llround(answerDelayMs * 1e3)), slowEvery);
+        std::cout << "fault injection: every " << slowEvery << ". step answered " << answerDelayMs << " ms late" << std::endl;
+    }
     service.serve(once);
     return 0;
 }

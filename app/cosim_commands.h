@@ -22,8 +22,9 @@ struct RunOptions {
 int runCommand(const RunOptions& options);
 int plantCommand(const services::dds::ConnectionSettings& dds, const std::string& id, bool once);
 // modelDir: the trained neural PSS (kind ann), empty otherwise.
+// answerDelayMs > 0: fault injection, every slowEvery-th step answered that late.
 int stabilizerCommand(const services::dds::ConnectionSettings& dds, const std::string& id, const std::string& kind,
-                      const std::string& modelDir, bool once);
+                      const std::string& modelDir, bool once, double answerDelayMs = 0.0, unsigned slowEvery = 1);
 // SIGINT and SIGTERM end services cleanly.
 void installSignalHandlers();
 

@@ -285,6 +285,16 @@ int main(int argc, char** argv) {
         ->check(CLI::ExistingDirectory);
     stabCmd->add_option("--id", serviceId, "Service id (default stabilizer-<kind>-<host>-<pid>)");
     stabCmd->add_flag("--once", once, "Exit after one run");
+    double answerDelayMs = 0.0;
+    unsigned slowEvery = 1;
+    stabCmd->add_option("--answer-delay-ms", answerDelayMs,
+                        "Fault injection (tests, rehearsals): answer late by this many ms, as a slow stabilizer would")
+        ->check(CLI::Range(0.0, 60000.0))
+        ->group("Fault injection");
+    stabCmd->add_option("--slow-every", slowEvery, "Fault injection: only every N-th step is answered late")
+        ->check(CLI::Range(1u, 1000000u))
+        ->capture_default_str()
+        ->group("Fault injection");
     addDds(stabCmd);
 
     auto* bench = cli.add_subcommand("bench", "Benchmarks measured on this host");
@@ -350,7 +360,7 @@ int main(int argc, char** argv) {
         if (*plantCmd) return app::plantCommand(dds, serviceId.empty() ? defaultId("plant") : serviceId, once);
         if (*stabCmd) {
             return app::stabilizerCommand(dds, serviceId.empty() ? defaultId("stabilizer-" + kind) : serviceId, kind, modelDir,
-                                          once);
+                                          once, answerDelayMs, slowEvery);
         }
     } catch (const std::exception& e) {
         std::cerr << "error: " << e.what() << "\n";

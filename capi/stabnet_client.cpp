@@ -69,7 +69,7 @@ const char* const kServiceStatus = "stabnet/service_status";
 const char* const kRunResult = "stabnet/run_result";
 // The protocol version services announce (services/topics.h kStabnetVersion):
 // stabnet's controller refuses services of another version.
-const char* const kProtocolVersion = "0.1.0";
+const char* const kProtocolVersion = "0.2.0";
 
 // A failure with its status; the message names the call and the reason.
 struct ApiError {
@@ -363,6 +363,7 @@ struct stabnet_plant : HandleBase {
     std::string runId, scenario;
     std::vector<std::string> stabilizerIds;
     double outputLimit = 1.0, retransmitAfterS = 0.02;
+    double answerDeadlineS = 0.01;  // cosim.answer_deadline, the run's exchange step when 0 or absent
     bool holdLast = false;
     // The lockstep: the gate of the current step (as services/lockstep.cpp's OutputGate).
     int64_t lastPublished = -1;
@@ -373,7 +374,7 @@ struct stabnet_plant : HandleBase {
     cosim::RunResult counters;  // the drop and retransmission counts
     cosim::PlantState message;
     cosim::StabilizerOutput sample;
-    Clock::time_point lastSent, started;
+    Clock::time_point lastSent, firstSent, started;
     cosim::PlantRecord chunk;
     Clock::time_point chunkStarted;
     double peakAbsDw = 0.0;
@@ -466,6 +467,11 @@ struct stabnet_plant : HandleBase {
     bool poll(double* u) {
         while (outputs.take(sample)) offer(sample);
         if (answeredCount == stabilizerIds.size()) {
+            // As the plant service: how long the answers took from the
+            // state's first sending; later than the deadline is counted.
+            const double answerS = std::chrono::duration<double>(Clock::now() - firstSent).count();
+            if (answerS > answerDeadlineS) counters.deadline_misses(counters.deadline_misses() + 1);
+            counters.slowest_answer_s(std::max(counters.slowest_answer_s(), answerS));
             double sum = 0.0;
             for (double a : applied) sum += a;
             *u = sum;
@@ -746,6 +752,9 @@ int stabnet_plant_wait_run(stabnet_plant* plant, double timeout_s, stabnet_run_i
             h->holdLast = policy == "hold_last";
             if (!(h->retransmitAfterS >= 0.001)) fail(STABNET_E_INVALID_ARGUMENT, "cosim.retransmit_after must be >= 0.001 s");
             if (!(c.exchange_step_s() > 0.0)) fail(STABNET_E_INVALID_ARGUMENT, "the run's exchange step must be > 0 s");
+            h->answerDeadlineS = cosimNumber(h->scenario, "answer_deadline", 0.0);
+            if (!(h->answerDeadlineS >= 0.0)) fail(STABNET_E_INVALID_ARGUMENT, "cosim.answer_deadline must be >= 0 s");
+            if (h->answerDeadlineS == 0.0) h->answerDeadlineS = c.exchange_step_s();
         } catch (const ApiError& e) {
             // A run it cannot serve is an answer: IDLE with the reason, an aborted result.
             const std::string why = "run " + h->runId + ": " + e.message;
@@ -846,7 +855,7 @@ void publishState(stabnet_plant& h, const stabnet_plant_state* s) {
     h.stepOpen = true;  // before the write: the answer may come at once
     const auto now = Clock::now();
     if (s->step == 0) h.started = now;
-    h.lastSent = now;
+    h.lastSent = h.firstSent = now;
     h.peakAbsDw = std::max(h.peakAbsDw, std::abs(s->dw_pu));
     h.states.write(h.message);
     h.recordRow(*s, false);

@@ -74,15 +74,25 @@ YAML::Node walk(YAML::Node root, const std::string& path, const std::string& whe
     return n;
 }
 
+// A number inside a list or a free mapping (no MapReader key of its own):
+// a finite number, or an error at its line naming the field.
+double finiteNumberAt(const MapReader& r, const YAML::Node& n, const std::string& field, const std::string& what) {
+    double v = 0.0;
+    try {
+        if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
+        v = n.as<double>();
+    } catch (const YAML::Exception&) {
+        r.fail(n.Mark(), field, what + " must be numbers");
+    }
+    if (!std::isfinite(v)) r.fail(n.Mark(), field, what + " must be finite numbers, got " + n.as<std::string>());
+    return v;
+}
+
 analysis::Bounds readBounds(MapReader& b, const std::string& key, analysis::Bounds fallback) {
     const auto n = b.optionalChild(key);
     if (!n) return fallback;
     if (!n->IsSequence() || n->size() != 2) b.failAt(key, "must be [lower, upper]");
-    try {
-        return {(*n)[0].as<double>(), (*n)[1].as<double>()};
-    } catch (const YAML::Exception&) {
-        b.failAt(key, "must be [lower, upper], two numbers");
-    }
+    return {finiteNumberAt(b, (*n)[0], b.field(key), "[lower, upper]"), finiteNumberAt(b, (*n)[1], b.field(key), "[lower, upper]")};
 }
 
 // A cpss entry's tune section (the tuning phase's settings).
@@ -140,11 +150,7 @@ SweepPoint readSweepPoint(const YAML::Node& node, const std::string& field, cons
     op.label = p.text("label");
     if (auto set = p.optionalChild("set"))
         for (auto it = set->begin(); it != set->end(); ++it) {
-            try {
-                op.set[it->first.as<std::string>()] = it->second.as<double>();
-            } catch (const YAML::Exception&) {
-                p.fail(it->second.Mark(), field + ".set", "values must be numbers");
-            }
+            op.set[it->first.as<std::string>()] = finiteNumberAt(p, it->second, field + ".set", "values");
         }
     p.finish();
     return op;
@@ -470,7 +476,7 @@ Experiment loadExperiment(const std::string& path) {
                 for (const auto& p : pts)
                     for (const auto& v : values) {
                         SweepPoint q = p;
-                        const double value = v.as<double>();
+                        const double value = finiteNumberAt(s, v, "sweep.grid." + key, "values");
                         q.set[key] = value;
                         std::ostringstream l;
                         l << (q.label.empty() ? "" : q.label + ",") << key << "=" << value;

@@ -6,11 +6,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/param_error.h"
 #include "config/scenario.h"  // ScenarioError
@@ -39,7 +42,12 @@ public:
         fail(n ? n.Mark() : node_.Mark(), field(key), why);
     }
     std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-    bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+    // Every key asked about is a key this section knows: finish() suggests
+    // the nearest of them for a misspelt one.
+    bool has(const std::string& key) const {
+        asked_.insert(key);
+        return static_cast<bool>(node_[key]);
+    }
     YAML::Mark mark() const { return node_.Mark(); }
     const std::string& file() const { return file_; }
     const std::string& path() const { return path_; }
@@ -77,17 +85,56 @@ public:
         used_.insert(key);
         return node_[key];
     }
-    void ignore(const std::string& key) { used_.insert(key); }
+    void ignore(const std::string& key) {
+        asked_.insert(key);
+        used_.insert(key);
+    }
 
-    // Every key must have been read: a misspelt key is an error, not a default.
+    // Every key must have been read: a misspelt key is an error, not a
+    // default. The error names the nearest key of this section, if one is
+    // near (did you mean 'KA'?).
     void finish() const {
         for (auto it = node_.begin(); it != node_.end(); ++it) {
             const std::string key = it->first.as<std::string>();
-            if (!used_.count(key)) fail(it->first.Mark(), field(key), "unknown key");
+            if (used_.count(key)) continue;
+            const std::string near = nearestKey(key);
+            fail(it->first.Mark(), field(key), near.empty() ? "unknown key" : "unknown key (did you mean '" + near + "'?)");
         }
     }
 
 private:
+    // Edit distance (insertions, deletions, substitutions, and a swap of two
+    // neighbours: "TA" for "AT"), ignoring case.
+    static std::size_t editDistance(const std::string& a, const std::string& b) {
+        const auto low = [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); };
+        std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+        for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+        for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+        for (std::size_t i = 1; i <= a.size(); ++i)
+            for (std::size_t j = 1; j <= b.size(); ++j) {
+                const std::size_t cost = low(a[i - 1]) == low(b[j - 1]) ? 0 : 1;
+                d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+                if (i > 1 && j > 1 && low(a[i - 1]) == low(b[j - 2]) && low(a[i - 2]) == low(b[j - 1]))
+                    d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+            }
+        return d[a.size()][b.size()];
+    }
+    // The known key nearest to a misspelt one: at most a third of its
+    // letters off (at least one), else none. Ties go to the first in order.
+    std::string nearestKey(const std::string& key) const {
+        std::string best;
+        std::size_t bestDistance = std::max<std::size_t>(1, key.size() / 3) + 1;
+        for (const std::string& k : asked_) {
+            if (k == key) continue;
+            const std::size_t dist = editDistance(key, k);
+            if (dist < bestDistance) {
+                bestDistance = dist;
+                best = k;
+            }
+        }
+        return best;
+    }
+
     double toNumber(const std::string& key) {
         used_.insert(key);
         const YAML::Node n = node_[key];
@@ -112,6 +159,7 @@ private:
     std::string path_;
     std::string file_;
     std::set<std::string> used_;
+    mutable std::set<std::string> asked_;
 };
 
 

@@ -48,6 +48,9 @@ void readCosim(MapReader& r, Scenario& sc) {
     c.retransmitAfterS = r.number("retransmit_after", 0.02);
     if (!(c.retransmitAfterS >= 0.001 && c.retransmitAfterS < c.stabilizerTimeoutS))
         r.failAt("retransmit_after", "must lie in [0.001 s, timeout), got " + fmtValue(c.retransmitAfterS));
+    c.answerDeadlineS = r.number("answer_deadline", 0.0);
+    if (!(c.answerDeadlineS >= 0.0 && c.answerDeadlineS < c.stabilizerTimeoutS))
+        r.failAt("answer_deadline", "must lie in [0 s, timeout) (0: the exchange step), got " + fmtValue(c.answerDeadlineS));
     if (auto node = r.optionalChild("stabilizer")) {
         MapReader st(*node, r.field("stabilizer"), r.file());
         c.stabilizer = readStabilizerConfig(st, runLengthSteps(sc));
@@ -84,6 +87,7 @@ bool isDefault(const CosimSettings& c) {
     return c.exchangeStepS == d.exchangeStepS && c.computationDelaySteps == d.computationDelaySteps &&
            c.outputLimitPu == d.outputLimitPu && c.badValuePolicy == d.badValuePolicy &&
            c.stabilizerTimeoutS == d.stabilizerTimeoutS && c.retransmitAfterS == d.retransmitAfterS &&
+           c.answerDeadlineS == d.answerDeadlineS &&
            c.stabilizer.kind == "none" && !c.stabilizer.excitation && c.onStabilizerLost == d.onStabilizerLost &&
            !c.fallbackStabilizer;
 }
@@ -230,6 +234,7 @@ YAML::Node toYaml(const CosimSettings& c) {
     n["bad_value_policy"] = c.badValuePolicy == CosimSettings::BadValuePolicy::HoldLast ? "hold_last" : "hold_zero";
     n["timeout"] = c.stabilizerTimeoutS;
     n["retransmit_after"] = c.retransmitAfterS;
+    if (c.answerDeadlineS > 0.0) n["answer_deadline"] = c.answerDeadlineS;
     n["stabilizer"] = toYaml(c.stabilizer);
     using P = CosimSettings::LostStabilizerPolicy;
     n["on_stabilizer_lost"] = c.onStabilizerLost == P::Fallback ? "fallback" : c.onStabilizerLost == P::Abort ? "abort" : "wait";

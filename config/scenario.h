@@ -32,6 +32,12 @@ struct CosimSettings {
     enum class BadValuePolicy { HoldZero, HoldLast } badValuePolicy = BadValuePolicy::HoldZero;
     double stabilizerTimeoutS = 10.0;    // no answer for this long aborts the run
     double retransmitAfterS = 0.02;      // an answer missing this long: the plant sends its state again
+    // An answer later than this after its state was first sent is counted
+    // as a deadline miss (the lockstep still waits for it, up to `timeout`,
+    // so the trajectory does not change). 0: the exchange step, the time a
+    // real-time plant would give it.
+    double answerDeadlineS = 0.0;
+    double effectiveAnswerDeadlineS() const { return answerDeadlineS > 0.0 ? answerDeadlineS : exchangeStepS; }
     stabilizers::StabilizerConfig stabilizer;
     // A stabilizer's process found dead (its DDS liveliness lease ran out):
     //   wait      go on sending the state until it (or a restarted service

@@ -650,7 +650,8 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
         json c = {{"dropped_other_run", r.counters.droppedOtherRun}, {"dropped_stale", r.counters.droppedStale},
                   {"dropped_future", r.counters.droppedFuture},      {"dropped_duplicate", r.counters.droppedDuplicate},
                   {"dropped_unknown_sender", r.counters.droppedUnknownSender}, {"bad_values", r.counters.badValues},
-                  {"retransmitted_states", r.counters.retransmittedStates}};
+                  {"retransmitted_states", r.counters.retransmittedStates},
+                  {"deadline_misses", r.counters.deadlineMisses}, {"slowest_answer_s", r.counters.slowestAnswerS}};
         runsJ.push_back({{"run", r.name}, {"point", r.point}, {"scenario", r.scenario}, {"role", r.role}, {"stabilizer", r.stabilizer},
                          {"kind", r.kind}, {"seed", r.seed}, {"outcome", r.outcome}, {"reason", r.reason},
                          {"trace_csv", r.tracePath}, {"metrics", metricsJson(r.metrics)}, {"counters", c},

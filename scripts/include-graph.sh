@@ -10,7 +10,7 @@ dot=0
 if [ "${1:-}" = "--dot" ]; then dot=1; shift; fi
 root="${1:-$(cd "$(dirname "$0")/.." && pwd)}"
 cd "$root"
-folders=(common control plant analysis stabilizers config idl services orchestrator app bench tests)
+folders=(common control plant analysis stabilizers config idl services orchestrator app bench fuzz tests)
 
 edges=$(for f in "${folders[@]}"; do
   [ -d "$f" ] || continue

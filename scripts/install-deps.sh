@@ -8,7 +8,9 @@
 # octave-cli, which runs the Octave CPSS in its test, ctest capi_octave_cpss:
 # about 50 MB to download, 150 MB installed; nftables for nft, which drops
 # packets in the packet-loss test's own network namespace; fastdds-tools for
-# `fastdds discovery`, the Discovery Server of the discovery_server test).
+# `fastdds discovery`, the Discovery Server of the discovery_server test;
+# clang and libclang-rt-14-dev for the libFuzzer targets of fuzz/, which
+# `make test` builds and runs).
 # Idempotent: packages already present are not touched, and apt is not
 # called at all when everything is installed.
 #
@@ -27,6 +29,7 @@ PACKAGES=(
   gnuplot-nox iproute2 nftables fastdds-tools
   python3
   liboctave-dev octave
+  clang libclang-rt-14-dev
 )
 if [ "${1:-}" = "--bench" ]; then
   PACKAGES+=(python3-sklearn)

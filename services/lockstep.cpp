@@ -4,8 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace stabnet::services {
+
+void requireDistinctStabilizerIds(const std::vector<std::string>& ids) {
+    for (std::size_t i = 0; i < ids.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+            if (ids[i] == ids[j])
+                throw std::invalid_argument("stabilizer id '" + ids[i] + "' is listed twice (entries " + std::to_string(j + 1) +
+                                            " and " + std::to_string(i + 1) +
+                                            "): the plant waits for one answer per id, so the run could never step");
+}
 
 OutputGate::OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const config::CosimSettings& settings)
     : runId_(std::move(runId)),
@@ -14,7 +24,9 @@ OutputGate::OutputGate(std::string runId, std::vector<std::string> stabilizerIds
       answered_(ids_.size(), false),
       lastGood_(ids_.size(), 0.0),
       applied_(ids_.size(), 0.0),
-      handedOver_(ids_.size(), false) {}
+      handedOver_(ids_.size(), false) {
+    requireDistinctStabilizerIds(ids_);
+}
 
 bool OutputGate::handOver(std::string_view stabilizerId) {
     const auto it = std::find(ids_.begin(), ids_.end(), stabilizerId);

@@ -36,10 +36,16 @@ struct SampleCounters {
     std::uint32_t retransmittedStates = 0; // the plant published a state again: an answer was missing (not a drop)
     std::uint32_t ignoredAfterHandOver = 0; // answers of a stabilizer the plant's fallback had replaced (not a drop)
     std::uint32_t answersToResentStates = 0; // a second answer (or a late first) to a state the plant sent again (not a drop)
+    std::uint32_t deadlineMisses = 0;      // steps whose answers came later than cosim.answer_deadline (not a drop)
+    double slowestAnswerS = 0.0;           // the longest wait for a step's answers, from its state's first sending
     std::uint64_t total() const {
         return droppedOtherRun + droppedStale + droppedFuture + droppedDuplicate + droppedUnknownSender + badValues;
     }
 };
+
+// A run's stabilizer ids: none twice (else std::invalid_argument naming the
+// id and its two places).
+void requireDistinctStabilizerIds(const std::vector<std::string>& ids);
 
 // Collects the answers for one step from the stabilizers of a run.
 class OutputGate {
@@ -62,6 +68,12 @@ public:
     void countRetransmission() {
         ++counters_.retransmittedStates;
         resentSteps_.insert(step_);
+    }
+    // How long this step's answers took, from its state's first sending
+    // (the plant's wall clock); later than the deadline is a miss.
+    void noteAnswerTime(double seconds, double deadlineS) {
+        if (seconds > deadlineS) ++counters_.deadlineMisses;
+        counters_.slowestAnswerS = std::max(counters_.slowestAnswerS, seconds);
     }
     // A stabilizer found dead, replaced by the plant's fallback to the end
     // of the run: from now on substitute() answers for it at every step, and

@@ -50,6 +50,7 @@ public:
         : runId_(runId), plant_(plant), gate_(gate), states_(states), outputs_(outputs), record_(record),
           timeout_(clockDuration(plant.scenario().cosim.stabilizerTimeoutS)),
           retransmitAfter_(clockDuration(plant.scenario().cosim.retransmitAfterS)),
+          answerDeadlineS_(plant.scenario().cosim.effectiveAnswerDeadlineS()),
           policy_(plant.scenario().cosim.onStabilizerLost) {
         chunk_.run_id(runId_.c_str());
         chunk_.rows().reserve(kRecordRows);
@@ -256,7 +257,9 @@ private:
         while (!done_ && gate_.complete()) {
             // Karn's rule: a state sent again gives no answer time (which
             // copy was answered is not known).
-            if (resentThisStep_ == 0) sampleAnswerTime(Clock::now() - stepStarted_);
+            const Clock::duration answerTime = Clock::now() - stepStarted_;
+            if (resentThisStep_ == 0) sampleAnswerTime(answerTime);
+            gate_.noteAnswerTime(std::chrono::duration<double>(answerTime).count(), answerDeadlineS_);
             plant_.advance(gate_.combined());
             StepState s = plant_.state();
             if (stopRequested() && !s.finalStep) {
@@ -330,6 +333,7 @@ private:
     // Loopback answers take tens of microseconds; a lost sample is rare.
     // Checked every 5 ms (the service thread's wait).
     const Clock::duration retransmitAfter_;
+    const double answerDeadlineS_;  // cosim.answer_deadline (the exchange step by default)
     // Below this a retransmission would mostly repeat a state whose answer
     // is on its way (a descheduled process), not one that was lost.
     static constexpr Clock::duration kMinRetransmit = std::chrono::milliseconds(1);
@@ -389,6 +393,11 @@ void PlantService::prepare(const cosim::RunControl& command) {
     plant_.reset();
     stabilizerIds_.clear();
     for (const auto& s : command.stabilizer_ids()) stabilizerIds_.push_back(s.to_string());
+    try {
+        requireDistinctStabilizerIds(stabilizerIds_);
+    } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("run " + runId + ": PREPARE: " + e.what());
+    }
     config::Scenario sc = config::parseScenario(scenarioText(command), "run " + runId + " scenario");
     sc.cosim.exchangeStepS = command.exchange_step_s();
     sc.cosim.computationDelaySteps = command.computation_delay_steps();

@@ -275,6 +275,7 @@ void StabilizerService::answer(ActiveRun& run) {
         out.step(state.step());
         out.time_s(state.time_s());
         out.upss_pu(run.model->step(in));
+        if (answerDelay_.count() > 0 && state.step() % slowEvery_ == 0) std::this_thread::sleep_for(answerDelay_);
         outputs_.write(out);
     }
 }

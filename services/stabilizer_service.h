@@ -29,6 +29,15 @@ public:
                       std::shared_ptr<const stabilizers::ann::AnnModel> annModel = nullptr);
     ~StabilizerService() override;
 
+    // Fault injection, for tests and rehearsals of a deployment: the answer
+    // to every `every`-th new step (step % every == 0) is written `delay`
+    // late, as a stabilizer that is slow to compute would answer. Set before
+    // serve(). The plant counts such answers as deadline misses.
+    void slowAnswers(std::chrono::microseconds delay, unsigned every) {
+        answerDelay_ = delay;
+        slowEvery_ = every == 0 ? 1 : every;
+    }
+
 private:
     // The run being served: its model and the answer path's state, shared by
     // the service thread and the states reader's handler.
@@ -59,6 +68,8 @@ private:
     // The states reader's handler: takes the run's states and answers each,
     // on the thread that delivered it.
     void answer(ActiveRun& run);
+    std::chrono::microseconds answerDelay_{0};
+    unsigned slowEvery_ = 1;
 
     // After a training episode: the learnt model on model_parameters and its
     // log on training_log.

@@ -35,7 +35,7 @@ inline const std::string kTrainingLog = "stabnet/training_log";
 inline const std::string kServiceHeartbeat = "stabnet/service_heartbeat";
 }  // namespace topic
 
-inline const std::string kStabnetVersion = "0.1.0";
+inline const std::string kStabnetVersion = "0.2.0";  // 0.2.0: RunResult.deadline_misses, slowest_answer_s
 
 // Ids travel as bounded strings: refuse what would be truncated.
 inline void checkId(const std::string& id, const char* what) {
@@ -201,6 +201,8 @@ inline void setCounters(cosim::RunResult& r, const SampleCounters& c) {
     r.dropped_unknown_sender(c.droppedUnknownSender);
     r.bad_values(c.badValues);
     r.retransmitted_states(c.retransmittedStates);
+    r.deadline_misses(c.deadlineMisses);
+    r.slowest_answer_s(c.slowestAnswerS);
     r.flagged(c.badValues > 0);
 }
 
@@ -213,6 +215,8 @@ inline SampleCounters countersOf(const cosim::RunResult& r) {
     c.droppedUnknownSender = r.dropped_unknown_sender();
     c.badValues = r.bad_values();
     c.retransmittedStates = r.retransmitted_states();
+    c.deadlineMisses = r.deadline_misses();
+    c.slowestAnswerS = r.slowest_answer_s();
     return c;
 }
 

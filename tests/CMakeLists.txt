@@ -68,6 +68,11 @@ set_tests_properties(two_test_suites_at_once PROPERTIES TIMEOUT 330 RUN_SERIAL T
 add_test(NAME services_killed_mid_run
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/services_killed_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(services_killed_mid_run PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# A slow stabilizer (every 100th step answered 15 ms late): deadline misses
+# counted, the trace identical to the reference.
+add_test(NAME slow_stabilizer_counted
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/slow_stabilizer_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(slow_stabilizer_counted PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 # Packet loss by nftables (0, 1, 10, 30 %) on the loopback of the test's own
 # network namespace, UDP only: traces byte-identical. Needs root: 77 = skipped.
 add_test(NAME packet_loss_keeps_the_trace

@@ -70,7 +70,7 @@ extern "C" {
 #define STABNET_CLIENT_VERSION_MAJOR 0
 #define STABNET_CLIENT_VERSION_MINOR 1
 #define STABNET_CLIENT_VERSION_PATCH 0
-#define STABNET_CLIENT_VERSION "0.1.0"
+#define STABNET_CLIENT_VERSION "0.2.0"
 
 typedef enum stabnet_status {
     STABNET_OK = 0,

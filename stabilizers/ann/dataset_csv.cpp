@@ -31,6 +31,10 @@ int findColumn(const std::vector<std::string>& names, std::initializer_list<cons
 Dataset readDatasetCsv(const std::string& path) {
     std::ifstream in(path);
     if (!in) throw DatasetError(path + ": cannot open");
+    return parseDatasetCsv(in, path);
+}
+
+Dataset parseDatasetCsv(std::istream& in, const std::string& path) {
     std::string line;
     int lineNo = 0;
     auto fail = [&](const std::string& why) { throw DatasetError(path + ":" + std::to_string(lineNo) + ": " + why); };

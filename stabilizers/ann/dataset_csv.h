@@ -12,6 +12,7 @@
 // uniform steps (within 1e-6 of a step): the networks are discrete-time.
 #pragma once
 
+#include <istream>
 #include <string>
 
 #include "stabilizers/ann/narx_identifier.h"
@@ -24,6 +25,8 @@ public:
 };
 
 Dataset readDatasetCsv(const std::string& path);  // throws DatasetError naming path:line and the column
+// The same from a stream; `name` stands for the file in the errors.
+Dataset parseDatasetCsv(std::istream& in, const std::string& name);
 void writeDatasetCsv(const std::string& path, const Dataset& d);
 
 }  // namespace stabnet::stabilizers::ann

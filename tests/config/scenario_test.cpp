@@ -42,6 +42,36 @@ TEST(ScenarioFile, UnknownKeyIsAnError) {
     expectError(y, "exciter.Kaa", "unknown key", lineOf(y, "exciter:"));
 }
 
+TEST(ScenarioFile, AMisspeltKeyNamesTheNearestKeyOfItsSection) {
+    ScenarioText t;
+    // The optional keys are known too (TA, TB: the exciter's lead-lag).
+    t.exciter = "{model: STATIC, KA: 200, TR: 0.02, Efd_max: 7.0, Efd_min: -6.4, TAA: 0.1}";
+    std::string y = t.str();
+    expectError(y, "exciter.TAA", "unknown key (did you mean 'TA'?)", lineOf(y, "exciter:"));
+    // Case and a swap of two letters count as one edit each.
+    t = ScenarioText{};
+    t.exciter = "{model: STATIC, KA: 200, TR: 0.02, Efd_max: 7.0, Efd_min: -6.4, bt: 0.1}";
+    y = t.str();
+    expectError(y, "exciter.bt", "unknown key (did you mean 'TB'?)", lineOf(y, "exciter:"));
+    // Nothing near: no suggestion.
+    t = ScenarioText{};
+    t.exciter = "{model: STATIC, KA: 200, TR: 0.02, Efd_max: 7.0, Efd_min: -6.4, overexcitation: 3}";
+    y = t.str();
+    const std::string msg = errorOf(y);
+    EXPECT_NE(msg.find("exciter.overexcitation: unknown key"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("did you mean"), std::string::npos) << msg;
+}
+
+TEST(ScenarioFile, NanOrInfinityAsAParameterIsRefusedBeforeAnyPlantIsBuilt) {
+    for (const char* v : {".nan", ".NaN", ".inf", "-.inf"}) {
+        ScenarioText t;
+        t.machine = std::string("{model: GENCLS, H: ") + v + ", Xdp: 0.3}";
+        t.exciter = t.pss = "{model: none}";
+        const std::string y = t.str();
+        expectError(y, "machine.H", "must be a finite number", lineOf(y, "machine:"));
+    }
+}
+
 TEST(ScenarioFile, MissingFieldIsAnError) {
     ScenarioText t;
     t.exciter = "{model: STATIC, TR: 0.02, Efd_max: 7.0, Efd_min: -6.4}";
@@ -153,6 +183,20 @@ TEST(ScenarioFile, CosimRetransmitAfterIsReadAndMustBeShorterThanTheTimeout) {
     EXPECT_DOUBLE_EQ(parseScenario(t.str() + "cosim: {exchange_step: 0.01}\n", "ok.yaml").cosim.retransmitAfterS, 0.02);
     const std::string y = t.str() + "cosim: {timeout: 1, retransmit_after: 2}\n";
     expectError(y, "cosim.retransmit_after", "must lie in [0.001 s, timeout)", lineOf(y, "cosim:"));
+}
+
+TEST(ScenarioFile, CosimAnswerDeadlineIsReadDefaultsToTheExchangeStepAndRoundTrips) {
+    ScenarioText t;
+    t.pss = "{model: none}";
+    const Scenario plain = parseScenario(t.str() + "cosim: {exchange_step: 0.02}\n", "ok.yaml");
+    EXPECT_EQ(plain.cosim.answerDeadlineS, 0.0);
+    EXPECT_DOUBLE_EQ(plain.cosim.effectiveAnswerDeadlineS(), 0.02);
+    const Scenario set = parseScenario(t.str() + "cosim: {answer_deadline: 0.005}\n", "ok.yaml");
+    EXPECT_DOUBLE_EQ(set.cosim.effectiveAnswerDeadlineS(), 0.005);
+    // What travels to the plant service is the scenario written back: the deadline with it.
+    EXPECT_DOUBLE_EQ(parseScenarioTree(toYaml(set), "again.yaml").cosim.answerDeadlineS, 0.005);
+    const std::string y = t.str() + "cosim: {timeout: 1, answer_deadline: -0.01}\n";
+    expectError(y, "cosim.answer_deadline", "must lie in [0 s, timeout)", lineOf(y, "cosim:"));
 }
 
 TEST(ScenarioFile, ALostStabilizersPolicyIsReadAndAFallbackNeedsAStabilizerThatDamps) {

@@ -5,12 +5,14 @@
 // controller variants read the scenario's training keys.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
+#include "common/text_file.h"
 #include "config/experiment.h"
 #include "config/map_reader.h"
 #include "config/scenario.h"
@@ -778,6 +780,33 @@ std::string experimentError(const std::string& variants) {
 }
 
 }  // namespace
+
+// Sweep values, a YAML syntax error: every refusal names the file, line and field.
+TEST(ExperimentFile, BadSweepValuesAndASyntaxErrorNameTheFileLineAndField) {
+    const std::string base = experimentWith("    - {name: a}\n");
+    const std::string text = stabnet::readTextFile(base);
+    const auto errorWith = [&](const std::string& tail) {
+        const std::string path = base + ".bad.yaml";
+        std::ofstream(path) << text << tail;
+        try {
+            loadExperiment(path);
+        } catch (const ScenarioError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    const int sweepLine = static_cast<int>(std::count(text.begin(), text.end(), '\n')) + 3;  // the grid's list
+    for (const char* bad : {".nan", ".inf", "heavy"}) {
+        const std::string msg = errorWith(std::string("sweep:\n  grid:\n    operating_point.P: [0.8, ") + bad + "]\n");
+        EXPECT_NE(msg.find(".bad.yaml:" + std::to_string(sweepLine) + ":"), std::string::npos) << bad << ": " << msg;
+        EXPECT_NE(msg.find("sweep.grid.operating_point.P: values must be"), std::string::npos) << bad << ": " << msg;
+    }
+    std::string msg = errorWith("sweep:\n  points: [{label: x, set: {operating_point.P: .nan}}]\n");
+    EXPECT_NE(msg.find("sweep.points[1].set: values must be finite numbers"), std::string::npos) << msg;
+    msg = errorWith("sweep: {grid: {operating_point.P: [0.8, 0.9}\n");
+    EXPECT_NE(msg.find(".bad.yaml:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
+}
 
 TEST(ExperimentVariants, ReadTheScenarioTrainingKeys) {
     const Experiment x = loadExperiment(experimentWith(

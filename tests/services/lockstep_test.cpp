@@ -16,6 +16,33 @@ namespace {
 config::Scenario cosimScenario() { return config::loadScenario(STABNET_SOURCE_DIR "/scenarios/cosim_cpss_a.yaml"); }
 }  // namespace
 
+TEST(OutputGate, AStabilizerIdListedTwiceIsRefusedNamingItsPlaces) {
+    config::CosimSettings settings;
+    try {
+        OutputGate gate("run-1", {"pss-a", "pss-b", "pss-a"}, settings);
+        FAIL() << "no error";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("stabilizer id 'pss-a' is listed twice (entries 1 and 3)"), std::string::npos)
+            << e.what();
+    }
+    EXPECT_NO_THROW(OutputGate("run-1", {"pss-a", "pss-b"}, settings));
+}
+
+TEST(OutputGate, AStepAnsweredAfterTheDeadlineIsCountedAndTheSlowestWaitKept) {
+    config::CosimSettings settings;
+    EXPECT_EQ(settings.effectiveAnswerDeadlineS(), settings.exchangeStepS);  // 0: the exchange step
+    settings.answerDeadlineS = 0.004;
+    EXPECT_EQ(settings.effectiveAnswerDeadlineS(), 0.004);
+    OutputGate gate("run-1", {"pss-a"}, settings);
+    gate.noteAnswerTime(0.003, 0.004);
+    gate.noteAnswerTime(0.004, 0.004);  // on the deadline is in time
+    gate.noteAnswerTime(0.0125, 0.004);
+    gate.noteAnswerTime(0.006, 0.004);
+    EXPECT_EQ(gate.counters().deadlineMisses, 2u);
+    EXPECT_DOUBLE_EQ(gate.counters().slowestAnswerS, 0.0125);
+    EXPECT_EQ(gate.counters().total(), 0u);  // late is not dropped
+}
+
 TEST(OutputGate, DropsAndCountsEverySampleThatIsNotThisStepsAnswer) {
     config::CosimSettings settings;
     OutputGate gate("run-1", {"pss-a"}, settings);

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 #include "stabilizers/ann/dense_network.h"
 #include "stabilizers/ann/excitation.h"
@@ -276,4 +279,21 @@ TEST(ModelFile, BadModelsAreRejectedWithTheFieldAndTheReason) {
         }
     }
     EXPECT_THROW(loadIdentifier("/nonexistent/identifier.json"), ModelFileError);
+}
+
+TEST(ModelFile, ATruncatedOrEmptyFileIsRefusedNamingItAsNotValidJson) {
+    NarxIdentifier id({2, 10}, 0.01, MinMax{0.99, 1.01}, MinMax{-0.05, 0.05});
+    id.network().initialise(31);
+    const std::string text = toJson(id).dump(1);
+    const auto path = std::filesystem::temp_directory_path() / ("stabnet_truncated_" + std::to_string(::getpid()) + ".json");
+    for (const std::size_t keep : {std::size_t{0}, text.size() / 2, text.size() - 2}) {
+        std::ofstream(path) << text.substr(0, keep);
+        try {
+            loadIdentifier(path.string());
+            ADD_FAILURE() << "accepted the first " << keep << " of " << text.size() << " characters";
+        } catch (const ModelFileError& e) {
+            EXPECT_EQ(std::string(e.what()).rfind(path.string() + ": not valid JSON", 0), 0u) << e.what();
+        }
+    }
+    std::filesystem::remove(path);
 }
