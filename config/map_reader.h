@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -53,7 +54,7 @@ public:
     const std::string& path() const { return path_; }
 
     double number(const std::string& key) {
-        if (!has(key)) fail(node_.Mark(), field(key), "missing (required)");
+        if (!has(key)) failMissing(key);
         return toNumber(key);
     }
     double number(const std::string& key, double fallback) { return has(key) ? toNumber(key) : fallback; }
@@ -62,7 +63,7 @@ public:
         return toNumber(key);
     }
     std::string text(const std::string& key) {
-        if (!has(key)) fail(node_.Mark(), field(key), "missing (required)");
+        if (!has(key)) failMissing(key);
         return toText(key);
     }
     std::string text(const std::string& key, const std::string& fallback) { return has(key) ? toText(key) : fallback; }
@@ -76,7 +77,7 @@ public:
         }
     }
     YAML::Node child(const std::string& key) {
-        if (!has(key)) fail(node_.Mark(), field(key), "missing (required)");
+        if (!has(key)) failMissing(key);
         used_.insert(key);
         return node_[key];
     }
@@ -88,6 +89,29 @@ public:
     void ignore(const std::string& key) {
         asked_.insert(key);
         used_.insert(key);
+    }
+
+    // A required key that is not there; when a key of the section is near
+    // it, that one is probably it, misspelt ('Xdd' at line 7 for 'Xd').
+    [[noreturn]] void failMissing(const std::string& key) const {
+        // Only keys not read yet as themselves, the nearest of them.
+        std::string suspect;
+        YAML::Mark where;
+        std::size_t best = std::numeric_limits<std::size_t>::max();
+        for (auto it = node_.begin(); it != node_.end(); ++it) {
+            const std::string present = it->first.as<std::string>();
+            if (present == key || used_.count(present) || !near(present, key)) continue;
+            const std::size_t dist = editDistance(present, key);
+            if (dist < best) {
+                best = dist;
+                suspect = present;
+                where = it->first.Mark();
+            }
+        }
+        if (suspect.empty()) fail(node_.Mark(), field(key), "missing (required)");
+        fail(node_.Mark(), field(key),
+             "missing (required); is '" + suspect + "'" + (where.is_null() ? "" : " at line " + std::to_string(where.line + 1)) +
+                 " a misspelling of it?");
     }
 
     // Every key must have been read: a misspelt key is an error, not a
@@ -119,13 +143,27 @@ private:
             }
         return d[a.size()][b.size()];
     }
-    // The known key nearest to a misspelt one: at most a third of its
-    // letters off (at least one), else none. Ties go to the first in order.
+    // Whether `written` looks like a misspelling of `known`: the same but for
+    // case; or at most a third of the known key's letters off (at least
+    // one). Between two keys of one or two letters only case or a swap
+    // counts ("bt" for "TB"): one letter off would make every short key
+    // near every other ("P" and "Q").
+    static bool near(const std::string& written, const std::string& known) {
+        const std::size_t dist = editDistance(written, known);
+        if (dist == 0) return true;  // case only
+        if (written.size() < 3 && known.size() < 3)
+            return written.size() == 2 && known.size() == 2 && dist == 1 &&
+                   std::tolower(static_cast<unsigned char>(written[0])) == std::tolower(static_cast<unsigned char>(known[1])) &&
+                   std::tolower(static_cast<unsigned char>(written[1])) == std::tolower(static_cast<unsigned char>(known[0]));
+        return dist <= std::max<std::size_t>(1, known.size() / 3);
+    }
+    // The known key nearest to a misspelt one, if one is near. Ties go to
+    // the first in order.
     std::string nearestKey(const std::string& key) const {
         std::string best;
-        std::size_t bestDistance = std::max<std::size_t>(1, key.size() / 3) + 1;
+        std::size_t bestDistance = std::numeric_limits<std::size_t>::max();
         for (const std::string& k : asked_) {
-            if (k == key) continue;
+            if (k == key || !near(key, k)) continue;
             const std::size_t dist = editDistance(key, k);
             if (dist < bestDistance) {
                 bestDistance = dist;

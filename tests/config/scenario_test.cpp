@@ -62,6 +62,28 @@ TEST(ScenarioFile, AMisspeltKeyNamesTheNearestKeyOfItsSection) {
     EXPECT_EQ(msg.find("did you mean"), std::string::npos) << msg;
 }
 
+TEST(ScenarioFile, AMissingKeyNamesAKeyOfTheSectionThatLooksLikeItMisspelt) {
+    ScenarioText t;
+    t.exciter = "{model: STATIC, KA: 200, TR: 0.02, Efd_max: 7.0, Efd_mni: -6.4}";
+    const std::string y = t.str();
+    expectError(y, "exciter.Efd_min", "missing (required); is 'Efd_mni' at line " + std::to_string(lineOf(y, "exciter:")) +
+                                          " a misspelling of it?",
+                lineOf(y, "exciter:"));
+    // Nothing near: just missing. A short key is near only by case or a
+    // swap: a missing P is not taken for the Q beside it.
+    for (const char* op : {"{Q: 0.3, Et: 1.0}", "{Q: 0.3, Et: 1.0, power: 0.9}"}) {
+        ScenarioText u;
+        u.operatingPoint = op;
+        const std::string msg = errorOf(u.str());
+        EXPECT_NE(msg.find("operating_point.P: missing (required)"), std::string::npos) << msg;
+        EXPECT_EQ(msg.find("misspelling"), std::string::npos) << msg;
+    }
+    ScenarioText v;
+    v.operatingPoint = "{p: 0.9, Q: 0.3, Et: 1.0}";
+    const std::string msg = errorOf(v.str());
+    EXPECT_NE(msg.find("operating_point.P: missing (required); is 'p' at line"), std::string::npos) << msg;
+}
+
 TEST(ScenarioFile, NanOrInfinityAsAParameterIsRefusedBeforeAnyPlantIsBuilt) {
     for (const char* v : {".nan", ".NaN", ".inf", "-.inf"}) {
         ScenarioText t;
