@@ -76,8 +76,8 @@ int identify(const IdentifyOptions& o) {
 void writeOneStepPredictions(const std::string& path, const ann::Dataset& d, const ann::NarxIdentifier& id,
                              const ann::IdentifierTrainingSettings& s) {
     const std::size_t n = d.size();
-    const auto nTrain = static_cast<std::size_t>(std::floor(s.trainFraction * static_cast<double>(n)));
-    const auto nVal = static_cast<std::size_t>(std::floor(s.validationFraction * static_cast<double>(n)));
+    const ann::BlockDivision blocks = ann::divideBlocks(n, s);  // the division the training used
+    const std::size_t nTrain = blocks.train, nVal = blocks.validation;
     const std::vector<double> p = id.oneStepPrediction(d);
     if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
     std::ofstream f(path);

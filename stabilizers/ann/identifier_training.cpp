@@ -6,6 +6,11 @@
 
 namespace stabnet::stabilizers::ann {
 
+BlockDivision divideBlocks(std::size_t n, const IdentifierTrainingSettings& s) {
+    return {static_cast<std::size_t>(std::floor(s.trainFraction * static_cast<double>(n))),
+            static_cast<std::size_t>(std::floor(s.validationFraction * static_cast<double>(n)))};
+}
+
 NarxIdentifier trainIdentifier(const Dataset& data, const IdentifierTrainingSettings& s, IdentifierTrainingReport& report,
                                const std::function<void(int, const LmEpoch&)>& onEpoch) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -13,8 +18,8 @@ NarxIdentifier trainIdentifier(const Dataset& data, const IdentifierTrainingSett
         throw std::invalid_argument("identifier training: the train and validation fractions must be > 0, >= 0 and sum to <= 1");
     if (s.restarts < 1) throw std::invalid_argument("identifier training: restarts must be >= 1");
     const std::size_t n = data.size();
-    const std::size_t nTrain = static_cast<std::size_t>(std::floor(s.trainFraction * static_cast<double>(n)));
-    const std::size_t nVal = static_cast<std::size_t>(std::floor(s.validationFraction * static_cast<double>(n)));
+    const BlockDivision blocksOf = divideBlocks(n, s);
+    const std::size_t nTrain = blocksOf.train, nVal = blocksOf.validation;
     const std::size_t delays = static_cast<std::size_t>(s.structure.delays);
     if (nTrain < delays + 2) throw std::invalid_argument("identifier training: the record is too short");
 

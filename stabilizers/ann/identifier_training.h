@@ -4,6 +4,7 @@
 // restarts from other seeds keeping the best validation error.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -31,6 +32,13 @@ struct IdentifierTrainingReport {
     PredictionError freeRunTest;  // on the test block, from its first n+1 measured samples
     double wallS = 0.0;
 };
+
+// The division of a record of n samples: the training block is samples
+// [0, train), validation [train, train + validation), the test block the rest.
+struct BlockDivision {
+    std::size_t train = 0, validation = 0;
+};
+BlockDivision divideBlocks(std::size_t n, const IdentifierTrainingSettings& settings);
 
 NarxIdentifier trainIdentifier(const Dataset& data, const IdentifierTrainingSettings& settings,
                                IdentifierTrainingReport& report,
