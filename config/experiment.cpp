@@ -148,10 +148,12 @@ SweepPoint readSweepPoint(const YAML::Node& node, const std::string& field, cons
     MapReader p(node, field, path);
     SweepPoint op;
     op.label = p.text("label");
-    if (auto set = p.optionalChild("set"))
+    if (auto set = p.optionalChild("set")) {
+        const MapReader keys(*set, field + ".set", path);  // a mapping of names to values, or a clear error
         for (auto it = set->begin(); it != set->end(); ++it) {
             op.set[it->first.as<std::string>()] = finiteNumberAt(p, it->second, field + ".set", "values");
         }
+    }
     p.finish();
     return op;
 }
@@ -457,10 +459,12 @@ Experiment loadExperiment(const std::string& path) {
         MapReader s(*sw, "sweep", path);
         x.points.clear();
         if (auto pts = s.optionalChild("points")) {
+            if (!pts->IsSequence()) s.failAt("points", "must be a list of operating points (label, set)");
             for (std::size_t i = 0; i < pts->size(); ++i)
                 x.points.push_back(readSweepPoint((*pts)[i], "sweep.points[" + std::to_string(i + 1) + "]", path));
         }
         if (auto grid = s.optionalChild("grid")) {
+            const MapReader keys(*grid, "sweep.grid", path);  // a mapping of names to value lists, or a clear error
             // Cartesian product of the listed values.
             std::vector<SweepPoint> pts = {SweepPoint{"", {}}};
             for (auto it = grid->begin(); it != grid->end(); ++it) {

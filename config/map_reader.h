@@ -29,6 +29,11 @@ public:
     MapReader(const YAML::Node& node, std::string path, const std::string& file)
         : node_(node), path_(std::move(path)), file_(file) {
         if (!node_.IsMap()) fail(node_.Mark(), path_, "must be a mapping of keys to values");
+        // Keys are names: a list or mapping used as a key ("[a, b]: 1", "? {x: 1}")
+        // is refused here, so that every later reading of a key is a plain string.
+        for (auto it = node_.begin(); it != node_.end(); ++it)
+            if (!it->first.IsScalar())
+                fail(it->first.Mark(), path_, "a key must be a plain name, not a list or a mapping");
     }
 
     [[noreturn]] void fail(const YAML::Mark& m, const std::string& field, const std::string& why) const {

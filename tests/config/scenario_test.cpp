@@ -42,6 +42,22 @@ TEST(ScenarioFile, UnknownKeyIsAnError) {
     expectError(y, "exciter.Kaa", "unknown key", lineOf(y, "exciter:"));
 }
 
+// Found by the scenario fuzzer (CI, 2026-12-17): a list or a mapping used as
+// a key escaped as yaml-cpp's own bad-conversion exception, naming no field.
+TEST(ScenarioFile, AListOrAMappingAsAKeyIsRefusedAtItsLine) {
+    for (const char* key : {"[KA, KB]", "{KA: 1}"}) {
+        ScenarioText t;
+        t.exciter = std::string("{model: STATIC, KA: 200, TR: 0.02, Efd_max: 7.0, Efd_min: -6.4, ") + key + ": 3}";
+        const std::string y = t.str();
+        expectError(y, "exciter", "a key must be a plain name, not a list or a mapping", lineOf(y, "exciter:"));
+    }
+    // Block style, the explicit key form.
+    ScenarioText t;
+    t.exciter = "\n    model: STATIC\n    KA: 200\n    TR: 0.02\n    Efd_max: 7.0\n    Efd_min: -6.4\n    ? [a, b]\n    : 3";
+    const std::string y = t.str();
+    expectError(y, "exciter", "a key must be a plain name", lineOf(y, "? [a, b]"));
+}
+
 TEST(ScenarioFile, AMisspeltKeyNamesTheNearestKeyOfItsSection) {
     ScenarioText t;
     // The optional keys are known too (TA, TB: the exciter's lead-lag).

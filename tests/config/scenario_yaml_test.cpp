@@ -803,6 +803,17 @@ TEST(ExperimentFile, BadSweepValuesAndASyntaxErrorNameTheFileLineAndField) {
     }
     std::string msg = errorWith("sweep:\n  points: [{label: x, set: {operating_point.P: .nan}}]\n");
     EXPECT_NE(msg.find("sweep.points[1].set: values must be finite numbers"), std::string::npos) << msg;
+    // Not a mapping of names, not a list of points: refused by field, never yaml-cpp's bad conversion.
+    msg = errorWith("sweep:\n  points: [{label: x, set: [operating_point.P, 0.8]}]\n");
+    EXPECT_NE(msg.find("sweep.points[1].set: must be a mapping"), std::string::npos) << msg;
+    msg = errorWith("sweep:\n  points: [{label: x, set: {[operating_point.P]: 0.8}}]\n");
+    EXPECT_NE(msg.find("sweep.points[1].set: a key must be a plain name"), std::string::npos) << msg;
+    msg = errorWith("sweep:\n  grid: [operating_point.P, 0.8]\n");
+    EXPECT_NE(msg.find("sweep.grid: must be a mapping"), std::string::npos) << msg;
+    msg = errorWith("sweep:\n  grid: {{a: 1}: [0.8]}\n");
+    EXPECT_NE(msg.find("sweep.grid: a key must be a plain name"), std::string::npos) << msg;
+    msg = errorWith("sweep:\n  points: {label: x}\n");
+    EXPECT_NE(msg.find("sweep.points: must be a list of operating points"), std::string::npos) << msg;
     msg = errorWith("sweep: {grid: {operating_point.P: [0.8, 0.9}\n");
     EXPECT_NE(msg.find(".bad.yaml:"), std::string::npos) << msg;
     EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;

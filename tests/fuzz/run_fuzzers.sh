@@ -8,7 +8,8 @@
 #
 # FUZZ_BUILD/fuzz holds stabnet_fuzz_{scenario,model,dataset_csv}; STABNET is the
 # normal program, which writes the seed model files and record; SECONDS per
-# target (default 40). An input that fails is kept in out/fuzz/ (the
+# target (default 40); FUZZ_SEED (default 1) fixes libFuzzer's random seed,
+# so a run is repeatable up to how many inputs fit in the time. An input that fails is kept in out/fuzz/ (the
 # reproducer: FUZZ_BUILD/fuzz/stabnet_fuzz_TARGET out/fuzz/TARGET-crash-...).
 set -euo pipefail
 FUZZ_BUILD=$1
@@ -44,7 +45,24 @@ head -n 40 "$WORK/id.csv" > "$WORK/dataset_csv/stabnet.csv"
   > "$WORK/dataset_csv/semicolons.csv"
 tail -n +2 "$WORK/dataset_csv/stabnet.csv" | awk -F, 'BEGIN{print "t\tu\tw\tvt"}{print $1"\t"$2"\t"$3"\t1.0"}' > "$WORK/dataset_csv/tabs.csv"
 
+# Inputs that once broke a loader (tests/fuzz/regressions/): replayed first,
+# each must now pass, and then seeds of the run.
+REGRESSIONS="$SRC/tests/fuzz/regressions"
 status=0
+for target in scenario model dataset_csv; do
+  mapfile -t kept < <(find "$REGRESSIONS/$target" -type f ! -name '.*' 2>/dev/null | sort)
+  if [ ${#kept[@]} -gt 0 ]; then
+    if ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+       timeout 300 "$FUZZ_BUILD/fuzz/stabnet_fuzz_$target" -runs=1 "${kept[@]}" > "$WORK/$target.replay.log" 2>&1; then
+      echo "fuzz $target: ${#kept[@]} kept regression inputs replayed, all refused cleanly or loaded"
+    else
+      status=1
+      echo "fuzz $target: a kept regression input FAILS again (tests/fuzz/regressions/$target)"
+      grep -E "fuzz finding|ERROR: |SUMMARY: |runtime error|Running: " "$WORK/$target.replay.log" | head -n 20 || true
+    fi
+    cp "${kept[@]}" "$WORK/$target/"
+  fi
+done
 for target in scenario model dataset_csv; do
   case $target in
     scenario) max_len=16384 ;;
@@ -57,7 +75,7 @@ for target in scenario model dataset_csv; do
   # SECONDS_EACH (and libFuzzer's own bound on inputs is not needed).
   if ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
      timeout $((SECONDS_EACH + 120)) "$FUZZ_BUILD/fuzz/stabnet_fuzz_$target" "$WORK/$target" \
-       -max_total_time="$SECONDS_EACH" -max_len=$max_len -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+       -seed="${FUZZ_SEED:-1}" -max_total_time="$SECONDS_EACH" -max_len=$max_len -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
        -artifact_prefix="$KEEP/$target-" > "$log" 2>&1; then
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
     cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 || true)
