@@ -80,6 +80,10 @@ int runCommand(const RunOptions& o) {
         std::exception_ptr serviceError;
         std::mutex serviceErrorMutex;
         if (o.mode == RunMode::Embedded) {
+            if (!dds.securityDir.empty())
+                throw std::invalid_argument("--security " + dds.securityDir +
+                                            ": --mode embedded runs the plant and the stabilizer in this process, "
+                                            "with nothing on the network to protect; use --mode external");
             dds.localOnly = true;   // everything is in this process: nothing needs to leave the host
             dds.heartbeat = false;  // and dies with it (ConnectionSettings::heartbeat)
             // A private partition unless one was given: concurrent embedded

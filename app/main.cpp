@@ -234,6 +234,10 @@ int main(int argc, char** argv) {
         c->add_option("--qos", dds.qosFile, "QoS profiles XML (default: FASTRTPS_DEFAULT_PROFILES_FILE, else stabnet's)");
         c->add_flag("--local", dds.localOnly,
                     "This host only: shared memory and 127.0.0.1, no multicast (always on in --mode embedded)");
+        c->add_option("--security", dds.securityDir,
+                      "DDS Security: this service's identity directory (scripts/make-security.sh; docs/DEPLOY.md): "
+                      "authenticated, access-controlled and encrypted")
+            ->check(CLI::ExistingDirectory);
     };
     app::RunOptions runOptions;
     auto* run = cli.add_subcommand("run", "Run an experiment (default: the published study, scenarios/kharrazi2015.yaml), "

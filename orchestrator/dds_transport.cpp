@@ -27,6 +27,10 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
     const int workers = std::max(1, o.jobs);
     services::dds::ConnectionSettings base = o.dds;
     if (embedded) {
+        if (!base.securityDir.empty())
+            throw std::invalid_argument("--security " + base.securityDir +
+                                        ": --mode embedded runs every service in this process, with nothing on the "
+                                        "network to protect; use --mode external");
         base.localOnly = true;   // everything is in this process
         base.heartbeat = false;  // and dies with it (ConnectionSettings::heartbeat)
         base.partition = "stabnet-orch-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());

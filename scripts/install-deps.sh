@@ -10,7 +10,8 @@
 # packets in the packet-loss test's own network namespace; fastdds-tools for
 # `fastdds discovery`, the Discovery Server of the discovery_server test;
 # clang and libclang-rt-14-dev for the libFuzzer targets of fuzz/, which
-# `make test` builds and runs).
+# `make test` builds and runs; openssl for scripts/make-security.sh, the
+# certificates and signed documents of the secure mode, and its test).
 # Idempotent: packages already present are not touched, and apt is not
 # called at all when everything is installed.
 #
@@ -30,6 +31,7 @@ PACKAGES=(
   python3
   liboctave-dev octave
   clang libclang-rt-14-dev
+  openssl
 )
 if [ "${1:-}" = "--bench" ]; then
   PACKAGES+=(python3-sklearn)

@@ -7,6 +7,7 @@ target_link_libraries(stabnet_lockstep PUBLIC stabnet_config PRIVATE stabnet_war
 # The DDS services.
 add_library(stabnet_services
   dds/participant.cpp
+  dds/security.cpp
   service_base.cpp
   liveliness.cpp
   plant_service.cpp

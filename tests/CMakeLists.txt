@@ -45,7 +45,7 @@ add_test(NAME cli_import_dyr COMMAND stabnet_orchestrator_tests --gtest_filter=C
 set_tests_properties(cli_modal_json cli_bound cli_bad_scenario_fails cli_comtrade cli_import_dyr PROPERTIES FAIL_REGULAR_EXPRESSION "Running 0 tests|\\[  SKIPPED \\]")
 
 # Lockstep over Fast DDS on this host only (shared memory + 127.0.0.1).
-add_executable(stabnet_dds_tests services/dds_test.cpp)
+add_executable(stabnet_dds_tests services/dds_test.cpp services/security_files_test.cpp)
 target_include_directories(stabnet_dds_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_dds_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(stabnet_dds_tests PRIVATE stabnet_services yaml-cpp GTest::gtest_main stabnet_warnings)
@@ -79,6 +79,15 @@ add_test(NAME packet_loss_keeps_the_trace
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/packet_loss_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml
                  ${PROJECT_SOURCE_DIR}/services/dds/stabnet_qos.xml)
 set_tests_properties(packet_loss_keeps_the_trace PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# Secure mode (DDS Security, scripts/make-security.sh) over UDP on the
+# loopback of the test's own network namespace: trace byte-identical, the
+# run's name and partition captured in plain text without it and nowhere
+# with it; intruders (another CA, forged permissions, an observer posing as a
+# stabilizer, a rogue orchestrator) never accepted. Needs root and openssl:
+# 77 = skipped.
+add_test(NAME secure_mode_keeps_intruders_out
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/security_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(secure_mode_keeps_intruders_out PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # Discovery through a Fast DDS Discovery Server (fastdds discovery) in the
 # test's own network namespace, multi-host profile: trace identical; without
 # the server nothing is found. Needs root and fastdds-tools: 77 = skipped.

@@ -1,5 +1,7 @@
 #include "services/dds/participant.h"
 
+#include "services/dds/security.h"
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
@@ -95,6 +97,13 @@ void withoutSharedMemory(DomainParticipantQos& pq) {
                        }),
         t.user_transports.end());
 }
+// In the secure mode a writer or reader is refused when this identity's
+// permissions do not list its topic: say so beside Fast DDS's bare failure.
+std::string permissionsHint(const ConnectionSettings& s, const char* what) {
+    if (s.securityDir.empty()) return "";
+    return std::string(" (DDS Security: the permissions of ") + s.securityDir + " may not allow " + what +
+           " this topic in this partition)";
+}
 }  // namespace
 
 Participant::Participant(const ConnectionSettings& settings, const std::string& name) : settings_(settings) {
@@ -107,8 +116,16 @@ Participant::Participant(const ConnectionSettings& settings, const std::string& 
         throw DdsError("QoS profile '" + profile + "' not found in " + qosFileInUse(settings));
     pq.name(name);
     if (!sharedMemory().usable) withoutSharedMemory(pq);
+    if (!settings.securityDir.empty()) applySecurity(settings.securityDir, pq);
     participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domainId), pq);
-    if (!participant_) throw DdsError("create_participant failed on domain " + std::to_string(settings.domainId));
+    if (!participant_) {
+        if (!settings.securityDir.empty())  // Fast DDS logged why (a certificate or a document refused)
+            throw DdsError("create_participant failed on domain " + std::to_string(settings.domainId) +
+                           " with DDS Security from " + settings.securityDir +
+                           ": a certificate, key or signed document was refused (Fast DDS's log above says which), or "
+                           "this identity's permissions do not allow this domain");
+        throw DdsError("create_participant failed on domain " + std::to_string(settings.domainId));
+    }
     PublisherQos pubQos = PUBLISHER_QOS_DEFAULT;
     pubQos.partition().push_back(settings.partition.c_str());
     SubscriberQos subQos = SUBSCRIBER_QOS_DEFAULT;
@@ -138,7 +155,9 @@ DataWriter* Participant::createWriter(Topic* t, const std::string& profile) {
         q.data_sharing().off();
         w = publisher_->create_datawriter(t, q);
     }
-    if (!w) throw DdsError("create_datawriter_with_profile('" + profile + "') failed on " + t->get_name());
+    if (!w)
+        throw DdsError("create_datawriter_with_profile('" + profile + "') failed on " + t->get_name() +
+                       permissionsHint(settings_, "publishing"));
     return w;
 }
 
@@ -156,7 +175,9 @@ DataReader* Participant::createReader(Topic* t, const std::string& profile, Data
         q.data_sharing().off();
         r = subscriber_->create_datareader(t, q, listener, mask);
     }
-    if (!r) throw DdsError("create_datareader_with_profile('" + profile + "') failed on " + t->get_name());
+    if (!r)
+        throw DdsError("create_datareader_with_profile('" + profile + "') failed on " + t->get_name() +
+                       permissionsHint(settings_, "reading"));
     return r;
 }
 

@@ -39,6 +39,9 @@ struct ConnectionSettings {
     std::string partition = "stabnet";  // experiments in other partitions never see each other
     std::string qosFile;                // empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else stabnet's own
     bool localOnly = false;             // this host only: shared memory and 127.0.0.1 (profile stabnet_participant_local)
+    // DDS Security (services/dds/security.h): the directory of this
+    // service's identity; empty: none.
+    std::string securityDir;
     // A service writes its heartbeat (services/liveliness.h). Off for
     // services that share a process with their controller (the embedded
     // mode): they cannot die apart, and a dozen finite-lease writers

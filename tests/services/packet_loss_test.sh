@@ -29,16 +29,7 @@ name=$(basename "$SCENARIO" .yaml)
 
 # UDP only: the shipped profiles without the shared-memory transport (the
 # loss must hit every sample).
-python3 - "$QOS_SHIPPED" "$WORK/udp_only.xml" <<'EOF'
-import re, sys
-text = open(sys.argv[1]).read()
-# The local profile's list of transports it uses, not the descriptor.
-used = re.compile(r"(<userTransports>.*?)\s*<transport_id>stabnet_shm</transport_id>(.*?</userTransports>)", re.S)
-out, n = used.subn(r"\1\2", text)
-if n != 1:
-    sys.exit("the shipped QoS file's local profile does not list stabnet_shm in userTransports once")
-open(sys.argv[2], "w").write(out)
-EOF
+python3 "$(dirname "$0")/udp_only_qos.py" "$QOS_SHIPPED" "$WORK/udp_only.xml"
 
 timeout 60 "$STABNET" run "$SCENARIO" --mode direct --out "$WORK/direct" > /dev/null
 
