@@ -147,7 +147,7 @@ private:
     // the first sending, at least kMinRetransmit, doubled from the third
     // sending of the same state on, at most cosim.retransmit_after (also
     // the value until the first answer). On one host answers take tens of
-    // microseconds, so a lost sample costs about 1 ms instead of 20 ms.
+    // microseconds, so a lost sample costs 0.1-1 ms instead of 20 ms.
     void sampleAnswerTime(Clock::duration r) {
         if (!haveAnswerTime_) {
             srtt_ = r;
@@ -335,8 +335,11 @@ private:
     const Clock::duration retransmitAfter_;
     const double answerDeadlineS_;  // cosim.answer_deadline (the exchange step by default)
     // Below this a retransmission would mostly repeat a state whose answer
-    // is on its way (a descheduled process), not one that was lost.
-    static constexpr Clock::duration kMinRetransmit = std::chrono::milliseconds(1);
+    // is on its way (a descheduled process), not one that was lost; a
+    // repeat is harmless (counted, never applied twice). 0.1 ms against
+    // 1 ms: 10 % loss 1.6-2.5x the loss-free lockstep instead of 4.7-7.4x,
+    // 30 % 9-27x instead of 35-61x (docs/PERFORMANCE.md, alternated runs).
+    static constexpr Clock::duration kMinRetransmit = std::chrono::microseconds(100);
     Clock::duration srtt_{}, rttvar_{};
     bool haveAnswerTime_ = false;
     Clock::duration rto_ = retransmitAfter_;

@@ -7,7 +7,9 @@
 # trace must be byte-identical to the in-process reference; the plant's
 # lockstep wall time (its run summary's lockstep_wall_s) is printed beside
 # the loss-free one. Speed is not asserted here (docs/PERFORMANCE.md has the
-# measured figures); identity is. Needs root and nft: exit 77 (skipped)
+# measured figures); identity is. Then the same with 10 and 30 % of the
+# datagrams duplicated by nftables (`dup to`): byte-identical, no step
+# applied twice. Needs root and nft: exit 77 (skipped)
 # otherwise. The namespace goes with the test's processes.
 set -euo pipefail
 STABNET=$1
@@ -69,3 +71,38 @@ for loss in 0 1 10 30; do
   pids=()
 done
 set_loss 0
+
+# Duplication made by the kernel: nftables copies 10 and 30 % of the UDP
+# datagrams leaving through lo (`dup to`: the copy is delivered too). Every
+# copy carries an RTPS sequence number its reader has already seen, so the
+# trace must be byte-identical and no step applied twice; what reached
+# stabnet's own duplicate check (Fast DDS drops a sequence number it has
+# seen, so normally none) is printed from the run summary.
+set_dup() {  # percent
+  nft delete table ip stabnet_dup 2>/dev/null || true
+  [ "$1" -eq 0 ] && return 0
+  nft add table ip stabnet_dup
+  nft add chain ip stabnet_dup output '{ type filter hook output priority 0; policy accept; }'
+  nft add rule ip stabnet_dup output oifname lo meta l4proto udp numgen random mod 100 '<' "$1" counter dup to 127.0.0.1
+}
+counter_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["samples"][sys.argv[2]])' "$1" "$2"; }
+for dup in 10 30; do
+  set_dup $dup
+  partition="dup-$dup-$$"
+  timeout 120 "$STABNET" plant --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" --id dup-plant \
+    > "$WORK/plant-dup$dup.log" 2>&1 &
+  pids+=($!)
+  timeout 120 "$STABNET" stabilizer --kind cpss --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
+    --id dup-cpss > "$WORK/stabilizer-dup$dup.log" 2>&1 &
+  pids+=($!)
+  timeout 120 "$STABNET" run "$SCENARIO" --mode external --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
+    --out "$WORK/dup$dup" > "$WORK/run-dup$dup.log" 2>&1
+  cmp "$WORK/dup$dup/$name.csv" "$WORK/direct/$name.csv"
+  copies=$(nft list table ip stabnet_dup | sed -n 's/.*counter packets \([0-9]*\).*/\1/p')
+  [ "$copies" -gt 0 ] || { echo "duplication $dup %: nftables copied nothing"; exit 1; }
+  summary="$WORK/dup$dup/${name}_summary.json"
+  echo "duplication $dup %: trace byte-identical; $copies datagrams copied by the kernel; reached the plant's gate as a second answer: $(counter_of "$summary" dropped_duplicate), as an old step: $(counter_of "$summary" dropped_stale) (each dropped, counted); states sent again: $(counter_of "$summary" retransmitted_states); lockstep $(wall_of "$summary") s"
+  for p in "${pids[@]}"; do timeout 20 tail --pid="$p" -f /dev/null || true; done
+  pids=()
+done
+set_dup 0
