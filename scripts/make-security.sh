@@ -59,9 +59,9 @@ for id in "$@"; do
   [ "$name" != ca ] || { echo "make-security.sh: 'ca' is the CA's own directory, not a service name" >&2; exit 2; }
 done
 
+umask 077  # keys and identity directories for this user only
 mkdir -p "$OUT/ca"
 CA="$OUT/ca"
-umask 077
 if [ ! -f "$CA/ca.pem" ]; then
   openssl ecparam -name prime256v1 -genkey -noout -out "$CA/ca.key" 2> /dev/null
   openssl req -new -x509 -key "$CA/ca.key" -out "$CA/ca.pem" -days "$DAYS" -sha256 \
