@@ -136,23 +136,43 @@ TrainedIdentifier DdsTransport::trainIdentifier(const ann::Dataset& d, const ann
                                                 const std::string& jobName, const std::function<void(int)>&, int worker) {
     // On the neural service's host: the record and the settings travel in a
     // training job, the identifier comes back on model_parameters.
+    // A service lost while it trains (killed, crashed, cut off: its
+    // heartbeat lease ran out) gets the job re-queued on another idle ann
+    // service, up to kTrainingAttempts in all; the identifier's training
+    // record lists the services lost on the way. The training is the same
+    // computation wherever it runs, so the result does not depend on where.
+    constexpr int kTrainingAttempts = 3;
     services::RunController& c = controller(worker);
-    const std::string service = c.idleStabilizer("ann", std::chrono::seconds(10));  // claimed with shared claims
-    struct Release {
-        const std::shared_ptr<services::ServiceClaims>& claims;
-        std::string id;
-        ~Release() {
-            if (claims) claims->release({id});
+    std::vector<std::string> lost;
+    for (int attempt = 1;; ++attempt) {
+        const std::string service = c.idleStabilizer("ann", std::chrono::seconds(10));  // claimed with shared claims
+        struct Release {
+            const std::shared_ptr<services::ServiceClaims>& claims;
+            std::string id;
+            ~Release() {
+                if (claims) claims->release({id});
+            }
+        } release{c.claims(), service};
+        // A new job id per attempt: a late answer of the lost service is never taken for the new one's.
+        const std::string jobId = sessionId(jobName + (attempt > 1 ? "-a" + std::to_string(attempt) : ""), 64);
+        if (progress_) progress_("identifier", jobName + ": training on service " + service + " over DDS", -1.0);
+        try {
+            const json trained = training_.at(static_cast<std::size_t>(worker))
+                                     ->trainIdentifier(service, jobId, d, settings, std::chrono::seconds(1800));
+            TrainedIdentifier t;
+            t.identifier = ann::identifierFromJson(trained, "identifier from service " + service);
+            t.training = trained.at("training");
+            if (!lost.empty()) t.training["requeued_after_lost"] = lost;
+            return t;
+        } catch (const services::ServiceLost& e) {
+            lost.push_back(e.serviceId());
+            if (attempt >= kTrainingAttempts) throw;
+            if (progress_)
+                progress_("identifier", jobName + ": " + e.what() + "; re-queued (attempt " + std::to_string(attempt + 1) +
+                                            " of " + std::to_string(kTrainingAttempts) + ")",
+                          -1.0);
         }
-    } release{c.claims(), service};
-    const std::string jobId = sessionId(jobName, 64);
-    if (progress_) progress_("identifier", jobName + ": training on service " + service + " over DDS", -1.0);
-    const json trained = training_.at(static_cast<std::size_t>(worker))
-                             ->trainIdentifier(service, jobId, d, settings, std::chrono::seconds(1800));
-    TrainedIdentifier t;
-    t.identifier = ann::identifierFromJson(trained, "identifier from service " + service);
-    t.training = trained.at("training");
-    return t;
+    }
 }
 
 EpisodeOutcome DdsTransport::trainingEpisode(const ann::AnnModel& start, const config::Scenario& scenario,

@@ -15,7 +15,8 @@ TrainingClient::TrainingClient(const dds::ConnectionSettings& settings, const st
       modelReader_(participant_, topic::kModelParameters, "state_reader"),
       jobs_(participant_, topic::kTrainingJob, "state_writer"),
       logs_(participant_, topic::kTrainingLog, "state_reader"),
-      statuses_(participant_, topic::kServiceStatus, "state_reader") {}
+      statuses_(participant_, topic::kServiceStatus, "state_reader"),
+      liveliness_(participant_) {}
 
 void TrainingClient::publishModel(const std::string& modelId, const nlohmann::json& doc) {
     checkId(modelId, "model id");
@@ -96,6 +97,8 @@ nlohmann::json TrainingClient::trainIdentifier(const std::string& serviceId, con
         }
         if (const auto it = states_.find(serviceId); it != states_.end() && it->second == cosim::SERVICE_OFFLINE)
             throw std::runtime_error(job + ": the service went offline before it answered");
+        if (liveliness_.lost(serviceId))
+            throw ServiceLost(job + ": the service was lost before it answered (its heartbeat lease ran out)", serviceId);
         if (Clock::now() > deadline)
             throw std::runtime_error(job + ": no result on " + topic::kModelParameters + " within " +
                                      std::to_string(timeout.count()) + " s");

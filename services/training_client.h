@@ -16,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "services/dds/participant.h"
+#include "services/liveliness.h"
+#include "services/service_lost.h"
 #include "services/topics.h"
 #include "stabilizers/ann/identifier_training.h"
 #include "stabilizers/ann/neural_controller.h"
@@ -39,7 +41,9 @@ public:
     // content, with its "training" record). Throws std::invalid_argument for
     // data that cannot travel (columns of different lengths, over the IDL's
     // bound), std::runtime_error naming the service and its own reason when
-    // the job failed there, when the service went offline, or after timeout.
+    // the job failed there, when the service went offline, or after timeout;
+    // ServiceLost when the service's heartbeat lease ran out before it
+    // answered (killed, crashed, cut off): the job may go to another service.
     nlohmann::json trainIdentifier(const std::string& serviceId, const std::string& jobId,
                                    const stabilizers::ann::Dataset& data,
                                    const stabilizers::ann::IdentifierTrainingSettings& settings, std::chrono::seconds timeout);
@@ -69,6 +73,7 @@ private:
     dds::Writer<cosim::TrainingJob, cosim::TrainingJobPubSubType> jobs_;
     dds::Reader<cosim::TrainingLog, cosim::TrainingLogPubSubType> logs_;
     dds::Reader<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> statuses_;
+    ServiceLiveliness liveliness_;  // a killed service never says OFFLINE: its heartbeat lease says it
     std::set<std::string> published_;                // our own models: the reader sees them too
     std::map<std::string, std::string> models_;      // model id -> its document's text, as received
     std::map<std::string, TrainingLogAssembly> logChunks_;

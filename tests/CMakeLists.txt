@@ -79,6 +79,12 @@ add_test(NAME packet_loss_keeps_the_trace
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/packet_loss_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml
                  ${PROJECT_SOURCE_DIR}/services/dds/stabnet_qos.xml)
 set_tests_properties(packet_loss_keeps_the_trace PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# An ann service killed (SIGKILL) while it trains the identifier for the
+# orchestrator: the job is re-queued on the other ann service, the
+# experiment completes, the identifier equals the embedded run's.
+add_test(NAME training_requeued_when_its_service_dies
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/training_requeue_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(training_requeued_when_its_service_dies PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
 # Secure mode (DDS Security, scripts/make-security.sh) over UDP on the
 # loopback of the test's own network namespace: trace byte-identical, the
 # run's name and partition captured in plain text without it and nowhere
