@@ -15,6 +15,7 @@
 
 #include "app/formats_commands.h"
 #include "plant/trace_csv.h"
+#include "services/dds/security.h"
 #include "services/plant_service.h"
 #include "services/run_controller.h"
 #include "services/stabilizer_service.h"
@@ -80,10 +81,7 @@ int runCommand(const RunOptions& o) {
         std::exception_ptr serviceError;
         std::mutex serviceErrorMutex;
         if (o.mode == RunMode::Embedded) {
-            if (!dds.securityDir.empty())
-                throw std::invalid_argument("--security " + dds.securityDir +
-                                            ": --mode embedded runs the plant and the stabilizer in this process, "
-                                            "with nothing on the network to protect; use --mode external");
+            services::dds::refuseSecurityInProcess(dds.securityDir, "the plant and the stabilizer");
             dds.localOnly = true;   // everything is in this process: nothing needs to leave the host
             dds.heartbeat = false;  // and dies with it (ConnectionSettings::heartbeat)
             // A private partition unless one was given: concurrent embedded

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "common/ids.h"
+#include "services/dds/security.h"
 #include "services/plant_service.h"
 #include "services/stabilizer_service.h"
 #include "services/topics.h"
@@ -27,10 +28,7 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
     const int workers = std::max(1, o.jobs);
     services::dds::ConnectionSettings base = o.dds;
     if (embedded) {
-        if (!base.securityDir.empty())
-            throw std::invalid_argument("--security " + base.securityDir +
-                                        ": --mode embedded runs every service in this process, with nothing on the "
-                                        "network to protect; use --mode external");
+        services::dds::refuseSecurityInProcess(base.securityDir, "every service");
         base.localOnly = true;   // everything is in this process
         base.heartbeat = false;  // and dies with it (ConnectionSettings::heartbeat)
         base.partition = "stabnet-orch-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());
@@ -143,16 +141,21 @@ TrainedIdentifier DdsTransport::trainIdentifier(const ann::Dataset& d, const ann
     // computation wherever it runs, so the result does not depend on where.
     constexpr int kTrainingAttempts = 3;
     services::RunController& c = controller(worker);
+    // Claims taken here, released when this returns or throws. A lost
+    // service stays claimed until then: this controller's own liveliness
+    // watch may hear of the loss a moment after the training client did, and
+    // must not hand the same dead service to the next attempt.
+    struct Release {
+        const std::shared_ptr<services::ServiceClaims>& claims;
+        std::vector<std::string> ids;
+        ~Release() {
+            if (claims && !ids.empty()) claims->release(ids);
+        }
+    } release{c.claims(), {}};
     std::vector<std::string> lost;
     for (int attempt = 1;; ++attempt) {
         const std::string service = c.idleStabilizer("ann", std::chrono::seconds(10));  // claimed with shared claims
-        struct Release {
-            const std::shared_ptr<services::ServiceClaims>& claims;
-            std::string id;
-            ~Release() {
-                if (claims) claims->release({id});
-            }
-        } release{c.claims(), service};
+        release.ids.push_back(service);
         // A new job id per attempt: a late answer of the lost service is never taken for the new one's.
         const std::string jobId = sessionId(jobName + (attempt > 1 ? "-a" + std::to_string(attempt) : ""), 64);
         if (progress_) progress_("identifier", jobName + ": training on service " + service + " over DDS", -1.0);

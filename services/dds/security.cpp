@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <stdexcept>
 #include <utility>
 
 #include "services/dds/participant.h"  // DdsError
@@ -67,6 +68,12 @@ void applySecurity(const std::string& dir, eprosima::fastdds::dds::DomainPartici
         {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
     };
     for (const auto& [name, value] : set) props.emplace_back(name, value);
+}
+
+void refuseSecurityInProcess(const std::string& dir, const std::string& who) {
+    if (dir.empty()) return;
+    throw std::invalid_argument("--security " + dir + ": --mode embedded runs " + who +
+                                " in this process, with nothing on the network to protect; use --mode external");
 }
 
 }  // namespace stabnet::services::dds

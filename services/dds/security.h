@@ -25,4 +25,9 @@ const std::vector<std::string>& securityFileNames();
 // for) before any participant is made.
 void applySecurity(const std::string& dir, eprosima::fastdds::dds::DomainParticipantQos& qos);
 
+// For --mode embedded, whose services all run in `who`'s process with
+// nothing on the network to protect: throws std::invalid_argument naming
+// the option when a security directory was given anyway.
+void refuseSecurityInProcess(const std::string& dir, const std::string& who);
+
 }  // namespace stabnet::services::dds

@@ -43,22 +43,31 @@ set_loss() {  # percent
   nft add rule inet stabnet_loss input iifname lo numgen random mod 100 '<' "$1" counter drop
 }
 
+# The three processes of one run (a partition of its own), out to
+# $WORK/TAG; the trace must be byte-identical to the reference. Returns once
+# the --once services have ended too.
+lockstep_run() {  # tag
+  local partition="$1-$$"
+  timeout 120 "$STABNET" plant --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" --id "$1-plant" \
+    > "$WORK/plant-$1.log" 2>&1 &
+  pids+=($!)
+  timeout 120 "$STABNET" stabilizer --kind cpss --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
+    --id "$1-cpss" > "$WORK/stabilizer-$1.log" 2>&1 &
+  pids+=($!)
+  timeout 120 "$STABNET" run "$SCENARIO" --mode external --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
+    --out "$WORK/$1" > "$WORK/run-$1.log" 2>&1
+  cmp "$WORK/$1/$name.csv" "$WORK/direct/$name.csv"
+  for p in "${pids[@]}"; do timeout 20 tail --pid="$p" -f /dev/null || true; done
+  pids=()
+}
+
 wall_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["lockstep_wall_s"])' "$1"; }
 resent_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["samples"]["retransmitted_states"])' "$1"; }
 
 base=""
 for loss in 0 1 10 30; do
   set_loss $loss
-  partition="loss-$loss-$$"
-  timeout 120 "$STABNET" plant --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" --id loss-plant \
-    > "$WORK/plant-$loss.log" 2>&1 &
-  pids+=($!)
-  timeout 120 "$STABNET" stabilizer --kind cpss --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
-    --id loss-cpss > "$WORK/stabilizer-$loss.log" 2>&1 &
-  pids+=($!)
-  timeout 120 "$STABNET" run "$SCENARIO" --mode external --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
-    --out "$WORK/loss$loss" > "$WORK/run-$loss.log" 2>&1
-  cmp "$WORK/loss$loss/$name.csv" "$WORK/direct/$name.csv"
+  lockstep_run loss$loss
   dropped=0
   [ $loss -gt 0 ] && dropped=$(nft list table inet stabnet_loss | sed -n 's/.*counter packets \([0-9]*\).*/\1/p')
   wall=$(wall_of "$WORK/loss$loss/${name}_summary.json")
@@ -67,8 +76,6 @@ for loss in 0 1 10 30; do
   ratio=$(python3 -c 'import sys; print(f"{float(sys.argv[1]) / float(sys.argv[2]):.2f}")' "$wall" "$base")
   if [ $loss -gt 0 ] && [ "$dropped" -eq 0 ]; then echo "$loss %: nftables dropped nothing"; exit 1; fi
   echo "loss $loss %: trace byte-identical ($(wc -l < "$WORK/direct/$name.csv") rows); $dropped packets dropped, $resent states sent again; lockstep ${wall} s = ${ratio} x the loss-free run"
-  for p in "${pids[@]}"; do timeout 20 tail --pid="$p" -f /dev/null || true; done
-  pids=()
 done
 set_loss 0
 
@@ -88,21 +95,10 @@ set_dup() {  # percent
 counter_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["samples"][sys.argv[2]])' "$1" "$2"; }
 for dup in 10 30; do
   set_dup $dup
-  partition="dup-$dup-$$"
-  timeout 120 "$STABNET" plant --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" --id dup-plant \
-    > "$WORK/plant-dup$dup.log" 2>&1 &
-  pids+=($!)
-  timeout 120 "$STABNET" stabilizer --kind cpss --once --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
-    --id dup-cpss > "$WORK/stabilizer-dup$dup.log" 2>&1 &
-  pids+=($!)
-  timeout 120 "$STABNET" run "$SCENARIO" --mode external --local --qos "$WORK/udp_only.xml" --domain $DOMAIN --partition "$partition" \
-    --out "$WORK/dup$dup" > "$WORK/run-dup$dup.log" 2>&1
-  cmp "$WORK/dup$dup/$name.csv" "$WORK/direct/$name.csv"
+  lockstep_run dup$dup
   copies=$(nft list table ip stabnet_dup | sed -n 's/.*counter packets \([0-9]*\).*/\1/p')
   [ "$copies" -gt 0 ] || { echo "duplication $dup %: nftables copied nothing"; exit 1; }
   summary="$WORK/dup$dup/${name}_summary.json"
   echo "duplication $dup %: trace byte-identical; $copies datagrams copied by the kernel; reached the plant's gate as a second answer: $(counter_of "$summary" dropped_duplicate), as an old step: $(counter_of "$summary" dropped_stale) (each dropped, counted); states sent again: $(counter_of "$summary" retransmitted_states); lockstep $(wall_of "$summary") s"
-  for p in "${pids[@]}"; do timeout 20 tail --pid="$p" -f /dev/null || true; done
-  pids=()
 done
 set_dup 0

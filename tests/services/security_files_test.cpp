@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <stdexcept>
 #include <fstream>
 #include <string>
 
@@ -68,4 +69,16 @@ TEST(SecurityFiles, ACompleteDirectorySetsThePluginsWithFileUris) {
     EXPECT_EQ(value("dds.sec.auth.builtin.PKI-DH.private_key"), "file://" + (d / "key.pem").string());
     EXPECT_EQ(value("dds.sec.access.builtin.Access-Permissions.governance"), "file://" + (d / "governance.p7s").string());
     std::filesystem::remove_all(d);
+}
+
+TEST(SecurityFiles, TheEmbeddedModeRefusesASecurityDirectoryNamingTheOption) {
+    EXPECT_NO_THROW(stabnet::services::dds::refuseSecurityInProcess("", "every service"));
+    try {
+        stabnet::services::dds::refuseSecurityInProcess("/etc/stabnet/orch", "every service");
+        FAIL() << "a security directory was accepted for the embedded mode";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("--security /etc/stabnet/orch: --mode embedded runs every service"),
+                  std::string::npos)
+            << e.what();
+    }
 }

@@ -18,7 +18,9 @@
 #     publish) posing as a stabilizer; an orchestrator of another CA, after
 #     which a legitimate one still finds the same --once services unused;
 #  4. a security directory without its files is refused with the files named.
-# Needs root, unshare and openssl: exit 77 (skipped) otherwise.
+# Needs root, unshare and openssl: exit 77 (skipped) otherwise. To look into
+# a failure: KEEP_LOGS=DIR keeps every log, KEEP_CAPTURE=DIR the two
+# captures' summaries (with the first frames that held each marker).
 set -euo pipefail
 STABNET=$1
 SRC=$2
