@@ -66,6 +66,7 @@ bench: build
 	./$(BUILD)/stabnet_plant_bench
 	./$(BUILD)/stabnet_ann_bench
 	bench/identifier_vs_sklearn.py --stabnet ./$(BUILD)/stabnet
+	./$(BUILD)/stabnet_step_types_bench
 	./$(BUILD)/stabnet bench cosim
 
 clean:

@@ -379,14 +379,25 @@ int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, d
     row("lockstep with plant + CPSS, in-process (no DDS)", Direct);
     row("lockstep with plant + CPSS, embedded (DDS, threads)", LockEmbedded);
     row("lockstep with plant + CPSS, process to process (DDS)", LockProc);
-    // The co-simulation's throughput targets (docs/PERFORMANCE.md), on the medians.
-    const double proc = median(rates[LockProc]), embedded = median(rates[LockEmbedded]);
+    // The co-simulation's throughput targets (docs/PERFORMANCE.md), on the
+    // medians: the first ones (met since 2026-12-15 on a quiet machine) and
+    // issue 17's, the embedded one as a ratio to the in-process lockstep of
+    // the same run, so that a loaded machine does not decide it.
+    const double proc = median(rates[LockProc]), embedded = median(rates[LockEmbedded]),
+                 direct = median(rates[Direct]);
     auto verdict = [](bool met) { return met ? "met" : "NOT met"; };
     const bool ratioKnown = proc > 0.0 && udp > 0.0;
-    std::printf("\ntargets: process to process >= 15000 steps/s: %s; its round trip <= 4x UDP: %s (%.2fx); "
+    const double procVsUdp = ratioKnown ? us(proc) / us(udp) : 0.0;
+    const double embeddedVsDirect = direct > 0.0 ? embedded / direct : 0.0;
+    std::printf("\ntargets (first): process to process >= 15000 steps/s: %s; its round trip <= 4x UDP: %s (%.2fx); "
                 "embedded >= 50000 steps/s: %s\n",
-                verdict(proc >= 15000.0), verdict(ratioKnown && us(proc) <= 4.0 * us(udp)),
-                ratioKnown ? us(proc) / us(udp) : 0.0, verdict(embedded >= 50000.0));
+                verdict(proc >= 15000.0), verdict(ratioKnown && procVsUdp <= 4.0), procVsUdp,
+                verdict(embedded >= 50000.0));
+    std::printf("targets (issue 17): embedded >= 0.6 of the in-process lockstep: %s (%.2f); embedded >= 100000 "
+                "steps/s: %s (%.0f); process to process >= 25000 steps/s: %s (%.0f); its round trip <= 1.5x UDP: "
+                "%s (%.2fx)\n",
+                verdict(embeddedVsDirect >= 0.6), embeddedVsDirect, verdict(embedded >= 100000.0), embedded,
+                verdict(proc >= 25000.0), proc, verdict(ratioKnown && procVsUdp <= 1.5), procVsUdp);
     return failed ? 1 : 0;
 }
 

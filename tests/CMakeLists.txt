@@ -124,7 +124,7 @@ set_tests_properties(no_shared_memory_falls_back_to_udp PROPERTIES TIMEOUT 200 R
 # this checks that it works, not how fast; speed is docs/PERFORMANCE.md's).
 add_test(NAME cli_bench_cosim COMMAND stabnet bench cosim --scenario ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml
          --t-end 2 --round-trips 200 --repetitions 2)
-set_tests_properties(cli_bench_cosim PROPERTIES PASS_REGULAR_EXPRESSION "process to process \\(DDS\\) +[0-9]+.*targets: "
+set_tests_properties(cli_bench_cosim PROPERTIES PASS_REGULAR_EXPRESSION "process to process \\(DDS\\) +[0-9]+.*targets \\(issue 17\\): embedded >= 0.6 of the in-process lockstep: [^(]*\\([0-9.]+\\)"
                      FAIL_REGULAR_EXPRESSION "measurement failed" TIMEOUT 180 RUN_SERIAL TRUE)
 # Disturbance (a) with the PSS2B embedded (simulate) and sampled in lockstep (run).
 # Disturbance (a) with the salient-pole GENSAL (PSS/E quadratic saturation).
