@@ -32,7 +32,8 @@ extern "C" void onSignal(int) { services::stopRequested() = true; }
 json countersJson(const services::SampleCounters& c) {
     return {{"dropped_other_run", c.droppedOtherRun}, {"dropped_stale", c.droppedStale},
             {"dropped_future", c.droppedFuture},      {"dropped_duplicate", c.droppedDuplicate},
-            {"dropped_unknown_sender", c.droppedUnknownSender}, {"bad_values", c.badValues},
+            {"dropped_unknown_sender", c.droppedUnknownSender},
+            {"dropped_inconsistent", c.droppedInconsistent}, {"bad_values", c.badValues},
             {"retransmitted_states", c.retransmittedStates},
             {"deadline_misses", c.deadlineMisses}, {"slowest_answer_s", c.slowestAnswerS}};
 }

@@ -69,7 +69,15 @@ const char* const kServiceStatus = "stabnet/service_status";
 const char* const kRunResult = "stabnet/run_result";
 // The protocol version services announce (services/topics.h kStabnetVersion):
 // stabnet's controller refuses services of another version.
-const char* const kProtocolVersion = "0.2.0";
+const char* const kProtocolVersion = "0.3.0";
+
+// The protocol's time: a state's time_s is its step's, t = k h, and an answer
+// echoes it; within 1 us (as services/lockstep.h's OutputGate). A sample
+// that breaks it may have another layout under the same type name.
+constexpr double kTimeToleranceS = 1e-6;
+bool timeIsStepTime(int64_t step, double timeS, double exchangeStepS) {
+    return std::abs(timeS - static_cast<double>(step) * exchangeStepS) <= kTimeToleranceS;
+}
 
 // A failure with its status; the message names the call and the reason.
 struct ApiError {
@@ -364,6 +372,7 @@ struct stabnet_plant : HandleBase {
     std::vector<std::string> stabilizerIds;
     double outputLimit = 1.0, retransmitAfterS = 0.02;
     double answerDeadlineS = 0.01;  // cosim.answer_deadline, the run's exchange step when 0 or absent
+    double exchangeStepS = 0.01;    // the run's h (RunControl)
     bool holdLast = false;
     // The lockstep: the gate of the current step (as services/lockstep.cpp's OutputGate).
     int64_t lastPublished = -1;
@@ -443,6 +452,10 @@ struct stabnet_plant : HandleBase {
         }
         if (step > lastPublished) {
             counters.dropped_future(counters.dropped_future() + 1);
+            return;
+        }
+        if (!(std::abs(o.time_s() - message.time_s()) <= kTimeToleranceS)) {
+            counters.dropped_inconsistent(counters.dropped_inconsistent() + 1);
             return;
         }
         const auto i = static_cast<std::size_t>(it - stabilizerIds.begin());
@@ -547,6 +560,8 @@ struct stabnet_stabilizer : HandleBase {
     bool pending = false;   // a state returned, not answered yet
     bool haveAnswer = false;
     bool busyAnnounced = false;
+    double exchangeStepS = 0.01;       // the run's h (RunControl)
+    unsigned inconsistentStates = 0;   // states whose time was not k h: not returned
     cosim::StabilizerOutput out;
     cosim::PlantState state;
 
@@ -556,6 +571,7 @@ struct stabnet_stabilizer : HandleBase {
         scenario.clear();
         expected = 0;
         pending = haveAnswer = busyAnnounced = false;
+        inconsistentStates = 0;
     }
 };
 
@@ -752,6 +768,7 @@ int stabnet_plant_wait_run(stabnet_plant* plant, double timeout_s, stabnet_run_i
             h->holdLast = policy == "hold_last";
             if (!(h->retransmitAfterS >= 0.001)) fail(STABNET_E_INVALID_ARGUMENT, "cosim.retransmit_after must be >= 0.001 s");
             if (!(c.exchange_step_s() > 0.0)) fail(STABNET_E_INVALID_ARGUMENT, "the run's exchange step must be > 0 s");
+            h->exchangeStepS = c.exchange_step_s();
             h->answerDeadlineS = cosimNumber(h->scenario, "answer_deadline", 0.0);
             if (!(h->answerDeadlineS >= 0.0)) fail(STABNET_E_INVALID_ARGUMENT, "cosim.answer_deadline must be >= 0 s");
             if (h->answerDeadlineS == 0.0) h->answerDeadlineS = c.exchange_step_s();
@@ -847,6 +864,11 @@ void publishState(stabnet_plant& h, const stabnet_plant_state* s) {
     if (s->step != h.lastPublished + 1)
         fail(STABNET_E_INVALID_ARGUMENT, "state for step " + std::to_string(s->step) + ", expected step " + std::to_string(h.lastPublished + 1));
     if (s->final_step) fail(STABNET_E_INVALID_ARGUMENT, "final_step is set: the final state goes through stabnet_plant_finish");
+    if (!timeIsStepTime(s->step, s->time_s, h.exchangeStepS))
+        fail(STABNET_E_INVALID_ARGUMENT, "state for step " + std::to_string(s->step) + " has time_s = " +
+                                             std::to_string(s->time_s) + " s, not step x exchange step = " +
+                                             std::to_string(static_cast<double>(s->step) * h.exchangeStepS) +
+                                             " s (the protocol's time, docs/PROTOCOL.md)");
     setFields(h.message, *s);
     std::fill(h.answered.begin(), h.answered.end(), false);
     std::fill(h.applied.begin(), h.applied.end(), 0.0);
@@ -978,6 +1000,7 @@ int stabnet_stabilizer_wait_run(stabnet_stabilizer* stabilizer, double timeout_s
                                              std::to_string(timeout_s) + " s");
         h->resetRun();
         h->runId = c.run_id().to_string();
+        h->exchangeStepS = c.exchange_step_s();
         h->scenario.assign(c.scenario_yaml().begin(), c.scenario_yaml().end());
         fillInfo(c, info);
         h->phase = stabnet_stabilizer::Phase::Prepared;
@@ -1047,6 +1070,11 @@ int nextState(stabnet_stabilizer& h, double timeout_s, stabnet_plant_state* s) {
         while (h.states.take(h.state)) {
             if (h.runId != h.state.run_id().c_str()) continue;  // another run
             const auto k = static_cast<int64_t>(h.state.step());
+            // Not the final state: it may carry the time the plant stopped inside a step.
+            if (!h.state.final_step() && !timeIsStepTime(k, h.state.time_s(), h.exchangeStepS)) {
+                ++h.inconsistentStates;  // never returned; the timeout's message says so
+                continue;
+            }
             if (h.expected > 0 && k + 1 == h.expected && !h.state.final_step()) {
                 // The plant sent step k again: it lost the answer. The same one again.
                 if (h.haveAnswer) h.outputs.write(h.out);
@@ -1072,7 +1100,12 @@ int nextState(stabnet_stabilizer& h, double timeout_s, stabnet_plant_state* s) {
         const auto now = Clock::now();
         if (now >= deadline)
             return note(STABNET_TIMEOUT, "stabnet_stabilizer_next_state: no state of run " + h.runId + " within " +
-                                             std::to_string(timeout_s) + " s (next step " + std::to_string(h.expected) + ")");
+                                             std::to_string(timeout_s) + " s (next step " + std::to_string(h.expected) + ")" +
+                                             (h.inconsistentStates > 0
+                                                  ? "; " + std::to_string(h.inconsistentStates) +
+                                                        " states of the run were not returned: their time_s was not "
+                                                        "step x exchange step (a PlantState of another layout?)"
+                                                  : std::string()));
         h.states.wait(std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(20)));
     }
 }

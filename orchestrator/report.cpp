@@ -649,7 +649,8 @@ void writeReport(const ReportData& d, bool figures, std::string& metricsPath, st
     for (const auto& r : d.runs) {
         json c = {{"dropped_other_run", r.counters.droppedOtherRun}, {"dropped_stale", r.counters.droppedStale},
                   {"dropped_future", r.counters.droppedFuture},      {"dropped_duplicate", r.counters.droppedDuplicate},
-                  {"dropped_unknown_sender", r.counters.droppedUnknownSender}, {"bad_values", r.counters.badValues},
+                  {"dropped_unknown_sender", r.counters.droppedUnknownSender},
+                  {"dropped_inconsistent", r.counters.droppedInconsistent}, {"bad_values", r.counters.badValues},
                   {"retransmitted_states", r.counters.retransmittedStates},
                   {"deadline_misses", r.counters.deadlineMisses}, {"slowest_answer_s", r.counters.slowestAnswerS}};
         runsJ.push_back({{"run", r.name}, {"point", r.point}, {"scenario", r.scenario}, {"role", r.role}, {"stabilizer", r.stabilizer},

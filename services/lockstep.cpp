@@ -8,6 +8,10 @@
 
 namespace stabnet::services {
 
+bool stateTimeConsistent(std::uint64_t step, double timeS, double exchangeStepS) {
+    return std::abs(timeS - static_cast<double>(step) * exchangeStepS) <= OutputGate::kTimeToleranceS;
+}
+
 void requireDistinctStabilizerIds(const std::vector<std::string>& ids) {
     for (std::size_t i = 0; i < ids.size(); ++i)
         for (std::size_t j = 0; j < i; ++j)
@@ -48,8 +52,9 @@ void OutputGate::substitute(double upssPu) {
         }
 }
 
-void OutputGate::beginStep(std::uint64_t k) {
+void OutputGate::beginStep(std::uint64_t k, double stateTimeS) {
     step_ = k;
+    stepTimeS_ = stateTimeS;
     std::fill(answered_.begin(), answered_.end(), false);
     answeredCount_ = 0;
     std::fill(applied_.begin(), applied_.end(), 0.0);
@@ -62,7 +67,7 @@ double OutputGate::combined() const {
 }
 
 OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view stabilizerId, std::uint64_t step,
-                                      double upssPu) {
+                                      double timeS, double upssPu) {
     if (runId != runId_) {
         ++counters_.droppedOtherRun;
         return Verdict::OtherRun;
@@ -79,6 +84,12 @@ OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view s
     if (step > step_) {
         ++counters_.droppedFuture;
         return Verdict::Future;
+    }
+    // Before the duplicate check: an inconsistent sample is not an answer,
+    // so it neither takes the place of the real one nor is taken for it.
+    if (!(std::abs(timeS - stepTimeS_) <= kTimeToleranceS)) {
+        ++counters_.droppedInconsistent;
+        return Verdict::Inconsistent;
     }
     const auto index = static_cast<std::size_t>(it - ids_.begin());
     if (handedOver_[index]) {
@@ -152,9 +163,9 @@ DirectRunResult runDirect(const config::Scenario& scenario, stabilizers::Stabili
         const StepState s = plant.state();
         if (sink) sink(s);
         if (s.finalStep) break;
-        gate.beginStep(s.step);
+        gate.beginStep(s.step, s.outputs.tS);
         const stabilizers::StabilizerInput in{s.step, s.outputs.tS, s.outputs.dwPu, s.outputs.pePu, s.outputs.vtPu};
-        gate.offer("direct", "direct", s.step, stabilizer->step(in));
+        gate.offer("direct", "direct", s.step, s.outputs.tS, stabilizer->step(in));
         plant.advance(gate.combined());
     }
     return {plant.summary(), gate.counters(), stabilizer->eventLog()};

@@ -32,6 +32,11 @@ struct SampleCounters {
     std::uint32_t droppedFuture = 0;       // a step not yet published
     std::uint32_t droppedDuplicate = 0;    // a second answer for this step from the same stabilizer
     std::uint32_t droppedUnknownSender = 0;
+    // An answer whose time_s is not its step's (protocol: t = k h, echoed
+    // from the state): what a StabilizerOutput of another layout looks like
+    // when its type has the same name (Fast DDS 2.9 matches topics by type
+    // name alone; docs/BAD_INPUT.md).
+    std::uint32_t droppedInconsistent = 0;
     std::uint32_t badValues = 0;           // NaN/Inf or |u| > output_limit: replaced by the policy
     std::uint32_t retransmittedStates = 0; // the plant published a state again: an answer was missing (not a drop)
     std::uint32_t ignoredAfterHandOver = 0; // answers of a stabilizer the plant's fallback had replaced (not a drop)
@@ -39,9 +44,17 @@ struct SampleCounters {
     std::uint32_t deadlineMisses = 0;      // steps whose answers came later than cosim.answer_deadline (not a drop)
     double slowestAnswerS = 0.0;           // the longest wait for a step's answers, from its state's first sending
     std::uint64_t total() const {
-        return droppedOtherRun + droppedStale + droppedFuture + droppedDuplicate + droppedUnknownSender + badValues;
+        return droppedOtherRun + droppedStale + droppedFuture + droppedDuplicate + droppedUnknownSender +
+               droppedInconsistent + badValues;
     }
 };
+
+// A state's time is its step's, t = k h (docs/PROTOCOL.md), within
+// OutputGate::kTimeToleranceS; the final state excepted (it may carry the
+// time the plant stopped inside a step, at a pole slip). A PlantState of
+// another layout under the same type name breaks it (Fast DDS 2.9 matches
+// topics by type name alone).
+bool stateTimeConsistent(std::uint64_t step, double timeS, double exchangeStepS);
 
 // A run's stabilizer ids: none twice (else std::invalid_argument naming the
 // id and its two places).
@@ -50,13 +63,20 @@ void requireDistinctStabilizerIds(const std::vector<std::string>& ids);
 // Collects the answers for one step from the stabilizers of a run.
 class OutputGate {
 public:
-    enum class Verdict { Accepted, AcceptedReplaced, OtherRun, Stale, Future, Duplicate, UnknownSender, HandedOver };
+    enum class Verdict {
+        Accepted, AcceptedReplaced, OtherRun, Stale, Future, Duplicate, UnknownSender, HandedOver, Inconsistent
+    };
+    // How far an answer's time_s may be from its state's: far below any
+    // exchange step, far above the rounding of k h computed another way.
+    static constexpr double kTimeToleranceS = 1e-6;
 
     OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const config::CosimSettings& settings);
-    void beginStep(std::uint64_t k);
+    // Step k, whose state carries the time stateTimeS.
+    void beginStep(std::uint64_t k, double stateTimeS);
     // Views, not strings: the plant offers straight from the received sample
     // at every step, without allocating.
-    Verdict offer(std::string_view runId, std::string_view stabilizerId, std::uint64_t step, double upssPu);
+    Verdict offer(std::string_view runId, std::string_view stabilizerId, std::uint64_t step, double timeS,
+                  double upssPu);
     bool complete() const { return answeredCount_ == ids_.size(); }
     // Sum of this step's accepted outputs (after the bad-value policy), in
     // the order of the run's stabilizer ids, whatever order they arrived in:
@@ -95,6 +115,7 @@ private:
     std::vector<std::string> ids_;
     config::CosimSettings settings_;
     std::uint64_t step_ = 0;
+    double stepTimeS_ = 0.0;
     std::vector<bool> answered_;  // per stabilizer, this step
     std::size_t answeredCount_ = 0;
     std::vector<double> lastGood_;

@@ -245,11 +245,25 @@ private:
         while (outputs_.take(sample)) taken.push_back(sample);
         std::unique_lock<std::mutex> lock(m_);
         for (const auto& o : taken)
-            gate_.offer(o.run_id().c_str(), o.stabilizer_id().c_str(), o.step(), o.upss_pu());
+            if (gate_.offer(o.run_id().c_str(), o.stabilizer_id().c_str(), o.step(), o.time_s(), o.upss_pu()) ==
+                OutputGate::Verdict::Inconsistent)
+                noteInconsistentLocked(o);
         if (!driving_) {
             driving_ = true;
             driveLocked(lock);
         }
+    }
+
+    // Once per sender and run, in the run's events: the first answer whose
+    // time was not its state's. The rest are counted (dropped_inconsistent).
+    void noteInconsistentLocked(const cosim::StabilizerOutput& o) {
+        const std::string id = o.stabilizer_id().to_string();
+        if (std::find(inconsistentSenders_.begin(), inconsistentSenders_.end(), id) != inconsistentSenders_.end()) return;
+        inconsistentSenders_.push_back(id);
+        events_.push_back("stabilizer '" + id + "' answered step " + std::to_string(o.step()) + " with time_s = " +
+                          fmt("%.9g", o.time_s()) + " s where that state's time is " + fmt("%.9g", message_.time_s()) +
+                          " s: dropped, and every such answer after it (dropped_inconsistent). Its StabilizerOutput "
+                          "may have another layout under the same type name (a service of another stabnet version?)");
     }
 
     // Called with driving_ set; clears it on return.
@@ -279,7 +293,7 @@ private:
     void publishLocked(std::unique_lock<std::mutex>& lock, const StepState& s) {
         if (s.finalStep) done_ = true;
         else {
-            gate_.beginStep(s.step);
+            gate_.beginStep(s.step, s.outputs.tS);
             resentThisStep_ = 0;
             if (fallback_) {
                 // Once per state, like a stabilizer service (never for a
@@ -354,6 +368,7 @@ private:
     std::uint64_t waitingSince_ = 0;
     Clock::time_point waitStarted_;
     std::vector<std::string> events_;
+    std::vector<std::string> inconsistentSenders_;
     std::mutex m_;
     std::condition_variable cv_;
     bool driving_ = false;

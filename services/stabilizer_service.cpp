@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "services/lockstep.h"
 #include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/registry.h"
 
@@ -75,6 +76,7 @@ void StabilizerService::prepare(const cosim::RunControl& command) {
     run->runId = runId;
     run->model = stabilizers::makeStabilizer(sc.cosim.stabilizer, command.exchange_step_s(), ann.get());
     run->config = sc.cosim.stabilizer;
+    run->exchangeStepS = command.exchange_step_s();
     run_ = std::move(run);
 }
 
@@ -125,6 +127,9 @@ void StabilizerService::finish(const std::string& runId) {
     // What happened inside (hand-overs) goes to the controller before IDLE.
     std::vector<std::string> events = run_->model->eventLog();
     events.insert(events.end(), run_->serviceEvents.begin(), run_->serviceEvents.end());
+    if (run_->inconsistentStates > 1)
+        events.push_back(std::to_string(run_->inconsistentStates) + " plant states in all were not answered: their time "
+                         "was not their step's");
     cosim::StabilizerEvents e = eventsSample(runId, id_, events);
     events_.write(e);
     events_.waitForAcknowledgments(std::chrono::seconds(5));
@@ -253,6 +258,20 @@ void StabilizerService::answer(ActiveRun& run) {
     cosim::StabilizerOutput& out = run.out;
     while (!run.finished && states_.take(state)) {
         if (run.runId != state.run_id().c_str()) continue;  // another run
+        // The final state may carry the time the plant stopped inside a step
+        // (a pole slip found by its root finder): it is not answered anyway.
+        if (!state.final_step() && !stateTimeConsistent(state.step(), state.time_s(), run.exchangeStepS)) {
+            // Not answered: a state whose fields may not be what their names
+            // say must not drive a model (the plant times out and says so).
+            if (run.inconsistentStates++ == 0)
+                run.serviceEvents.push_back(
+                    "plant state of step " + std::to_string(state.step()) + " has time_s = " +
+                    std::to_string(state.time_s()) + " s, not k h = " +
+                    std::to_string(static_cast<double>(state.step()) * run.exchangeStepS) +
+                    " s: not answered, nor any such state after it. Its PlantState may have another layout under the "
+                    "same type name (a plant of another stabnet version?)");
+            continue;
+        }
         if (run.expected > 0 && state.step() + 1 == run.expected && !state.final_step()) {
             // The plant sent step k again: our answer was lost. The same
             // answer again; the model has already seen this step.

@@ -54,6 +54,8 @@ private:
         cosim::PlantState state;
         cosim::StabilizerOutput out;
         std::vector<std::string> serviceEvents;  // the service's own (a lost plant), after the model's
+        double exchangeStepS = 0.0;              // of the run (RunControl), for the states' time check
+        std::uint32_t inconsistentStates = 0;    // states whose time was not k h: not answered
     };
 
     // The lifecycle's hooks (ServiceBase).

@@ -35,7 +35,8 @@ inline const std::string kTrainingLog = "stabnet/training_log";
 inline const std::string kServiceHeartbeat = "stabnet/service_heartbeat";
 }  // namespace topic
 
-inline const std::string kStabnetVersion = "0.2.0";  // 0.2.0: RunResult.deadline_misses, slowest_answer_s
+// 0.2.0: RunResult.deadline_misses, slowest_answer_s; 0.3.0: RunResult.dropped_inconsistent
+inline const std::string kStabnetVersion = "0.3.0";
 
 // Ids travel as bounded strings: refuse what would be truncated.
 inline void checkId(const std::string& id, const char* what) {
@@ -199,6 +200,7 @@ inline void setCounters(cosim::RunResult& r, const SampleCounters& c) {
     r.dropped_future(c.droppedFuture);
     r.dropped_duplicate(c.droppedDuplicate);
     r.dropped_unknown_sender(c.droppedUnknownSender);
+    r.dropped_inconsistent(c.droppedInconsistent);
     r.bad_values(c.badValues);
     r.retransmitted_states(c.retransmittedStates);
     r.deadline_misses(c.deadlineMisses);
@@ -213,6 +215,7 @@ inline SampleCounters countersOf(const cosim::RunResult& r) {
     c.droppedFuture = r.dropped_future();
     c.droppedDuplicate = r.dropped_duplicate();
     c.droppedUnknownSender = r.dropped_unknown_sender();
+    c.droppedInconsistent = r.dropped_inconsistent();
     c.badValues = r.bad_values();
     c.retransmittedStates = r.retransmitted_states();
     c.deadlineMisses = r.deadline_misses();

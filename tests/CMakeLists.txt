@@ -73,6 +73,19 @@ set_tests_properties(services_killed_mid_run PROPERTIES TIMEOUT 300 RUN_SERIAL T
 add_test(NAME slow_stabilizer_counted
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/slow_stabilizer_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(slow_stabilizer_counted PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+# A stabilizer built from another layout of the IDL (same type names): its
+# answers are dropped as inconsistent, the run says so, the trace is the
+# reference's. Raw Fast DDS with its own generated types (never stabnet's).
+stabnet_generate_idl(${CMAKE_CURRENT_SOURCE_DIR}/services/rogue_layout.idl ${CMAKE_CURRENT_BINARY_DIR}/generated/rogue
+                     ROGUE_LAYOUT_SOURCES)
+add_executable(stabnet_rogue_layout_stabilizer services/rogue_layout_stabilizer.cpp ${ROGUE_LAYOUT_SOURCES})
+target_include_directories(stabnet_rogue_layout_stabilizer PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/rogue)
+target_link_libraries(stabnet_rogue_layout_stabilizer PRIVATE fastrtps fastcdr)
+add_test(NAME stabilizer_of_another_layout_dropped
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/rogue_layout_test.sh $<TARGET_FILE:stabnet>
+                 $<TARGET_FILE:stabnet_rogue_layout_stabilizer> ${PROJECT_SOURCE_DIR}/services/dds/stabnet_qos.xml
+                 ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(stabilizer_of_another_layout_dropped PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 # Packet loss by nftables (0, 1, 10, 30 %) on the loopback of the test's own
 # network namespace, UDP only: traces byte-identical. Needs root: 77 = skipped.
 add_test(NAME packet_loss_keeps_the_trace

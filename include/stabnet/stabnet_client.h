@@ -70,7 +70,7 @@ extern "C" {
 #define STABNET_CLIENT_VERSION_MAJOR 0
 #define STABNET_CLIENT_VERSION_MINOR 1
 #define STABNET_CLIENT_VERSION_PATCH 0
-#define STABNET_CLIENT_VERSION "0.2.0"
+#define STABNET_CLIENT_VERSION "0.3.0"
 
 typedef enum stabnet_status {
     STABNET_OK = 0,
@@ -166,7 +166,9 @@ STABNET_API int stabnet_plant_refuse(stabnet_plant *h, const char *reason);
  * run is aborted with a result saying why); STABNET_RUN_ENDED: STOP. */
 STABNET_API int stabnet_plant_start(stabnet_plant *h, double timeout_s);
 /* Publishes state k (s->step must be 0 for the first, then the last + 1;
- * final_step must be 0: the final state goes through stabnet_plant_finish).
+ * final_step must be 0: the final state goes through stabnet_plant_finish;
+ * s->time_s must be s->step x the run's exchange step, within 1 us, else
+ * STABNET_E_INVALID_ARGUMENT: the protocol's time, which stabilizers check).
  * It is also recorded (stabnet/plant_record). Does not block. */
 STABNET_API int stabnet_plant_publish_state(stabnet_plant *h, const stabnet_plant_state *s);
 /* u(k) for the state last published: the sum of the run's stabilizers'

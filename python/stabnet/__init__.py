@@ -219,7 +219,7 @@ def _b(text):
 
 
 def version():
-    """The C library's version, e.g. "0.2.0"."""
+    """The C library's version, e.g. "0.3.0"."""
     return _version().decode()
 
 

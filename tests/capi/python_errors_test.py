@@ -28,7 +28,7 @@ def expect_error(what, code, words, f, *args):
 
 
 domain, partition = int(sys.argv[1]), "%s-%d" % (sys.argv[2], os.getpid())
-if stabnet.version() != "0.2.0":
+if stabnet.version() != "0.3.0":
     failures.append("version " + stabnet.version())
 expect_error("domain 999", stabnet.E_INVALID_ARGUMENT, ["stabnet_participant_open", "domain_id"],
              stabnet.Participant, 999, partition, True)

@@ -3,7 +3,8 @@
 takes the run; after step 100 it tells the shell to kill the stabilizer
 service (SIGKILL) and waits for it; the next exchange must come back empty
 within its timeout, the message naming the step and the silent stabilizer,
-and the plant ends the run as aborted with that message.
+and the plant ends the run as aborted with that message. On the way, at
+step 50, a state whose time_s is not k h is refused.
 Usage: python_gone_test.py DOMAIN PARTITION PLANT_ID STABILIZER_ID FLAG_DIR"""
 
 import math
@@ -30,6 +31,20 @@ with stabnet.Participant(domain=domain, partition=partition, local_only=True) as
         s.step, s.time_s = k, k * h
         s.dw_pu = 1e-3 * math.sin(2 * math.pi * 1.2 * s.time_s)
         s.omega_pu = 1.0 + s.dw_pu
+        if k == 50:
+            # A state whose time is not k h (protocol 0.3.0) is refused, and
+            # the run goes on with the right one.
+            s.time_s = k * h + 1e-3
+            try:
+                plant.exchange(s, timeout_s=1.0)
+                refused = "published"
+            except stabnet.StabnetError as e:
+                refused = str(e)
+            if "not step x exchange step" not in refused:
+                print("FAIL a state at t = k h + 1 ms: " + refused)
+                sys.exit(1)
+            print("ok   a state at t = k h + 1 ms refused: " + refused)
+            s.time_s = k * h
         t0 = time.monotonic()
         u = plant.exchange(s, timeout_s=1.0)
         waited = time.monotonic() - t0

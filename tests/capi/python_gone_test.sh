@@ -35,6 +35,8 @@ touch "$WORK/flags/killed"
 wait $plant  # its status is the test's (set -e)
 wait $controller || true  # an aborted run may exit non-zero; what it says is checked below
 grep -q "no answer within 1.0* s from .*gone-cpss" "$WORK/plant.log" || { cat "$WORK/plant.log"; exit 1; }
+grep -q "^ok   a state at t = k h + 1 ms refused: .*not step x exchange step" "$WORK/plant.log" || { cat "$WORK/plant.log"; exit 1; }
+grep "^ok   a state at t = k h" "$WORK/plant.log"
 # The controller reports the plant's reason, and that the dead stabilizer's
 # events never came (its heartbeat lease ran out: it does not wait 15 s for
 # them and fail).

@@ -31,7 +31,7 @@ static void announce(stabnet_cosim_ServiceState state, const char *run_id, const
   snprintf(s.service_id, sizeof s.service_id, "%s", service_id);
   snprintf(s.role, sizeof s.role, "stabilizer");
   snprintf(s.kind, sizeof s.kind, "%s", kind);
-  snprintf(s.version, sizeof s.version, "0.2.0"); /* the stabnet protocol version it speaks */
+  snprintf(s.version, sizeof s.version, "0.3.0"); /* the stabnet protocol version it speaks */
   s.state = state;
   snprintf(s.run_id, sizeof s.run_id, "%s", run_id);
   snprintf(s.message, sizeof s.message, "%s", message);

@@ -465,6 +465,9 @@ TEST(Lockstep, ALostStateIsSentAgainAndTheTrajectoryIsUnchanged) {
     EXPECT_EQ(r.counters.droppedOtherRun + r.counters.droppedFuture + r.counters.droppedUnknownSender + r.counters.badValues, 0u);
 }
 
+// Also: a state whose time is not k h (what a PlantState of another layout
+// looks like) is not answered, the model is not stepped by it, and the
+// stabilizer's events of the run say so.
 TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingAgainAndEndsOnTheResult) {
     // This test plays the plant: PREPARE to a real cpss service, states 0..5
     // with step 3 sent twice, and the answers compared with the CPSS stepped
@@ -523,6 +526,39 @@ TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingA
             }
             ASSERT_TRUE(got) << "no answer for step " << k;
         }
+        {
+            // Step 6 with another field's value where time_s should be.
+            cosim::PlantState m;
+            m.run_id("run-repeat");
+            m.step(6);
+            m.time_s(0.0312);
+            m.dw_pu(5.0);  // would move the CPSS a lot, if it were taken
+            m.pe_pu(0.9);
+            m.vt_pu(1.0);
+            states.write(m);
+            cosim::StabilizerOutput o;
+            const auto quiet = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+            while (std::chrono::steady_clock::now() < quiet) {
+                outputs.wait(std::chrono::milliseconds(20));
+                while (outputs.take(o)) ADD_FAILURE() << "answered a state whose time is not k h (step " << o.step() << ")";
+            }
+            m.time_s(0.06);
+            m.dw_pu(1e-6 * 7.0);
+            states.write(m);
+            bool got = false;
+            while (!got && std::chrono::steady_clock::now() < deadline) {
+                outputs.wait(std::chrono::milliseconds(20));
+                while (outputs.take(o)) {
+                    EXPECT_EQ(o.step(), 6u);
+                    EXPECT_EQ(o.time_s(), 0.06);  // its state's time, echoed
+                    answers.push_back(o.upss_pu());
+                    got = true;
+                }
+            }
+            ASSERT_TRUE(got) << "no answer for the right step 6";
+        }
+        services::dds::Reader<cosim::StabilizerEvents, cosim::StabilizerEventsPubSubType> events(p, topic::kStabilizerEvent,
+                                                                                                 "state_reader");
         // The final state "is lost" (never sent): the run's result, which is
         // reliable, ends the service's run all the same, well within the 60 s
         // it would otherwise wait for a silent plant.
@@ -534,16 +570,29 @@ TEST(Lockstep, AStabilizerAnswersARepeatedStateWithTheSameOutputWithoutSteppingA
         results.write(result);
         serving.join(std::chrono::seconds(30));
         EXPECT_LT(std::chrono::steady_clock::now() - ended, std::chrono::seconds(10));
+        cosim::StabilizerEvents e;
+        std::vector<std::string> texts;
+        const auto eventsDeadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+        while (texts.empty() && std::chrono::steady_clock::now() < eventsDeadline) {
+            events.wait(std::chrono::milliseconds(50));
+            while (events.take(e))
+                if (e.run_id().to_string() == "run-repeat") texts = eventTexts(e);
+        }
+        ASSERT_EQ(texts.size(), 1u);
+        EXPECT_NE(texts[0].find("plant state of step 6 has time_s = 0.031200 s, not k h = 0.060000 s: not answered"),
+                  std::string::npos)
+            << texts[0];
     }
     auto reference = stabilizers::makeStabilizer(sc.cosim.stabilizer, sc.cosim.exchangeStepS);
     std::vector<double> want;
-    for (std::uint64_t k = 0; k <= 5; ++k)
+    for (std::uint64_t k = 0; k <= 6; ++k)
         want.push_back(reference->step({k, 0.01 * static_cast<double>(k), 1e-6 * static_cast<double>(k + 1), 0.9, 1.0}));
-    ASSERT_EQ(answers.size(), 7u);
+    ASSERT_EQ(answers.size(), 8u);
     EXPECT_EQ(answers[3], want[3]);
     EXPECT_EQ(answers[4], want[3]);  // the repeat: same bits
     EXPECT_EQ(answers[5], want[4]);  // and the model was not stepped twice
     EXPECT_EQ(answers[6], want[5]);
+    EXPECT_EQ(answers[7], want[6]);  // the state with the wrong time did not step the model
     EXPECT_NE(want[4], want[3]);
 }
 

@@ -46,15 +46,15 @@ TEST(OutputGate, AStepAnsweredAfterTheDeadlineIsCountedAndTheSlowestWaitKept) {
 TEST(OutputGate, DropsAndCountsEverySampleThatIsNotThisStepsAnswer) {
     config::CosimSettings settings;
     OutputGate gate("run-1", {"pss-a"}, settings);
-    gate.beginStep(5);
-    EXPECT_EQ(gate.offer("run-2", "pss-a", 5, 0.01), Verdict::OtherRun);
-    EXPECT_EQ(gate.offer("run-1", "intruder", 5, 0.01), Verdict::UnknownSender);
-    EXPECT_EQ(gate.offer("run-1", "pss-a", 4, 0.01), Verdict::Stale);
-    EXPECT_EQ(gate.offer("run-1", "pss-a", 6, 0.01), Verdict::Future);
+    gate.beginStep(5, 0.05);
+    EXPECT_EQ(gate.offer("run-2", "pss-a", 5, 0.05, 0.01), Verdict::OtherRun);
+    EXPECT_EQ(gate.offer("run-1", "intruder", 5, 0.05, 0.01), Verdict::UnknownSender);
+    EXPECT_EQ(gate.offer("run-1", "pss-a", 4, 0.04, 0.01), Verdict::Stale);
+    EXPECT_EQ(gate.offer("run-1", "pss-a", 6, 0.06, 0.01), Verdict::Future);
     EXPECT_FALSE(gate.complete());
-    EXPECT_EQ(gate.offer("run-1", "pss-a", 5, 0.02), Verdict::Accepted);
+    EXPECT_EQ(gate.offer("run-1", "pss-a", 5, 0.05, 0.02), Verdict::Accepted);
     EXPECT_TRUE(gate.complete());
-    EXPECT_EQ(gate.offer("run-1", "pss-a", 5, 0.05), Verdict::Duplicate);
+    EXPECT_EQ(gate.offer("run-1", "pss-a", 5, 0.05, 0.05), Verdict::Duplicate);
     EXPECT_DOUBLE_EQ(gate.combined(), 0.02);  // the duplicate did not count
     const SampleCounters& c = gate.counters();
     EXPECT_EQ(c.droppedOtherRun, 1u);
@@ -69,22 +69,22 @@ TEST(OutputGate, NonFiniteOrOutOfRangeValuesAreReplacedByThePolicyNeverPassedOn)
     config::CosimSettings settings;
     settings.outputLimitPu = 0.5;
     OutputGate holdZero("r", {"s"}, settings);
-    holdZero.beginStep(0);
-    EXPECT_EQ(holdZero.offer("r", "s", 0, 0.1), Verdict::Accepted);
-    holdZero.beginStep(1);
-    EXPECT_EQ(holdZero.offer("r", "s", 1, std::nan("")), Verdict::AcceptedReplaced);
+    holdZero.beginStep(0, 0.0);
+    EXPECT_EQ(holdZero.offer("r", "s", 0, 0.0, 0.1), Verdict::Accepted);
+    holdZero.beginStep(1, 0.01);
+    EXPECT_EQ(holdZero.offer("r", "s", 1, 0.01, std::nan("")), Verdict::AcceptedReplaced);
     EXPECT_EQ(holdZero.combined(), 0.0);
-    holdZero.beginStep(2);
-    EXPECT_EQ(holdZero.offer("r", "s", 2, 0.7), Verdict::AcceptedReplaced);  // beyond output_limit
+    holdZero.beginStep(2, 0.02);
+    EXPECT_EQ(holdZero.offer("r", "s", 2, 0.02, 0.7), Verdict::AcceptedReplaced);  // beyond output_limit
     EXPECT_EQ(holdZero.combined(), 0.0);
     EXPECT_EQ(holdZero.counters().badValues, 2u);
 
     settings.badValuePolicy = config::CosimSettings::BadValuePolicy::HoldLast;
     OutputGate holdLast("r", {"s"}, settings);
-    holdLast.beginStep(0);
-    holdLast.offer("r", "s", 0, 0.1);
-    holdLast.beginStep(1);
-    EXPECT_EQ(holdLast.offer("r", "s", 1, INFINITY), Verdict::AcceptedReplaced);
+    holdLast.beginStep(0, 0.0);
+    holdLast.offer("r", "s", 0, 0.0, 0.1);
+    holdLast.beginStep(1, 0.01);
+    EXPECT_EQ(holdLast.offer("r", "s", 1, 0.01, INFINITY), Verdict::AcceptedReplaced);
     EXPECT_DOUBLE_EQ(holdLast.combined(), 0.1);
 }
 
@@ -92,30 +92,57 @@ TEST(OutputGate, AHandedOverStabilizerIsAnsweredForByTheSubstituteAndItsOwnAnswe
     OutputGate gate("r", {"a", "b"}, config::CosimSettings{});
     EXPECT_FALSE(gate.handOver("stranger"));
     EXPECT_FALSE(gate.anyHandedOver());
-    gate.beginStep(3);
-    EXPECT_EQ(gate.offer("r", "a", 3, 0.01), Verdict::Accepted);
+    gate.beginStep(3, 0.03);
+    EXPECT_EQ(gate.offer("r", "a", 3, 0.03, 0.01), Verdict::Accepted);
     ASSERT_TRUE(gate.handOver("b"));  // b found dead while step 3 waits for it
     EXPECT_FALSE(gate.complete());
     gate.substitute(0.04);
     ASSERT_TRUE(gate.complete());
     EXPECT_DOUBLE_EQ(gate.combined(), 0.05);
-    gate.beginStep(4);
+    gate.beginStep(4, 0.04);
     gate.substitute(-0.02);
     EXPECT_FALSE(gate.complete());  // a still answers for itself
-    EXPECT_EQ(gate.offer("r", "b", 4, 0.09), Verdict::HandedOver);  // b was not dead after all: ignored
-    EXPECT_EQ(gate.offer("r", "a", 4, 0.03), Verdict::Accepted);
+    EXPECT_EQ(gate.offer("r", "b", 4, 0.04, 0.09), Verdict::HandedOver);  // b was not dead after all: ignored
+    EXPECT_EQ(gate.offer("r", "a", 4, 0.04, 0.03), Verdict::Accepted);
     ASSERT_TRUE(gate.complete());
     EXPECT_DOUBLE_EQ(gate.combined(), 0.01);
     EXPECT_EQ(gate.counters().ignoredAfterHandOver, 1u);
     EXPECT_EQ(gate.counters().total(), 0u);  // not a dropped sample
 }
 
+// A StabilizerOutput of another layout under the same type name (Fast DDS 2.9
+// matches by name): its time_s is not the state's, and it must neither be
+// applied nor block the real answer (tests/services/rogue_layout_test.sh does
+// it over DDS).
+TEST(OutputGate, AnAnswerWhoseTimeIsNotItsStatesIsDroppedAndTheRealAnswerStillCounts) {
+    OutputGate gate("r", {"a"}, config::CosimSettings{});
+    gate.beginStep(7, 0.07);
+    // time_s and upss_pu swapped, as such a sample is read.
+    EXPECT_EQ(gate.offer("r", "a", 7, 0.05, 0.07), Verdict::Inconsistent);
+    EXPECT_FALSE(gate.complete());
+    EXPECT_EQ(gate.offer("r", "a", 7, 0.07 + 0.5 * OutputGate::kTimeToleranceS, 0.05), Verdict::Accepted);
+    EXPECT_TRUE(gate.complete());
+    EXPECT_DOUBLE_EQ(gate.combined(), 0.05);
+    EXPECT_EQ(gate.offer("r", "a", 7, std::nan(""), 0.05), Verdict::Inconsistent);  // NaN is no time either
+    EXPECT_EQ(gate.counters().droppedInconsistent, 2u);
+    EXPECT_EQ(gate.counters().total(), 2u);
+}
+
+TEST(StateTime, IsTheStepTimesTheExchangeStepWithinAMicrosecond) {
+    EXPECT_TRUE(stateTimeConsistent(0, 0.0, 0.01));
+    EXPECT_TRUE(stateTimeConsistent(1234, 1234 * 0.01, 0.01));
+    EXPECT_TRUE(stateTimeConsistent(1234, 12.34, 0.01));  // k h computed another way
+    EXPECT_FALSE(stateTimeConsistent(1234, 12.35, 0.01));
+    EXPECT_FALSE(stateTimeConsistent(3, 0.0312, 0.01));  // a value of another field
+    EXPECT_FALSE(stateTimeConsistent(3, std::nan(""), 0.01));
+}
+
 TEST(OutputGate, WaitsForEveryStabilizerOfTheRunAndSumsThem) {
     OutputGate gate("r", {"a", "b"}, config::CosimSettings{});
-    gate.beginStep(0);
-    gate.offer("r", "a", 0, 0.01);
+    gate.beginStep(0, 0.0);
+    gate.offer("r", "a", 0, 0.0, 0.01);
     EXPECT_FALSE(gate.complete());
-    gate.offer("r", "b", 0, 0.02);
+    gate.offer("r", "b", 0, 0.0, 0.02);
     EXPECT_TRUE(gate.complete());
     EXPECT_DOUBLE_EQ(gate.combined(), 0.03);
 }
