@@ -26,6 +26,7 @@
 
 #include "idl/stabnetPubSubTypes.h"
 #include "services/dds/participant.h"
+#include "services/idl_bounds.h"
 
 namespace sdds = stabnet::services::dds;
 namespace cosim = stabnet::cosim;
@@ -755,6 +756,7 @@ int stabnet_plant_wait_run(stabnet_plant* plant, double timeout_s, stabnet_run_i
         h->scenario.assign(c.scenario_yaml().begin(), c.scenario_yaml().end());
         for (const auto& s : c.stabilizer_ids()) h->stabilizerIds.push_back(s.to_string());
         try {
+            if (const std::string why = stabnet::services::beyondBounds(c); !why.empty()) fail(STABNET_E_INVALID_ARGUMENT, why);
             h->outputLimit = cosimNumber(h->scenario, "output_limit", 1.0);
             h->retransmitAfterS = cosimNumber(h->scenario, "retransmit_after", 0.02);
             std::string policy = "hold_zero";
@@ -999,6 +1001,11 @@ int stabnet_stabilizer_wait_run(stabnet_stabilizer* stabilizer, double timeout_s
             return note(STABNET_TIMEOUT, "stabnet_stabilizer_wait_run: no PREPARE naming stabilizer " + h->id + " within " +
                                              std::to_string(timeout_s) + " s");
         h->resetRun();
+        if (const std::string why = stabnet::services::beyondBounds(c); !why.empty()) {
+            const std::string what = "run " + c.run_id().to_string() + ": " + why;
+            h->announce(cosim::SERVICE_IDLE, c.run_id().to_string(), what);
+            fail(STABNET_E_INVALID_ARGUMENT, what + " (refused)");
+        }
         h->runId = c.run_id().to_string();
         h->exchangeStepS = c.exchange_step_s();
         h->scenario.assign(c.scenario_yaml().begin(), c.scenario_yaml().end());

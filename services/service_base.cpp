@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <exception>
 
+#include "services/idl_bounds.h"
+
 namespace stabnet::services {
 
 std::atomic<bool>& stopRequested() {
@@ -83,10 +85,12 @@ void ServiceBase::serve(bool once) {
         if (command.command() != cosim::RUN_PREPARE && !join) continue;
         finishedRuns_.insert(runId);
         // prepare: a bad scenario is an answer (IDLE with the reason), never a crash.
-        std::string why;
+        std::string why = beyondBounds(command);
         try {
-            prepare(command);
-            why = awaitPeers(command);
+            if (why.empty()) {
+                prepare(command);
+                why = awaitPeers(command);
+            }
         } catch (const std::exception& e) {
             why = e.what();
         }

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "services/idl_bounds.h"
 #include "services/lockstep.h"
 #include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/registry.h"
@@ -192,6 +193,7 @@ nlohmann::json StabilizerService::trainOne(const cosim::TrainingJob& job, const 
         if (job.kind().to_string() != "identifier")
             throw std::invalid_argument("kind: unknown training job kind '" + job.kind().to_string() + "' (this service: identifier)");
         const std::string source = "training job '" + jobId + "'";
+        if (const std::string why = beyondBounds(job); !why.empty()) throw std::invalid_argument(source + ": " + why);
         nlohmann::json settingsJson;
         try {
             settingsJson = nlohmann::json::parse(std::string(job.settings_json().begin(), job.settings_json().end()));

@@ -45,7 +45,7 @@ add_test(NAME cli_import_dyr COMMAND stabnet_orchestrator_tests --gtest_filter=C
 set_tests_properties(cli_modal_json cli_bound cli_bad_scenario_fails cli_comtrade cli_import_dyr PROPERTIES FAIL_REGULAR_EXPRESSION "Running 0 tests|\\[  SKIPPED \\]")
 
 # Lockstep over Fast DDS on this host only (shared memory + 127.0.0.1).
-add_executable(stabnet_dds_tests services/dds_test.cpp services/security_files_test.cpp)
+add_executable(stabnet_dds_tests services/dds_test.cpp services/security_files_test.cpp services/idl_bounds_test.cpp)
 target_include_directories(stabnet_dds_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stabnet_dds_tests PRIVATE STABNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(stabnet_dds_tests PRIVATE stabnet_services yaml-cpp GTest::gtest_main stabnet_warnings)
@@ -86,6 +86,18 @@ add_test(NAME stabilizer_of_another_layout_dropped
                  $<TARGET_FILE:stabnet_rogue_layout_stabilizer> ${PROJECT_SOURCE_DIR}/services/dds/stabnet_qos.xml
                  ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(stabilizer_of_another_layout_dropped PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+# Sequences beyond the IDL's bounds (a controller built with larger ones):
+# refused naming the field; the services then serve a run.
+stabnet_generate_idl(${CMAKE_CURRENT_SOURCE_DIR}/services/rogue_oversized.idl ${CMAKE_CURRENT_BINARY_DIR}/generated/oversized
+                     ROGUE_OVERSIZED_SOURCES)
+add_executable(stabnet_rogue_oversized_controller services/rogue_oversized_controller.cpp ${ROGUE_OVERSIZED_SOURCES})
+target_include_directories(stabnet_rogue_oversized_controller PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/oversized)
+target_link_libraries(stabnet_rogue_oversized_controller PRIVATE fastrtps fastcdr)
+add_test(NAME sequences_beyond_their_bounds_refused
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/oversized_test.sh $<TARGET_FILE:stabnet>
+                 $<TARGET_FILE:stabnet_rogue_oversized_controller> ${PROJECT_SOURCE_DIR}/services/dds/stabnet_qos.xml
+                 ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(sequences_beyond_their_bounds_refused PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 # Packet loss by nftables (0, 1, 10, 30 %) on the loopback of the test's own
 # network namespace, UDP only: traces byte-identical. Needs root: 77 = skipped.
 add_test(NAME packet_loss_keeps_the_trace
