@@ -826,8 +826,10 @@ TEST(TrainingJobs, ABadJobFailsNamingTheServiceAndTheReasonAndTheServiceServesTh
                                                                                                 "state_reader");
         auto errorOf = [&](cosim::TrainingJob& j) -> std::string {
             j.service_id("ann-jobs");
-            const std::string settingsText = ann::toJson(settings).dump();
-            j.settings_json(std::vector<std::uint8_t>(settingsText.begin(), settingsText.end()));
+            if (j.settings_json().empty()) {
+                const std::string settingsText = ann::toJson(settings).dump();
+                j.settings_json(std::vector<std::uint8_t>(settingsText.begin(), settingsText.end()));
+            }
             j.sample_time_s(0.01);
             jobs.write(j);
             const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
@@ -850,6 +852,37 @@ TEST(TrainingJobs, ABadJobFailsNamingTheServiceAndTheReasonAndTheServiceServesTh
         unknown.job_id("job-unknown");
         unknown.kind("controller");
         EXPECT_NE(errorOf(unknown).find("kind: unknown training job kind 'controller' (this service: identifier)"), std::string::npos);
+        // Beyond the IDL's bound (262,144): Fast DDS delivers it all the same.
+        cosim::TrainingJob oversized;
+        oversized.job_id("job-oversized");
+        oversized.kind("identifier");
+        oversized.data(std::vector<double>(300, 1.0));
+        oversized.settings_json(std::vector<std::uint8_t>(262145, ' '));
+        EXPECT_NE(errorOf(oversized).find("training_job.settings_json: 262145 bytes, more than the protocol's bound of 262144"),
+                  std::string::npos);
+    }
+    // What the senders' own checks keep from leaving: a record over the
+    // job's bound, a model document over metadata_json's.
+    {
+        ann::Dataset huge;
+        huge.sampleTimeS = 0.01;
+        huge.timeS.assign(1000001, 0.0);
+        huge.upssPu.assign(1000001, 0.0);
+        huge.omegaPu.assign(1000001, 1.0);
+        try {
+            client.trainIdentifier("ann-jobs", "job-huge", huge, settings, std::chrono::seconds(5));
+            ADD_FAILURE() << "a record of 1,000,001 rows was sent";
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find("1000001 rows, over the training_job data bound of 1,000,000 rows"),
+                      std::string::npos)
+                << e.what();
+        }
+        try {
+            client.publishModel("model-huge", nlohmann::json{{"padding", std::string(262144, 'x')}});
+            ADD_FAILURE() << "a model document over 262,144 bytes was published";
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find("over metadata_json's 262,144"), std::string::npos) << e.what();
+        }
     }
     // Columns of different lengths never leave the client.
     ann::Dataset ragged = syntheticRecord(100);
