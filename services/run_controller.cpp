@@ -1,6 +1,7 @@
 #include "services/run_controller.h"
 
 #include "common/ids.h"
+#include "services/idl_bounds.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -153,7 +154,11 @@ void RunController::send(const config::Scenario& scenario, const std::string& ru
     c.stabilizer_ids().push_back(stabilizerId.c_str());
     c.exchange_step_s(scenario.cosim.exchangeStepS);
     c.computation_delay_steps(scenario.cosim.computationDelaySteps);
-    if (scenario.text.size() > 262144) throw std::invalid_argument("scenario text exceeds 256 KiB");
+    if (scenario.text.size() > kScenarioYamlBound)
+        throw std::invalid_argument(scenario.sourceFile + ": " + std::to_string(scenario.text.size()) +
+                                    " bytes, more than run_control.scenario_yaml's bound of " +
+                                    std::to_string(kScenarioYamlBound) +
+                                    " (idl/stabnet.idl): it cannot travel to the services (--mode direct runs it)");
     c.scenario_yaml().assign(scenario.text.begin(), scenario.text.end());
     control_.write(c);
 }

@@ -98,6 +98,10 @@ add_test(NAME sequences_beyond_their_bounds_refused
                  $<TARGET_FILE:stabnet_rogue_oversized_controller> ${PROJECT_SOURCE_DIR}/services/dds/stabnet_qos.xml
                  ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(sequences_beyond_their_bounds_refused PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+add_test(NAME scenario_too_large_for_the_wire
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/scenario_too_large_test.sh $<TARGET_FILE:stabnet>
+                 ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
+set_tests_properties(scenario_too_large_for_the_wire PROPERTIES TIMEOUT 120)
 # Packet loss by nftables (0, 1, 10, 30 %) on the loopback of the test's own
 # network namespace, UDP only: traces byte-identical. Needs root: 77 = skipped.
 add_test(NAME packet_loss_keeps_the_trace
