@@ -3,6 +3,7 @@
 #include "stabilizers/registry.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <condition_variable>
@@ -142,29 +143,35 @@ private:
     }
 
     // How long after sending a state its missing answer makes the plant send
-    // it again: TCP's estimator (RFC 6298: smoothed answer time plus four
-    // times its mean deviation) on the answer times of states answered at
-    // the first sending, at least kMinRetransmit, doubled from the third
-    // sending of the same state on, at most cosim.retransmit_after (also
-    // the value until the first answer). On one host answers take tens of
-    // microseconds, so a lost sample costs 0.1-1 ms instead of 20 ms.
+    // it again: twice the median answer time of the last 31 states answered
+    // at their first sending (Karn's rule), at least kMinRetransmit, at most
+    // cosim.retransmit_after (also the value until the first answer); the
+    // third sending waits twice that, the fourth and later four times. On
+    // one host answers take tens of microseconds, so a lost sample costs
+    // 0.1-1 ms instead of 20 ms.
+    // Why not TCP's estimator (RFC 6298, smoothed time plus four mean
+    // deviations, doubled at every timeout): a repeat here is harmless
+    // (answered again, never applied twice), so a low delay costs little,
+    // while one hiccup of this shared machine inflated TCP's deviation term
+    // for many steps, and doubling at every timeout made the 1 in 20 steps
+    // that lose 4-11 sendings in a row at 30 % loss wait 5-40 ms each: the
+    // 30 % lockstep took 6.2-9.8x the loss-free one, against 3.8-5.8x with
+    // this rule (alternated runs, docs/PERFORMANCE.md). The growth stops at
+    // four times so that a slow stabilizer gets a repeat every few hundred
+    // microseconds, not a flood.
     void sampleAnswerTime(Clock::duration r) {
-        if (!haveAnswerTime_) {
-            srtt_ = r;
-            rttvar_ = r / 2;
-            haveAnswerTime_ = true;
-        } else {
-            const Clock::duration err = srtt_ > r ? srtt_ - r : r - srtt_;
-            rttvar_ = (3 * rttvar_ + err) / 4;
-            srtt_ = (7 * srtt_ + r) / 8;
-        }
-        rto_ = std::clamp<Clock::duration>(srtt_ + 4 * rttvar_, kMinRetransmit, retransmitAfter_);
+        recent_[recentNext_++ % recent_.size()] = r;
+        const std::size_t n = std::min<std::size_t>(recentNext_, recent_.size());
+        std::array<Clock::duration, 31> sorted{};
+        std::copy_n(recent_.begin(), n, sorted.begin());
+        std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.begin() + n);
+        rto_ = std::clamp<Clock::duration>(2 * sorted[n / 2], kMinRetransmit, retransmitAfter_);
     }
     Clock::duration retransmitDelay() const {
         // The first two sendings again after one delay each: a lost sample
-        // is random, not congestion; then doubling, for a stabilizer slower
-        // than its estimate.
-        const unsigned doublings = resentThisStep_ < 2 ? 0u : std::min(resentThisStep_ - 1, 10u);
+        // is random, not congestion; then up to four times it, for a
+        // stabilizer slower than its estimate.
+        const unsigned doublings = resentThisStep_ < 2 ? 0u : std::min(resentThisStep_ - 1, 2u);
         return std::min<Clock::duration>(rto_ * (Clock::rep{1} << doublings), retransmitAfter_);
     }
 
@@ -354,9 +361,9 @@ private:
     // 1 ms: 10 % loss 1.6-2.5x the loss-free lockstep instead of 4.7-7.4x,
     // 30 % 9-27x instead of 35-61x (docs/PERFORMANCE.md, alternated runs).
     static constexpr Clock::duration kMinRetransmit = std::chrono::microseconds(100);
-    Clock::duration srtt_{}, rttvar_{};
-    bool haveAnswerTime_ = false;
     Clock::duration rto_ = retransmitAfter_;
+    std::array<Clock::duration, 31> recent_{};  // the last answer times at a first sending, a ring
+    std::size_t recentNext_ = 0;
     unsigned resentThisStep_ = 0;  // times the current state was sent again
     const LostPolicy policy_;
     std::unique_ptr<stabilizers::Stabilizer> fallback_;
