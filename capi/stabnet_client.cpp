@@ -27,6 +27,7 @@
 #include "idl/stabnetPubSubTypes.h"
 #include "services/dds/participant.h"
 #include "services/idl_bounds.h"
+#include "services/protocol_time.h"
 
 namespace sdds = stabnet::services::dds;
 namespace cosim = stabnet::cosim;
@@ -71,14 +72,6 @@ const char* const kRunResult = "stabnet/run_result";
 // The protocol version services announce (services/topics.h kStabnetVersion):
 // stabnet's controller refuses services of another version.
 const char* const kProtocolVersion = "0.3.0";
-
-// The protocol's time: a state's time_s is its step's, t = k h, and an answer
-// echoes it; within 1 us (as services/lockstep.h's OutputGate). A sample
-// that breaks it may have another layout under the same type name.
-constexpr double kTimeToleranceS = 1e-6;
-bool timeIsStepTime(int64_t step, double timeS, double exchangeStepS) {
-    return std::abs(timeS - static_cast<double>(step) * exchangeStepS) <= kTimeToleranceS;
-}
 
 // A failure with its status; the message names the call and the reason.
 struct ApiError {
@@ -455,7 +448,7 @@ struct stabnet_plant : HandleBase {
             counters.dropped_future(counters.dropped_future() + 1);
             return;
         }
-        if (!(std::abs(o.time_s() - message.time_s()) <= kTimeToleranceS)) {
+        if (!stabnet::services::sameProtocolTime(o.time_s(), message.time_s())) {
             counters.dropped_inconsistent(counters.dropped_inconsistent() + 1);
             return;
         }
@@ -866,7 +859,7 @@ void publishState(stabnet_plant& h, const stabnet_plant_state* s) {
     if (s->step != h.lastPublished + 1)
         fail(STABNET_E_INVALID_ARGUMENT, "state for step " + std::to_string(s->step) + ", expected step " + std::to_string(h.lastPublished + 1));
     if (s->final_step) fail(STABNET_E_INVALID_ARGUMENT, "final_step is set: the final state goes through stabnet_plant_finish");
-    if (!timeIsStepTime(s->step, s->time_s, h.exchangeStepS))
+    if (!stabnet::services::stateTimeConsistent(static_cast<uint64_t>(s->step), s->time_s, h.exchangeStepS))
         fail(STABNET_E_INVALID_ARGUMENT, "state for step " + std::to_string(s->step) + " has time_s = " +
                                              std::to_string(s->time_s) + " s, not step x exchange step = " +
                                              std::to_string(static_cast<double>(s->step) * h.exchangeStepS) +
@@ -1078,7 +1071,7 @@ int nextState(stabnet_stabilizer& h, double timeout_s, stabnet_plant_state* s) {
             if (h.runId != h.state.run_id().c_str()) continue;  // another run
             const auto k = static_cast<int64_t>(h.state.step());
             // Not the final state: it may carry the time the plant stopped inside a step.
-            if (!h.state.final_step() && !timeIsStepTime(k, h.state.time_s(), h.exchangeStepS)) {
+            if (!h.state.final_step() && !stabnet::services::stateTimeConsistent(h.state.step(), h.state.time_s(), h.exchangeStepS)) {
                 ++h.inconsistentStates;  // never returned; the timeout's message says so
                 continue;
             }

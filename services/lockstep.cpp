@@ -8,10 +8,6 @@
 
 namespace stabnet::services {
 
-bool stateTimeConsistent(std::uint64_t step, double timeS, double exchangeStepS) {
-    return std::abs(timeS - static_cast<double>(step) * exchangeStepS) <= OutputGate::kTimeToleranceS;
-}
-
 void requireDistinctStabilizerIds(const std::vector<std::string>& ids) {
     for (std::size_t i = 0; i < ids.size(); ++i)
         for (std::size_t j = 0; j < i; ++j)
@@ -87,7 +83,7 @@ OutputGate::Verdict OutputGate::offer(std::string_view runId, std::string_view s
     }
     // Before the duplicate check: an inconsistent sample is not an answer,
     // so it neither takes the place of the real one nor is taken for it.
-    if (!(std::abs(timeS - stepTimeS_) <= kTimeToleranceS)) {
+    if (!sameProtocolTime(timeS, stepTimeS_)) {
         ++counters_.droppedInconsistent;
         return Verdict::Inconsistent;
     }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "config/scenario.h"
+#include "services/protocol_time.h"
 #include "stabilizers/stabilizer.h"
 
 namespace stabnet::services {
@@ -49,13 +50,6 @@ struct SampleCounters {
     }
 };
 
-// A state's time is its step's, t = k h (docs/PROTOCOL.md), within
-// OutputGate::kTimeToleranceS; the final state excepted (it may carry the
-// time the plant stopped inside a step, at a pole slip). A PlantState of
-// another layout under the same type name breaks it (Fast DDS 2.9 matches
-// topics by type name alone).
-bool stateTimeConsistent(std::uint64_t step, double timeS, double exchangeStepS);
-
 // A run's stabilizer ids: none twice (else std::invalid_argument naming the
 // id and its two places).
 void requireDistinctStabilizerIds(const std::vector<std::string>& ids);
@@ -66,9 +60,9 @@ public:
     enum class Verdict {
         Accepted, AcceptedReplaced, OtherRun, Stale, Future, Duplicate, UnknownSender, HandedOver, Inconsistent
     };
-    // How far an answer's time_s may be from its state's: far below any
-    // exchange step, far above the rounding of k h computed another way.
-    static constexpr double kTimeToleranceS = 1e-6;
+    // How far an answer's time_s may be from its state's
+    // (services/protocol_time.h).
+    static constexpr double kTimeToleranceS = services::kTimeToleranceS;
 
     OutputGate(std::string runId, std::vector<std::string> stabilizerIds, const config::CosimSettings& settings);
     // Step k, whose state carries the time stateTimeS.

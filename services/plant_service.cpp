@@ -158,9 +158,13 @@ private:
     // 30 % lockstep took 6.2-9.8x the loss-free one, against 3.8-5.8x with
     // this rule (alternated runs, docs/PERFORMANCE.md). The growth stops at
     // four times so that a slow stabilizer gets a repeat every few hundred
-    // microseconds, not a flood.
+    // microseconds, not a flood. The median is taken anew at each of the
+    // first 31 answers, then at every 8th: it runs on the lockstep's own
+    // thread, and a selection of 31 values costs about 250 ns here, 1-2 %
+    // of an embedded step; a delay 7 answers old is as good.
     void sampleAnswerTime(Clock::duration r) {
         recent_[recentNext_++ % recent_.size()] = r;
+        if (recentNext_ > recent_.size() && recentNext_ % 8 != 0) return;
         const std::size_t n = std::min<std::size_t>(recentNext_, recent_.size());
         std::array<Clock::duration, 31> sorted{};
         std::copy_n(recent_.begin(), n, sorted.begin());

@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "services/idl_bounds.h"
-#include "services/lockstep.h"
+#include "services/protocol_time.h"
 #include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/registry.h"
 
