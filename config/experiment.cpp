@@ -208,12 +208,18 @@ HorizonVariant readHorizonVariant(MapReader& v) {
     h.imitate = v.text("imitate", "");
     h.imitationRestarts = static_cast<int>(v.number("imitation_restarts", h.imitationRestarts));
     if (h.imitationRestarts < 0 || h.imitationRestarts > 20) v.failAt("imitation_restarts", "must be in 0..20");
+    const std::string choice = v.text("imitation_choice", "first_passing");
+    if (choice != "first_passing" && choice != "lowest_itae") v.failAt("imitation_choice", "must be first_passing or lowest_itae, got '" + choice + "'");
+    h.imitationLowestItae = choice == "lowest_itae";
     h.refitIdentifier = v.flag("identifier_refit", h.refitIdentifier);
     h.identifyWithTeacher = v.flag("identify_with_teacher", h.identifyWithTeacher);
+    h.imitateOnTrainingRuns = v.flag("imitate_on_training_runs", h.imitateOnTrainingRuns);
     h.minDampingRatio = v.number("min_damping", h.minDampingRatio);
     if (!(h.minDampingRatio >= -1.0 && h.minDampingRatio < 1.0)) v.failAt("min_damping", "must be in [-1, 1)");
     h.dwScalePu = v.number("dw_scale", h.dwScalePu);
     if (!(h.dwScalePu > 0.0)) v.failAt("dw_scale", "must be > 0 pu");
+    h.speedWashoutS = v.number("speed_washout", h.speedWashoutS);
+    if (!(h.speedWashoutS >= 0.0) || !std::isfinite(h.speedWashoutS)) v.failAt("speed_washout", "must be a time >= 0 s (0: none)");
     return h;
 }
 

@@ -39,6 +39,8 @@ struct HorizonVariant {
     int rounds = 6;             // keep-if-better rounds
     int backtracks = 2;         // halvings of a rejected update before a round gives up
     double dwScalePu = 0.01;
+    // Tw of the washout on the controller's speed input (s); 0: none (dw itself).
+    double speedWashoutS = 0.0;
     // A candidate whose loop, linearised at rest at a training point, has an
     // oscillatory mode damped less than this is refused like a worse one.
     double minDampingRatio = 0.05;
@@ -49,12 +51,19 @@ struct HorizonVariant {
     // Imitations tried from other initial weights while the loop has a mode
     // damped below minDampingRatio (or a training run is unstable).
     int imitationRestarts = 3;
+    // imitation_choice: lowest_itae makes every attempt and starts from the
+    // passing one whose training runs have the lowest ITAE on the plant;
+    // first_passing (false) stops at the first that passes.
+    bool imitationLowestItae = false;
     // Identify again in the imitated controller's loop (a multisine added to
     // its output) and fit the identifier on both loops' records.
     bool refitIdentifier = false;
     // Identify also in the loop of the CPSS imitated (`imitate`), and imitate
     // on those records too.
     bool identifyWithTeacher = false;
+    // Imitate also on the imitated CPSS's responses to the training
+    // disturbances at every training point (held over Ts).
+    bool imitateOnTrainingRuns = false;
 };
 
 // A neural controller trained one way (the published 1-step, an N-step

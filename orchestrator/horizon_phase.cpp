@@ -95,7 +95,7 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
                      double(h_.identifier.freeRun.enabled), double(h_.identifier.freeRun.windowSteps),
                      double(h_.identifier.freeRun.windowStride), double(h_.identifier.freeRun.lm.maxEpochs),
                      double(h_.horizon.horizon), h_.horizon.discount, h_.horizon.effortWeight, double(h_.horizon.lm.maxEpochs),
-                     double(h_.rounds), double(h_.backtracks), h_.dwScalePu, x.signal.bandLowHz, x.signal.bandHighHz,
+                     double(h_.rounds), double(h_.backtracks), h_.dwScalePu, h_.speedWashoutS, double(h_.imitateOnTrainingRuns), double(h_.imitationLowestItae), x.signal.bandLowHz, x.signal.bandHighHz,
                      x.signal.multisine.levelMinPu, x.signal.multisine.levelMaxPu, double(x.signal.multisine.sinusoids),
                      double(x.signal.multisine.trials)})
         parts.push_back(exact(v));
@@ -324,9 +324,27 @@ void HorizonControllerPhase::run() {
     fitIdentifier(fitRecords, fitSegments, idRecords.size(), fitStage);
 
     // 3. The controller: imitation of the CPSS (below, once the plant can judge it).
-    ann::NeuralController nc(ann::ControllerStructure{}, Ts, h_.dwScalePu, -x.upssLimitPu, x.upssLimitPu);
+    ann::ControllerStructure ncStructure;
+    ncStructure.speedWashoutS = h_.speedWashoutS;
+    ann::NeuralController nc(ncStructure, Ts, h_.dwScalePu, -x.upssLimitPu, x.upssLimitPu);
     ann::LmSettings imitationLm;
     imitationLm.maxEpochs = 200;
+    // What the imitation fits: the identification records and, with
+    // imitate_on_training_runs, the imitated CPSS's own responses (held over
+    // Ts) to the training disturbances at every training point: the swings
+    // that drive a CPSS into its limits, which a multisine record hardly has.
+    std::vector<ann::Dataset> imitationRecords = fitRecords;
+    if (h_.imitateOnTrainingRuns) {
+        const config::StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+        for (const auto& point : x.trainingPoints)
+            for (const auto& f : x.trainingScenarios) {
+                std::vector<ann::Segment> segs;
+                imitationRecords.push_back(
+                    heldCpssRecord(config::composeScenario(f, point, "teach", &none), "teach", std::nullopt, segs, teacher));
+                ann::writeDatasetCsv((dir_ / ("imitation_record_" + std::to_string(imitationRecords.size() - fitRecords.size()) + ".csv")).string(),
+                                     imitationRecords.back());
+            }
+    }
 
     // The training set: its disturbances at its operating points.
     const std::vector<std::string>& files = x.trainingScenarios;
@@ -407,7 +425,7 @@ void HorizonControllerPhase::run() {
         for (int attempt = 0; attempt <= h_.imitationRestarts; ++attempt) {
             ann::NeuralController c = nc;
             c.network().initialise(art_.seed + 7919ULL * static_cast<std::uint64_t>(attempt));
-            const ann::ImitationReport rep = ann::imitateLeadLag(c, fitRecords, teacher, imitationLm);
+            const ann::ImitationReport rep = ann::imitateLeadLag(c, imitationRecords, teacher, imitationLm);
             PlantCost pc = evaluate(c, "imitation" + std::to_string(attempt), false);
             const bool passes = pc.feasible && pc.minDamping >= h_.minDampingRatio;
             imitationAttempts.push_back({{"attempt", attempt},
@@ -419,14 +437,19 @@ void HorizonControllerPhase::run() {
                                        " (attempt " + std::to_string(attempt + 1) + "): held-out u NRMSE " + exact(rep.heldOutNrmse) +
                                        ", least damping " + exact(pc.minDamping) + ", training-set ITAE " + exact(pc.itae) +
                                        (passes ? "" : " (below min_damping " + exact(h_.minDampingRatio) + " or unstable)"));
-            // The first that passes; until one does, the best damped so far.
-            if (passes || chosenAttempt < 0 || pc.minDamping > current.minDamping) {
+            // The first that passes (imitation_choice: first_passing) or the
+            // passing one of the lowest training-set ITAE on the plant
+            // (lowest_itae: every attempt is made); until one passes, the best
+            // damped so far.
+            const bool currentPasses = chosenAttempt >= 0 && current.feasible && current.minDamping >= h_.minDampingRatio;
+            const bool better = passes ? (!currentPasses || pc.itae < current.itae) : (!currentPasses && (chosenAttempt < 0 || pc.minDamping > current.minDamping));
+            if (better) {
                 nc = c;
                 imitation = rep;
                 current = std::move(pc);
                 chosenAttempt = attempt;
             }
-            if (passes) break;
+            if (passes && !h_.imitationLowestItae) break;
         }
     }
 

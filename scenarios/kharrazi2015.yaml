@@ -28,11 +28,14 @@ controller:
     - {name: neural_1step, horizon: 1, learning_rate: 0.05}                # the published scheme
     # The neural PSS trained to work (docs/ANN.md "Trained over a horizon"):
     # networks at Ts = 20 ms, an identifier of speed, Pe and Vt increments
-    # refined in free run, a controller that first imitates the tuned CPSS
-    # and is then trained through the identifier over 60 samples (1.2 s),
-    # each update kept only if the plant's training-set ITAE falls.
+    # refined in free run, a controller on the washed-out speed (Tw = 1.4 s,
+    # the CPSS's) that first imitates the tuned CPSS, also on its responses
+    # to the training disturbances, and is then trained through the
+    # identifier over 60 samples (1.2 s), each update kept only if the
+    # plant's training-set ITAE falls.
     - {name: neural_horizon, method: horizon, sample_time: 0.02, horizon: 60, discount: 0.985, effort_weight: 0.01,
-       imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, max_epochs: 60, free_run_epochs: 20}
+       imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, max_epochs: 60, free_run_epochs: 20,
+       speed_washout: 1.4, imitate_on_training_runs: true}
 
 validation:
   scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]   # the study's (a), (b), (c)

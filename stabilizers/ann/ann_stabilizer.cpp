@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "control/discrete_state_space.h"
+
 namespace stabnet::stabilizers::ann {
 
 AnnStabilizer::AnnStabilizer(AnnModel model, std::unique_ptr<Stabilizer> fallback, const AssuranceSettings& assurance,
@@ -39,6 +41,8 @@ std::vector<std::string> AnnStabilizer::eventLog() const {
 
 void AnnStabilizer::reset() {
     history_.reset(1.0, 0.0);
+    washedSpeed_.assign(static_cast<std::size_t>(model_.controller.structure().speedDelays + 1), 0.0);
+    washoutPrevDw_ = 0.0;
     started_ = false;
     predictedOmega_ = lastResidual_ = std::numeric_limits<double>::quiet_NaN();
     lastOutput_ = transferOffset_ = handOverTimeS_ = 0.0;
@@ -72,9 +76,17 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
     }
     if (!started_) {
         history_.reset(omega, 0.0);  // at rest before the first sample
+        washoutPrevDw_ = omega - 1.0;
         started_ = true;
     } else {
         history_.pushOmega(omega);
+        if (model_.controller.structure().washedSpeed()) {
+            // At rest before the first sample: the washout's output is 0 there.
+            const double x = model_.controller.speedInput(omega - 1.0, washoutPrevDw_, washedSpeed_.front());
+            washoutPrevDw_ = omega - 1.0;
+            washedSpeed_.push_front(x);
+            washedSpeed_.pop_back();
+        }
     }
     lastResidual_ = omega - predictedOmega_;
     const double uFallback = fallback_ ? fallback_->step(in) : 0.0;
@@ -88,7 +100,8 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
         std::vector<double>& pastU = pastUScratch_;
         dw.resize(static_cast<std::size_t>(c.speedDelays + 1));
         pastU.resize(static_cast<std::size_t>(std::max(c.outputDelays, 1)));
-        for (std::size_t j = 0; j < dw.size(); ++j) dw[j] = history_.omega()[j] - 1.0;
+        const bool washed = c.washedSpeed();
+        for (std::size_t j = 0; j < dw.size(); ++j) dw[j] = washed ? washedSpeed_[j] : history_.omega()[j] - 1.0;
         for (std::size_t j = 0; j < pastU.size(); ++j) pastU[j] = history_.upss()[j];
         double uNeural;
         if (trainer_) {
@@ -178,9 +191,15 @@ std::optional<control::DiscreteStateSpace> AnnStabilizer::smallSignalModel() con
         s.b[m] = s.d;
         for (int j = 1; j < p; ++j) s.a(m + j, m + j - 1) = 1.0;
     }
-    for (int j = 1; j <= m; ++j) s.stateNames.push_back("nc_dw(k-" + std::to_string(j) + ")");
+    const std::string x = nc.structure().washedSpeed() ? "nc_x(k-" : "nc_dw(k-";
+    for (int j = 1; j <= m; ++j) s.stateNames.push_back(x + std::to_string(j) + ")");
     for (int j = 1; j <= p; ++j) s.stateNames.push_back("nc_u(k-" + std::to_string(j) + ")");
     s.sampleTimeS = nc.sampleTimeS();
+    if (nc.structure().washedSpeed()) {
+        // The network above takes x, the washed speed: dw -> washout -> network.
+        s = control::series(control::stateSpace(control::Washout(nc.structure().speedWashoutS), nc.sampleTimeS(), "nc_washout"), s);
+        s.sampleTimeS = nc.sampleTimeS();
+    }
     return s;
 }
 

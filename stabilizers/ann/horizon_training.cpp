@@ -19,11 +19,16 @@ std::vector<double> leadLagOutput(const Dataset& d, const LeadLagPssParams& p) {
     return u;
 }
 
-}  // namespace
+// Squared error of the controller on its own past outputs against the CPSS,
+// and the CPSS output's variation about its mean (both summed), over [first, last).
+struct ImitationSums {
+    double squaredError = 0.0, variation = 0.0;
+};
 
-double imitationError(const NeuralController& nc, const Dataset& d, const LeadLagPssParams& cpss, std::size_t first,
-                      std::size_t last) {
+ImitationSums imitationSums(const NeuralController& nc, const Dataset& d, const LeadLagPssParams& cpss, std::size_t first,
+                            std::size_t last) {
     const std::vector<double> target = leadLagOutput(d, cpss);
+    const std::vector<double> x = nc.speedInputs(d.omegaPu);
     const int m = nc.structure().speedDelays, p = nc.structure().outputDelays;
     const std::size_t lag = static_cast<std::size_t>(std::max(m, p));
     first = std::max(first, lag);
@@ -34,7 +39,7 @@ double imitationError(const NeuralController& nc, const Dataset& d, const LeadLa
     std::vector<double> dw(static_cast<std::size_t>(m + 1)), past(static_cast<std::size_t>(std::max(p, 1)));
     double se = 0.0, sum = 0.0, sumSq = 0.0;
     for (std::size_t k = first; k < last; ++k) {
-        for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = d.omegaPu[k - static_cast<std::size_t>(j)] - 1.0;
+        for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = x[k - static_cast<std::size_t>(j)];
         for (int j = 0; j < p; ++j) past[static_cast<std::size_t>(j)] = own[k - 1 - static_cast<std::size_t>(j)];
         own.push_back(nc.output(dw.data(), past.data()));
         const double e = target[k] - own.back();
@@ -43,8 +48,15 @@ double imitationError(const NeuralController& nc, const Dataset& d, const LeadLa
         sumSq += target[k] * target[k];
     }
     const double n = static_cast<double>(last - first);
-    const double var = sumSq - sum * sum / n;
-    return var > 0.0 ? std::sqrt(se / var) : std::numeric_limits<double>::infinity();
+    return {se, sumSq - sum * sum / n};
+}
+
+}  // namespace
+
+double imitationError(const NeuralController& nc, const Dataset& d, const LeadLagPssParams& cpss, std::size_t first,
+                      std::size_t last) {
+    const ImitationSums e = imitationSums(nc, d, cpss, first, last);
+    return e.variation > 0.0 ? std::sqrt(e.squaredError / e.variation) : std::numeric_limits<double>::infinity();
 }
 
 ImitationReport imitateLeadLag(NeuralController& nc, const std::vector<Dataset>& records, const LeadLagPssParams& cpss,
@@ -61,9 +73,10 @@ ImitationReport imitateLeadLag(NeuralController& nc, const std::vector<Dataset>&
         if (std::abs(d.sampleTimeS - nc.sampleTimeS()) > 1e-9 * nc.sampleTimeS())
             throw std::invalid_argument("imitation: a record's sample time differs from the controller's");
         const std::vector<double> target = leadLagOutput(d, cpss);
+        const std::vector<double> x = nc.speedInputs(d.omegaPu);
         const std::size_t split = d.size() - d.size() * 15 / 100;
         for (std::size_t k = lag; k < d.size(); ++k) {
-            for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = d.omegaPu[k - static_cast<std::size_t>(j)] - 1.0;
+            for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = x[k - static_cast<std::size_t>(j)];
             for (int j = 0; j < p; ++j) past[static_cast<std::size_t>(j)] = target[k - 1 - static_cast<std::size_t>(j)];
             xs.push_back(nc.regressor(dw.data(), past.data()));
             // The tanh output reaches the limits only asymptotically.
@@ -91,12 +104,17 @@ ImitationReport imitateLeadLag(NeuralController& nc, const std::vector<Dataset>&
     ImitationReport r;
     r.lm = trainLevenbergMarquardt(nc.network(), b, lm);
     r.samples = xs.size();
-    double worst = 0.0;
+    // Pooled over the records: the held-out tail of a disturbance record is
+    // its quiet end, where the CPSS's output hardly varies, and an NRMSE of
+    // that record alone says little.
+    ImitationSums pooled;
     for (const auto& d : records) {
         const std::size_t split = d.size() - d.size() * 15 / 100;
-        worst = std::max(worst, imitationError(nc, d, cpss, split, d.size()));
+        const ImitationSums e = imitationSums(nc, d, cpss, split, d.size());
+        pooled.squaredError += e.squaredError;
+        pooled.variation += e.variation;
     }
-    r.heldOutNrmse = worst;
+    r.heldOutNrmse = pooled.variation > 0.0 ? std::sqrt(pooled.squaredError / pooled.variation) : std::numeric_limits<double>::infinity();
     return r;
 }
 
@@ -112,6 +130,7 @@ HorizonTrainer::HorizonTrainer(const NarxIdentifier& identifier, NeuralControlle
     const int n = ni_.structure().delays, m = nc_.structure().speedDelays, p = nc_.structure().outputDelays;
     history_ = std::max({n + 1, m + 1, p + 1});
     const auto span = static_cast<std::size_t>(std::llround(s_.startSpanS / nc_.sampleTimeS()));
+    for (const auto& r : records_) speedIn_.push_back(nc_.speedInputs(r.data.omegaPu));
     for (std::size_t r = 0; r < records_.size(); ++r) {
         for (Channel c : ni_.structure().channels) records_[r].data.channel(c);  // throws when a channel is missing
         for (const auto& sg : records_[r].segments) {
@@ -151,11 +170,14 @@ std::vector<double> HorizonTrainer::rollout(const Start& start) const {
         for (int i = 0; i < H; ++i) y[static_cast<std::size_t>(c * H + i)] = v[start.sample - static_cast<std::size_t>(i)];
     }
     for (int i = 0; i < H; ++i) uPast[static_cast<std::size_t>(i)] = d.upssPu[start.sample - 1 - static_cast<std::size_t>(i)];
+    // The controller's speed inputs, newest first (dw, or dw washed out).
+    std::vector<double> xs(static_cast<std::size_t>(H));
+    for (int i = 0; i < H; ++i) xs[static_cast<std::size_t>(i)] = speedIn_[start.record][start.sample - static_cast<std::size_t>(i)];
     std::vector<double> yIn(static_cast<std::size_t>(nc * (n + 1))), uIn(static_cast<std::size_t>(n + 1));
     std::vector<double> dw(static_cast<std::size_t>(m + 1)), pu(static_cast<std::size_t>(std::max(p, 1)));
     std::vector<double> out;
     for (int i = 0; i < s_.horizon; ++i) {
-        for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = y[static_cast<std::size_t>(j)] - 1.0;
+        for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = xs[static_cast<std::size_t>(j)];
         for (int j = 0; j < p; ++j) pu[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j)];
         const double u = nc_.output(dw.data(), pu.data());
         for (int c = 0; c < nc; ++c)
@@ -165,6 +187,9 @@ std::vector<double> HorizonTrainer::rollout(const Start& start) const {
         const Eigen::VectorXd next = ni_.predictNext(yIn.data(), uIn.data());
         if (!next.allFinite() || std::abs(next[0] - 1.0) > 1.0) break;
         out.push_back(next[0]);
+        const double xNext = nc_.speedInput(next[0] - 1.0, y[0] - 1.0, xs[0]);
+        for (int j = H - 1; j > 0; --j) xs[static_cast<std::size_t>(j)] = xs[static_cast<std::size_t>(j - 1)];
+        xs[0] = xNext;
         for (int c = 0; c < nc; ++c) {
             for (int j = H - 1; j > 0; --j) y[static_cast<std::size_t>(c * H + j)] = y[static_cast<std::size_t>(c * H + j - 1)];
             y[static_cast<std::size_t>(c * H)] = next[c];
@@ -191,7 +216,9 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
     std::vector<double> y(static_cast<std::size_t>(nc * H)), uPast(static_cast<std::size_t>(H));
     std::vector<double> yIn(static_cast<std::size_t>(nc * (n + 1))), uIn(static_cast<std::size_t>(n + 1));
     std::vector<double> dw(static_cast<std::size_t>(m + 1)), pu(static_cast<std::size_t>(std::max(p, 1)));
-    Eigen::MatrixXd Sy, Su, dY, dU;  // sensitivities d(history)/d(weights)
+    std::vector<double> xs(static_cast<std::size_t>(H));  // the controller's speed inputs, newest first
+    const double xGain = nc_.speedInputGain(), xPole = nc_.speedInputPole();
+    Eigen::MatrixXd Sy, Su, Sx, dY, dU;  // sensitivities d(history)/d(weights)
     Eigen::VectorXd gW, gDw, gPu, du, dNext;
     Eigen::MatrixXd rows;
     Eigen::VectorXd errs;
@@ -206,22 +233,24 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
             for (int i = 0; i < H; ++i) Y(c, i) = v[k0 - static_cast<std::size_t>(i)];
         }
         for (int i = 0; i < H; ++i) uPast[static_cast<std::size_t>(i)] = d.upssPu[k0 - 1 - static_cast<std::size_t>(i)];
+        for (int i = 0; i < H; ++i) xs[static_cast<std::size_t>(i)] = speedIn_[start.record][k0 - static_cast<std::size_t>(i)];
         if (jac) {
             Sy.setZero(nc * H, np);
             Su.setZero(H, np);
+            Sx.setZero(H, np);
         }
         double discount = 1.0;
         for (int i = 0; i < s_.horizon; ++i, discount *= s_.discount) {
             const double weight =
                 discount * (s_.timeWeighted ? start.sinceDisturbanceS + static_cast<double>(i + 1) * nc_.sampleTimeS() : 1.0);
-            for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = Y(0, j) - 1.0;
+            for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = xs[static_cast<std::size_t>(j)];
             for (int j = 0; j < p; ++j) pu[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j)];
             const double u = nc_.output(dw.data(), pu.data(), trace);
             if (jac) {
                 gW.setZero(np);
                 nc_.backward(trace, 1.0, gW, gDw, gPu);
                 du = gW;
-                for (int j = 0; j <= m; ++j) du.noalias() += gDw[j] * Sy.row(j).transpose();
+                for (int j = 0; j <= m; ++j) du.noalias() += gDw[j] * Sx.row(j).transpose();
                 for (int j = 0; j < p; ++j) du.noalias() += gPu[j] * Su.row(j).transpose();
             }
             for (int c = 0; c < nc; ++c)
@@ -243,7 +272,18 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
                 jtj->selfadjointView<Eigen::Lower>().rankUpdate(du * wEffort);
                 jte->noalias() += dNextAll.row(0).transpose() * (wSpeed * eSpeed) + du * (wEffort * eEffort);
             }
-            // Shift: the prediction and the output become the newest samples.
+            // Shift: the prediction and the output become the newest samples;
+            // the speed input follows the predicted speed (through the washout:
+            // x' = gain (dw' - dw) + pole x).
+            const double xNext = nc_.speedInput(next[0] - 1.0, Y(0, 0) - 1.0, xs[0]);
+            for (int j = H - 1; j > 0; --j) xs[static_cast<std::size_t>(j)] = xs[static_cast<std::size_t>(j - 1)];
+            xs[0] = xNext;
+            if (jac) {
+                Eigen::RowVectorXd sxNext = dNextAll.row(0);
+                if (nc_.structure().washedSpeed()) sxNext = xGain * (dNextAll.row(0) - Sy.row(0)) + xPole * Sx.row(0);
+                for (int j = H - 1; j > 0; --j) Sx.row(j) = Sx.row(j - 1);
+                Sx.row(0) = sxNext;
+            }
             for (int c = 0; c < nc; ++c) {
                 for (int j = H - 1; j > 0; --j) {
                     Y(c, j) = Y(c, j - 1);

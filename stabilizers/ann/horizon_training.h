@@ -29,7 +29,8 @@ struct ImitationReport {
     LmResult lm;
     std::size_t samples = 0;
     // The controller run on its own past outputs against the CPSS on the
-    // held-out last 15 % of the samples: NRMSE of u.
+    // held-out last 15 % of each record's samples: NRMSE of u, pooled over
+    // the records (squared errors over the CPSS output's variation).
     double heldOutNrmse = 0.0;
 };
 
@@ -103,6 +104,7 @@ private:
     NeuralController& nc_;
     HorizonSettings s_;
     std::vector<HorizonRecord> records_;
+    std::vector<std::vector<double>> speedIn_;  // per record: the controller's speed input at each sample
     std::vector<Start> starts_;
     std::size_t untrusted_ = 0;
     int history_ = 1;

@@ -150,8 +150,9 @@ json toJson(const NarxIdentifier& id, const json& training) {
 }
 
 json toJson(const NeuralController& c, const json& training) {
-    return {{"format", kModelFormat},
-            {"version", kModelVersion},
+    const bool washed = c.structure().washedSpeed();
+    json j = {{"format", kModelFormat},
+            {"version", washed ? kModelVersionLatest : kModelVersion},
             {"role", "controller"},
             {"network", networkJson(c.network())},
             {"controller",
@@ -164,6 +165,10 @@ json toJson(const NeuralController& c, const json& training) {
               {"upss_min_pu", c.upssMinPu()},
               {"upss_max_pu", c.upssMaxPu()}}},
             {"training", training}};
+    // A version-1 reader would ignore the washout and run another controller:
+    // a washed controller is a version-2 document.
+    if (washed) j["controller"]["speed_washout_s"] = c.structure().speedWashoutS;
+    return j;
 }
 
 NarxIdentifier identifierFromJson(const json& j, const std::string& source) {
@@ -224,6 +229,10 @@ NeuralController controllerFromJson(const json& j, const std::string& source) {
     st.speedDelays = s.integer("speed_delays", 0, 50);
     st.outputDelays = s.integer("output_delays", 0, 50);
     st.hiddenNeurons = s.integer("hidden_neurons", 1, 1000);
+    if (s.has("speed_washout_s")) {
+        st.speedWashoutS = s.number("speed_washout_s");
+        if (!(st.speedWashoutS > 0.0) || !std::isfinite(st.speedWashoutS)) s.fail("must be a finite time > 0 s", "speed_washout_s");
+    }
     const double h = s.number("sample_time_s");
     if (!(h > 0.0)) s.fail("must be > 0", "sample_time_s");
     const double scale = s.number("dw_scale_pu");

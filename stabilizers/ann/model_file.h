@@ -22,7 +22,8 @@ namespace stabnet::stabilizers::ann {
 constexpr const char* kModelFormat = "stabnet-ann-model";
 constexpr int kModelVersion = 1;
 // Version 2 adds the identifier's channels, increments and increment scales
-// (written only for identifiers that use them).
+// (written only for identifiers that use them) and the controller's speed
+// washout (written only for a controller that has one).
 constexpr int kModelVersionLatest = 2;
 
 class ModelFileError : public std::runtime_error {

@@ -13,10 +13,36 @@ NeuralController::NeuralController(ControllerStructure structure, double sampleT
     if (structure_.hiddenNeurons < 1 || structure_.hiddenNeurons > 1000)
         throw std::invalid_argument("controller hidden neurons must be in 1..1000");
     if (!(sampleTimeS_ > 0.0)) throw std::invalid_argument("controller sample time must be > 0");
+    if (!(structure_.speedWashoutS >= 0.0) || !std::isfinite(structure_.speedWashoutS))
+        throw std::invalid_argument("controller speed washout must be a finite time >= 0 s (0: none)");
     if (!(dwScalePu_ > 0.0) || !std::isfinite(dwScalePu_)) throw std::invalid_argument("controller dw scale must be > 0");
     if (!std::isfinite(uMin_) || !std::isfinite(uMax_) || !(uMax_ > uMin_))
         throw std::invalid_argument("controller output limits: need finite min < max");
     net_ = DenseNetwork({structure_.numInputs(), structure_.hiddenNeurons, 1}, OutputActivation::Tanh);
+}
+
+double NeuralController::speedInputGain() const {
+    if (!structure_.washedSpeed()) return 1.0;
+    const double a = 2.0 * structure_.speedWashoutS / sampleTimeS_;
+    return a / (1.0 + a);
+}
+
+double NeuralController::speedInputPole() const {
+    if (!structure_.washedSpeed()) return 0.0;
+    const double a = 2.0 * structure_.speedWashoutS / sampleTimeS_;
+    return -(1.0 - a) / (1.0 + a);
+}
+
+std::vector<double> NeuralController::speedInputs(const std::vector<double>& omegaPu) const {
+    std::vector<double> x(omegaPu.size());
+    double dwPrev = omegaPu.empty() ? 0.0 : omegaPu.front() - 1.0, xPrev = 0.0;
+    for (std::size_t k = 0; k < omegaPu.size(); ++k) {
+        const double dw = omegaPu[k] - 1.0;
+        x[k] = structure_.washedSpeed() ? speedInput(dw, dwPrev, xPrev) : dw;
+        dwPrev = dw;
+        xPrev = x[k];
+    }
+    return x;
 }
 
 Eigen::VectorXd NeuralController::regressor(const double* dw, const double* pastU) const {
@@ -64,6 +90,9 @@ void SignalHistory::pushUpss(double upssPu) {
 ControllerTrainer::ControllerTrainer(const NarxIdentifier& identifier, NeuralController& controller,
                                      ControllerTrainingSettings settings)
     : ni_(identifier), nc_(controller), settings_(settings) {
+    if (nc_.structure().washedSpeed())
+        throw std::invalid_argument("online controller training takes the study's controller, on dw itself: a speed washout is "
+                                    "for a controller trained over a horizon");
     if (!ni_.structure().speedOnly())
         throw std::invalid_argument("online controller training needs a speed-only identifier (the study's form); "
                                     "one with more channels or increments is trained over a horizon (horizon_training.h)");

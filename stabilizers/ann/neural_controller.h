@@ -1,8 +1,12 @@
 // Neural controller (NC): a time-delay network that is the PSS,
 //
-//   u(k) = uMid + uHalf * tanh( g( dw(k), ..., dw(k-m), u(k-1), ..., u(k-p) ) )
+//   u(k) = uMid + uHalf * tanh( g( x(k), ..., x(k-m), u(k-1), ..., u(k-p) ) )
 //
-// dw = w - 1 (pu), inputs scaled by dwScalePu and by the output range, 10
+// x = dw = w - 1 (pu) (the study's form), or dw through a washout
+// sTw / (1 + sTw) (bilinear at Ts) when the structure names one: every
+// PSS washes its speed out, and a washout keeps the slow part of the
+// speed's history that the output cannot carry while it sits at a limit
+// (docs/ANN.md). Inputs scaled by dwScalePu and by the output range, 10
 // tanh hidden neurons by default; the tanh output keeps u inside the PSS
 // limits [uMin, uMax] by construction.
 //
@@ -32,7 +36,10 @@ struct ControllerStructure {
     int speedDelays = 2;   // m: dw(k..k-m)
     int outputDelays = 2;  // p: u(k-1..k-p)
     int hiddenNeurons = 10;
+    // Tw of the washout on the speed input (s); 0: none, x = dw.
+    double speedWashoutS = 0.0;
     int numInputs() const { return speedDelays + 1 + outputDelays; }
+    bool washedSpeed() const { return speedWashoutS > 0.0; }
 };
 
 class NeuralController {
@@ -49,6 +56,21 @@ public:
     DenseNetwork& network() { return net_; }
     const DenseNetwork& network() const { return net_; }
 
+    // The speed input x(k) from dw(k), dw(k-1) and x(k-1): the washout's
+    // recursion (control::DiscreteWashout's), or dw(k) itself. Its partial
+    // derivatives, for gradients through the loop, are speedInputGain() on
+    // dw(k) - dw(k-1) and speedInputPole() on x(k-1).
+    double speedInput(double dw, double dwPrev, double xPrev) const {
+        if (!structure_.washedSpeed()) return dw;
+        const double a = 2.0 * structure_.speedWashoutS / sampleTimeS_;
+        return (a * (dw - dwPrev) - (1.0 - a) * xPrev) / (1.0 + a);
+    }
+    double speedInputGain() const;
+    double speedInputPole() const;
+    // x over a record of speeds, from rest at its first sample.
+    std::vector<double> speedInputs(const std::vector<double>& omegaPu) const;
+
+    // Arguments: the speed inputs x (dw itself without a washout), newest first.
     Eigen::VectorXd regressor(const double* dwNewestFirst, const double* pastUpssNewestFirst) const;
     double output(const double* dwNewestFirst, const double* pastUpssNewestFirst) const;
     // Output and its trace for back-propagation.

@@ -909,6 +909,26 @@ TEST(ExperimentVariants, HorizonImitationRestartsAndRefitKeys) {
     EXPECT_NE(flag.find("controller.variants[1].identifier_refit"), std::string::npos) << flag;
 }
 
+TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
+    const Experiment x = loadExperiment(experimentWith(
+        "    - {name: a, method: horizon}\n"
+        "    - {name: b, method: horizon, speed_washout: 1.4, imitate_on_training_runs: true}\n"));
+    ASSERT_EQ(x.variants.size(), 2u);
+    EXPECT_EQ(x.variants[0].horizonMethod->speedWashoutS, 0.0) << "no washout unless asked";
+    EXPECT_FALSE(x.variants[0].horizonMethod->imitateOnTrainingRuns);
+    EXPECT_EQ(x.variants[1].horizonMethod->speedWashoutS, 1.4);
+    EXPECT_TRUE(x.variants[1].horizonMethod->imitateOnTrainingRuns);
+    EXPECT_FALSE(x.variants[1].horizonMethod->imitationLowestItae) << "first_passing unless asked";
+    const std::string msg = experimentError("    - {name: a, method: horizon, speed_washout: -1}\n");
+    EXPECT_NE(msg.find("controller.variants[1].speed_washout: must be a time >= 0 s"), std::string::npos) << msg;
+    EXPECT_TRUE(loadExperiment(experimentWith("    - {name: a, method: horizon, imitation_choice: lowest_itae}\n"))
+                    .variants[0]
+                    .horizonMethod->imitationLowestItae);
+    const std::string choice = experimentError("    - {name: a, method: horizon, imitation_choice: best}\n");
+    EXPECT_NE(choice.find("controller.variants[1].imitation_choice: must be first_passing or lowest_itae, got 'best'"), std::string::npos)
+        << choice;
+}
+
 TEST(ScenarioTraining, TheOldKeyEffortNamesItsNewName) {
     ScenarioText t;
     t.pss = "{model: none}";

@@ -8,6 +8,7 @@
 #include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/ann/free_run_training.h"
 #include "stabilizers/ann/horizon_training.h"
+#include "stabilizers/ann/model_file.h"
 #include "stabilizers/registry.h"
 
 namespace stabnet::stabilizers::ann {
@@ -111,14 +112,14 @@ struct SmallLoop {
     HorizonRecord record;
 };
 
-SmallLoop smallLoop() {
+SmallLoop smallLoop(double speedWashoutS = 0.0) {
     NarxStructure st;
     st.channels = {Channel::Omega, Channel::Pe};
     st.increments = true;
     st.delays = 2;
     st.hiddenNeurons = 5;
     SmallLoop l{NarxIdentifier(st, 0.04, {MinMax{0.99, 1.01}, MinMax{0.5, 1.3}}, MinMax{-0.1, 0.1}, {1e-3, 0.05}),
-                NeuralController(ControllerStructure{2, 2, 5}, 0.04, 0.01, -0.1, 0.1), {}};
+                NeuralController(ControllerStructure{2, 2, 5, speedWashoutS}, 0.04, 0.01, -0.1, 0.1), {}};
     l.model.network().initialise(11);
     l.nc.network().initialise(12);
     Dataset& d = l.record.data;
@@ -134,8 +135,12 @@ SmallLoop smallLoop() {
     return l;
 }
 
-TEST(HorizonTraining, GradientMatchesFiniteDifferences) {
-    SmallLoop l = smallLoop();
+class HorizonGradient : public ::testing::TestWithParam<double> {};
+
+// Without a speed washout (the controller on dw) and with one (the gradient
+// then also runs through the washout's recursion on the predicted speed).
+TEST_P(HorizonGradient, MatchesFiniteDifferences) {
+    SmallLoop l = smallLoop(GetParam());
     HorizonSettings s;
     s.horizon = 12;
     s.discount = 0.95;
@@ -163,6 +168,100 @@ TEST(HorizonTraining, GradientMatchesFiniteDifferences) {
         fdGrad[i] = (up - down) / (2.0 * hstep);
     }
     EXPECT_LT((fdGrad - grad).norm() / grad.norm(), 1e-6) << "relative error of the horizon cost's gradient";
+}
+INSTANTIATE_TEST_SUITE_P(SpeedWashout, HorizonGradient, ::testing::Values(0.0, 1.4, 0.1));
+
+// The washout on the controller's speed input is the CPSS's washout block,
+// sampled the same way: its recursion, its record form and its derivative
+// coefficients agree with control::DiscreteWashout.
+TEST(ControllerSpeedWashout, IsTheSampledWashoutBlock) {
+    const NeuralController nc(ControllerStructure{2, 2, 5, 1.4}, 0.02, 0.01, -0.1, 0.1);
+    control::DiscreteWashout block(control::Washout(1.4), 0.02);
+    block.reset(0.0);
+    std::vector<double> omega;
+    for (int k = 0; k < 200; ++k) omega.push_back(1.0 + (k >= 10 ? 0.002 * std::sin(0.2 * k) + 0.001 : 0.0));
+    const std::vector<double> x = nc.speedInputs(omega);
+    double xPrev = 0.0, dwPrev = 0.0;
+    for (int k = 0; k < 200; ++k) {
+        const double dw = omega[static_cast<std::size_t>(k)] - 1.0;
+        EXPECT_EQ(x[static_cast<std::size_t>(k)], block.step(dw)) << "sample " << k;
+        EXPECT_NEAR(x[static_cast<std::size_t>(k)], nc.speedInputGain() * (dw - dwPrev) + nc.speedInputPole() * xPrev, 1e-15);
+        xPrev = x[static_cast<std::size_t>(k)];
+        dwPrev = dw;
+    }
+    EXPECT_NEAR(x.back(), 0.0, 0.003) << "a washout forgets a constant offset";
+    const NeuralController plain(ControllerStructure{}, 0.02, 0.01, -0.1, 0.1);
+    EXPECT_EQ(plain.speedInputs(omega)[150], omega[150] - 1.0);
+    EXPECT_THROW(NeuralController(ControllerStructure{2, 2, 5, -1.0}, 0.02, 0.01, -0.1, 0.1), std::invalid_argument);
+    EXPECT_THROW(NeuralController(ControllerStructure{2, 2, 5, std::nan("")}, 0.02, 0.01, -0.1, 0.1), std::invalid_argument);
+}
+
+// A controller with a washout imitates the CPSS through its limits: while the
+// CPSS sits at a limit its own output says nothing of its washout's state,
+// which the network on dw must then guess; on the washed speed it need not.
+TEST(Imitation, AWashedSpeedInputFollowsACpssThroughItsLimits) {
+    control::LeadLagPssParams tuned = kundurCpss();
+    tuned.gain = 44.5;
+    tuned.t1S = 0.126;
+    tuned.t2S = 0.005;
+    // Swings after faults, large enough to drive the CPSS into its limits,
+    // each decaying, on a slow drift (as after a load step).
+    Dataset d;
+    d.sampleTimeS = 0.02;
+    SeededUniform r(5);
+    double amp = 0.0, phase = 0.0, decay = 0.5, drift = 0.0, driftTarget = 0.0;
+    for (std::size_t k = 0; k < 12000; ++k) {
+        const double t = static_cast<double>(k) * d.sampleTimeS;
+        if (k % 400 == 0) {
+            amp = r.next(0.002, 0.012);
+            phase = r.next(0.0, 6.28);
+            decay = r.next(0.3, 1.2);
+            driftTarget = r.next(-0.002, 0.002);
+        }
+        const double age = static_cast<double>(k % 400) * d.sampleTimeS;
+        drift += 0.01 * (driftTarget - drift);
+        d.timeS.push_back(t);
+        d.omegaPu.push_back(1.0 + drift + amp * std::exp(-decay * age) * std::sin(2.0 * M_PI * 1.2 * age + phase));
+        d.upssPu.push_back(0.0);
+    }
+    LmSettings lm;
+    lm.maxEpochs = 200;
+    // Three initial weights each; measured: on dw 0.32, 0.33, 0.71, washed
+    // 0.27, 0.13, 0.17 (a CPSS of gain 44.5 is at a limit most of the time
+    // in swings like these, so neither is close).
+    double sum[2] = {0.0, 0.0};
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        double err[2];
+        for (int washed = 0; washed < 2; ++washed) {
+            NeuralController nc(ControllerStructure{2, 2, 10, washed ? tuned.tWashoutS : 0.0}, 0.02, 0.01, -0.1, 0.1);
+            nc.network().initialise(seed);
+            err[washed] = imitateLeadLag(nc, {d}, tuned, lm).heldOutNrmse;
+            sum[washed] += err[washed];
+        }
+        EXPECT_LT(err[1], err[0]) << "seed " << seed << ": u NRMSE on its own past outputs, held-out 15 %";
+    }
+    EXPECT_LT(sum[1], 0.6 * sum[0]) << "mean u NRMSE on dw: " << sum[0] / 3 << ", on washed dw: " << sum[1] / 3;
+}
+
+TEST(ControllerSpeedWashout, RoundTripsInItsModelFileAndTheOnlineTrainerRefusesIt) {
+    SmallLoop l = smallLoop(1.4);
+    const nlohmann::json j = toJson(l.nc);
+    EXPECT_EQ(j["version"], kModelVersionLatest);
+    const NeuralController back = controllerFromJson(j, "mem");
+    EXPECT_EQ(back.structure().speedWashoutS, 1.4);
+    EXPECT_EQ(toJson(back).dump(), j.dump());
+    EXPECT_EQ(toJson(smallLoop().nc)["version"], kModelVersion) << "no washout: a version-1 document, as before";
+    EXPECT_FALSE(toJson(smallLoop().nc)["controller"].contains("speed_washout_s"));
+    nlohmann::json bad = j;
+    bad["controller"]["speed_washout_s"] = -2.0;
+    try {
+        controllerFromJson(bad, "mem");
+        ADD_FAILURE() << "a negative washout was accepted";
+    } catch (const ModelFileError& e) {
+        EXPECT_NE(std::string(e.what()).find("speed_washout_s"), std::string::npos) << e.what();
+    }
+    const NarxIdentifier speedOnly(NarxStructure{}, 0.04, MinMax{0.99, 1.01}, MinMax{-0.1, 0.1});
+    EXPECT_THROW(ControllerTrainer(speedOnly, l.nc, ControllerTrainingSettings{}), std::invalid_argument);
 }
 
 TEST(HorizonTraining, LevenbergMarquardtLowersTheModelCost) {
@@ -227,8 +326,10 @@ namespace {
 
 // The neural PSS's small-signal model is the network's own response to a
 // small speed impulse at rest: simulate both and compare.
-TEST(AnnSmallSignal, ModelMatchesTheNetworksImpulseResponseAtRest) {
-    SmallLoop l = smallLoop();
+class AnnSmallSignal : public ::testing::TestWithParam<double> {};
+
+TEST_P(AnnSmallSignal, ModelMatchesTheNetworksImpulseResponseAtRest) {
+    SmallLoop l = smallLoop(GetParam());
     AssuranceSettings a;
     a.supervisorEnabled = false;
     a.rateLimitPuPerS = 0.0;
@@ -260,7 +361,9 @@ TEST(AnnSmallSignal, ModelMatchesTheNetworksImpulseResponseAtRest) {
     }
     ASSERT_GT(peak, 0.0);
     EXPECT_LT(worst, 1e-4 * peak + 1e-15) << "linear model against the network, relative to the response's peak";
+    EXPECT_EQ(m->numStates(), GetParam() > 0.0 ? 5 : 4) << "speed and output delays, and the washout's state";
 }
+INSTANTIATE_TEST_SUITE_P(SpeedWashout, AnnSmallSignal, ::testing::Values(0.0, 1.4));
 
 }  // namespace
 }  // namespace stabnet::stabilizers::ann
