@@ -218,6 +218,10 @@ HorizonVariant readHorizonVariant(MapReader& v) {
     if (!(h.minDampingRatio >= -1.0 && h.minDampingRatio < 1.0)) v.failAt("min_damping", "must be in [-1, 1)");
     h.dwScalePu = v.number("dw_scale", h.dwScalePu);
     if (!(h.dwScalePu > 0.0)) v.failAt("dw_scale", "must be > 0 pu");
+    h.controllerSpeedDelays = static_cast<int>(v.number("controller_speed_delays", h.controllerSpeedDelays));
+    if (h.controllerSpeedDelays < 0 || h.controllerSpeedDelays > 50) v.failAt("controller_speed_delays", "must be in 0..50");
+    h.controllerOutputDelays = static_cast<int>(v.number("controller_output_delays", h.controllerOutputDelays));
+    if (h.controllerOutputDelays < 0 || h.controllerOutputDelays > 50) v.failAt("controller_output_delays", "must be in 0..50");
     h.speedWashoutS = v.number("speed_washout", h.speedWashoutS);
     if (!(h.speedWashoutS >= 0.0) || !std::isfinite(h.speedWashoutS)) v.failAt("speed_washout", "must be a time >= 0 s (0: none)");
     return h;

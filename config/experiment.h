@@ -41,6 +41,9 @@ struct HorizonVariant {
     double dwScalePu = 0.01;
     // Tw of the washout on the controller's speed input (s); 0: none (dw itself).
     double speedWashoutS = 0.0;
+    // The controller's inputs: speed samples x(k..k-m) and its own past
+    // outputs u(k-1..k-p); 0 output delays: no feedback of its own output.
+    int controllerSpeedDelays = 2, controllerOutputDelays = 2;
     // A candidate whose loop, linearised at rest at a training point, has an
     // oscillatory mode damped less than this is refused like a worse one.
     double minDampingRatio = 0.05;

@@ -95,7 +95,8 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
                      double(h_.identifier.freeRun.enabled), double(h_.identifier.freeRun.windowSteps),
                      double(h_.identifier.freeRun.windowStride), double(h_.identifier.freeRun.lm.maxEpochs),
                      double(h_.horizon.horizon), h_.horizon.discount, h_.horizon.effortWeight, double(h_.horizon.lm.maxEpochs),
-                     double(h_.rounds), double(h_.backtracks), h_.dwScalePu, h_.speedWashoutS, double(h_.imitateOnTrainingRuns), double(h_.imitationLowestItae), x.signal.bandLowHz, x.signal.bandHighHz,
+                     double(h_.rounds), double(h_.backtracks), h_.dwScalePu, h_.speedWashoutS, double(h_.imitateOnTrainingRuns), double(h_.imitationLowestItae),
+                     double(h_.controllerSpeedDelays), double(h_.controllerOutputDelays), x.signal.bandLowHz, x.signal.bandHighHz,
                      x.signal.multisine.levelMinPu, x.signal.multisine.levelMaxPu, double(x.signal.multisine.sinusoids),
                      double(x.signal.multisine.trials)})
         parts.push_back(exact(v));
@@ -326,6 +327,8 @@ void HorizonControllerPhase::run() {
     // 3. The controller: imitation of the CPSS (below, once the plant can judge it).
     ann::ControllerStructure ncStructure;
     ncStructure.speedWashoutS = h_.speedWashoutS;
+    ncStructure.speedDelays = h_.controllerSpeedDelays;
+    ncStructure.outputDelays = h_.controllerOutputDelays;
     ann::NeuralController nc(ncStructure, Ts, h_.dwScalePu, -x.upssLimitPu, x.upssLimitPu);
     ann::LmSettings imitationLm;
     imitationLm.maxEpochs = 200;
@@ -572,7 +575,11 @@ void HorizonControllerPhase::run() {
                                    {"teacher_params", {{"K", teacher.gain}, {"Tw", teacher.tWashoutS}, {"T1", teacher.t1S},
                                                        {"T2", teacher.t2S}, {"T3", teacher.t3S}, {"T4", teacher.t4S}}},
                                    {"held_out_u_nrmse", imitation.heldOutNrmse}, {"samples", imitation.samples}, {"lm", lmJson(imitation.lm)},
-                                   {"attempts", imitationAttempts}, {"chosen_attempt", chosenAttempt}}},
+                                   {"attempts", imitationAttempts}, {"chosen_attempt", chosenAttempt},
+                                   {"choice", h_.imitationLowestItae ? "lowest_itae" : "first_passing"},
+                                   {"records", {{"identification", fitRecords.size()},
+                                                {"teacher_training_runs", imitationRecords.size() - fitRecords.size()}}}}},
+                    {"controller_speed_washout_s", h_.speedWashoutS},
                     {"identifier_refit", refit},
                     {"training_set_itae_start", rounds.front()["plant_itae"]},
                     {"training_set_itae_final", keep.bestCost()},

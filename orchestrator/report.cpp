@@ -507,7 +507,7 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
     std::vector<std::vector<std::string>> ident = {{"variant", "seed", "fitted on", "records", "dw/du sign as the plant's",
                                                     "dw/du size / plant's", "closed-loop free-run NRMSE, test (worst point)",
                                                     "closed-loop free-run NRMSE, validation"}};
-    std::vector<std::vector<std::string>> ctrl = {{"variant", "seed", "imitation attempts", "imitation held-out u NRMSE",
+    std::vector<std::vector<std::string>> ctrl = {{"variant", "seed", "speed input", "imitation records", "imitation attempts", "imitation held-out u NRMSE",
                                                    "training-set ITAE, start", "training-set ITAE, final", "updates kept / refused",
                                                    "least damping deployed (required)", "untrusted starts before / after refit"}};
     std::string validationName;
@@ -542,7 +542,18 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
                 };
                 refit = count(t["identifier_refit"]["starts_before"]) + " / " + count(t["identifier_refit"]["starts_after"]);
             }
-            ctrl.push_back({v.name, seed, attempts, number(im, "held_out_u_nrmse"), number(t, "training_set_itae_start", 4),
+            std::string speedInput = "—";
+            if (t.contains("controller_speed_washout_s") && t["controller_speed_washout_s"].is_number()) {
+                const double tw = t["controller_speed_washout_s"].get<double>();
+                speedInput = tw > 0.0 ? "dw through a washout, Tw " + num(tw, 3) + " s" : "dw";
+            }
+            std::string imitationRecords = "—";
+            if (im.contains("records") && im["records"].is_object()) {
+                const json& r = im["records"];
+                imitationRecords = r.value("identification", json(0)).dump() + " identification, " +
+                                   r.value("teacher_training_runs", json(0)).dump() + " teacher training runs";
+            }
+            ctrl.push_back({v.name, seed, speedInput, imitationRecords, attempts, number(im, "held_out_u_nrmse"), number(t, "training_set_itae_start", 4),
                             number(t, "training_set_itae_final", 4),
                             t.value("updates_kept", json(0)).dump() + " / " + t.value("updates_rejected", json(0)).dump(),
                             number(t, "deployed_min_damping") + " (" + number(t, "min_damping_required") + ")", refit});
@@ -558,7 +569,9 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
          "damped below the required ratio or a training run is unstable; then horizon training through the identifier, each "
          "update kept only if the training-set ITAE measured on the plant falls (pu s², the sum over the training "
          "disturbances and operating points). Least damping: of every oscillatory mode of the deployed controller's loop "
-         "linearised at rest at the training points.");
+         "linearised at rest at the training points. Speed input: what the network takes; imitation records: what the "
+         "imitation was fitted on (identification records, and the imitated CPSS's own responses to the training "
+         "disturbances at the training points).");
     table(ctrl);
 }
 

@@ -325,8 +325,10 @@ TEST(Cli, DefaultExperimentNeuralModalIsTheReportsDampingCell) {
     const json j = json::parse(r.out);
     const json controller = json::parse(slurp(model / "controller.json"));
     EXPECT_EQ(j["sample_time_s"], controller["controller"]["sample_time_s"]);
+    // Its delays, and the washout on its speed input when it has one.
+    const int washoutStates = controller["controller"].contains("speed_washout_s") ? 1 : 0;
     EXPECT_EQ(j["stabilizer_states"], controller["controller"]["speed_delays"].get<int>() +
-                                          controller["controller"]["output_delays"].get<int>());
+                                          controller["controller"]["output_delays"].get<int>() + washoutStates);
     double zeta = std::nan("");
     for (const auto& mode : j["modes"])
         if (mode["electromechanical"].get<bool>()) zeta = mode["damping_ratio"];
@@ -364,11 +366,12 @@ TEST(Cli, DefaultExperimentHorizonTrainingIsInTheReportAndDeploysNoPoorlyDampedL
         for (const auto& a : attempts) anyPassed = anyPassed || a["passes"].get<bool>();
         const double required = t["min_damping_required"], deployed = t["deployed_min_damping"];
         const int chosen = t["imitation"]["chosen_attempt"];
-        if (anyPassed) {
+        const bool firstPassing = t["imitation"]["choice"] == "first_passing";
+        if (anyPassed && firstPassing) {
             EXPECT_TRUE(attempts.back()["passes"].get<bool>()) << "seed " << seed << ": the attempts stop at the first that passes";
             EXPECT_EQ(chosen, attempts.back()["attempt"].get<int>()) << "seed " << seed;
             EXPECT_GE(deployed, required) << "seed " << seed;
-        } else {
+        } else if (!anyPassed) {
             // None passed: the start is the best damped attempt.
             const double best = attempts.at(static_cast<std::size_t>(chosen))["min_damping"].get<double>();
             for (const auto& a : attempts) {
@@ -379,8 +382,17 @@ TEST(Cli, DefaultExperimentHorizonTrainingIsInTheReportAndDeploysNoPoorlyDampedL
         }
         int passed = 0;
         for (const auto& a : attempts) passed += a["passes"].get<bool>() ? 1 : 0;
-        const std::string row = "| neural_horizon | " + seed + " | " + std::to_string(attempts.size()) + " (" + std::to_string(passed) +
-                                " passed) | ";
+        // The deployed controller takes the speed input its record names.
+        const json doc = json::parse(slurp(model));
+        const double washout = t["controller_speed_washout_s"];
+        EXPECT_EQ(doc["controller"].value("speed_washout_s", 0.0), washout) << "seed " << seed;
+        const std::string speedInput = washout > 0.0 ? "dw through a washout, Tw " : "dw";
+        const json& records = t["imitation"]["records"];
+        const std::string row = "| neural_horizon | " + seed + " | " + speedInput;
+        const std::string rest = " | " + records["identification"].dump() + " identification, " + records["teacher_training_runs"].dump() +
+                                 " teacher training runs | " + std::to_string(attempts.size()) + " (" + std::to_string(passed) + " passed) | ";
+        ASSERT_NE(md.find(row), std::string::npos) << row;
+        EXPECT_NE(md.find(rest, md.find(row)), std::string::npos) << rest;
         EXPECT_NE(md.find(row), std::string::npos) << row;
         const std::string kept = t["updates_kept"].dump() + " / " + t["updates_rejected"].dump();
         EXPECT_NE(md.find(kept, md.find(row)), std::string::npos) << kept;

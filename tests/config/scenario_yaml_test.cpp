@@ -919,6 +919,14 @@ TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
     EXPECT_EQ(x.variants[1].horizonMethod->speedWashoutS, 1.4);
     EXPECT_TRUE(x.variants[1].horizonMethod->imitateOnTrainingRuns);
     EXPECT_FALSE(x.variants[1].horizonMethod->imitationLowestItae) << "first_passing unless asked";
+    EXPECT_EQ(x.variants[1].horizonMethod->controllerSpeedDelays, 2);
+    EXPECT_EQ(x.variants[1].horizonMethod->controllerOutputDelays, 2);
+    const Experiment d = loadExperiment(
+        experimentWith("    - {name: a, method: horizon, controller_speed_delays: 4, controller_output_delays: 0}\n"));
+    EXPECT_EQ(d.variants[0].horizonMethod->controllerSpeedDelays, 4);
+    EXPECT_EQ(d.variants[0].horizonMethod->controllerOutputDelays, 0);
+    const std::string delays = experimentError("    - {name: a, method: horizon, controller_output_delays: 51}\n");
+    EXPECT_NE(delays.find("controller.variants[1].controller_output_delays: must be in 0..50"), std::string::npos) << delays;
     const std::string msg = experimentError("    - {name: a, method: horizon, speed_washout: -1}\n");
     EXPECT_NE(msg.find("controller.variants[1].speed_washout: must be a time >= 0 s"), std::string::npos) << msg;
     EXPECT_TRUE(loadExperiment(experimentWith("    - {name: a, method: horizon, imitation_choice: lowest_itae}\n"))
