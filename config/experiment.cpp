@@ -214,6 +214,8 @@ HorizonVariant readHorizonVariant(MapReader& v) {
     h.refitIdentifier = v.flag("identifier_refit", h.refitIdentifier);
     h.identifyWithTeacher = v.flag("identify_with_teacher", h.identifyWithTeacher);
     h.imitateOnTrainingRuns = v.flag("imitate_on_training_runs", h.imitateOnTrainingRuns);
+    h.imitationSwings = static_cast<int>(v.number("imitation_swings", h.imitationSwings));
+    if (h.imitationSwings < 0 || h.imitationSwings > 10000) v.failAt("imitation_swings", "must be in 0..10000");
     h.minDampingRatio = v.number("min_damping", h.minDampingRatio);
     if (!(h.minDampingRatio >= -1.0 && h.minDampingRatio < 1.0)) v.failAt("min_damping", "must be in [-1, 1)");
     h.dwScalePu = v.number("dw_scale", h.dwScalePu);

@@ -67,6 +67,8 @@ struct HorizonVariant {
     // Imitate also on the imitated CPSS's responses to the training
     // disturbances at every training point (held over Ts).
     bool imitateOnTrainingRuns = false;
+    // Imitate also on this many synthetic swings (8 s each; 0: none).
+    int imitationSwings = 0;
 };
 
 // A neural controller trained one way (the published 1-step, an N-step

@@ -96,7 +96,7 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
                      double(h_.identifier.freeRun.windowStride), double(h_.identifier.freeRun.lm.maxEpochs),
                      double(h_.horizon.horizon), h_.horizon.discount, h_.horizon.effortWeight, double(h_.horizon.lm.maxEpochs),
                      double(h_.rounds), double(h_.backtracks), h_.dwScalePu, h_.speedWashoutS, double(h_.imitateOnTrainingRuns), double(h_.imitationLowestItae),
-                     double(h_.controllerSpeedDelays), double(h_.controllerOutputDelays), x.signal.bandLowHz, x.signal.bandHighHz,
+                     double(h_.controllerSpeedDelays), double(h_.controllerOutputDelays), double(h_.imitationSwings), x.signal.bandLowHz, x.signal.bandHighHz,
                      x.signal.multisine.levelMinPu, x.signal.multisine.levelMaxPu, double(x.signal.multisine.sinusoids),
                      double(x.signal.multisine.trials)})
         parts.push_back(exact(v));
@@ -348,6 +348,18 @@ void HorizonControllerPhase::run() {
                                      imitationRecords.back());
             }
     }
+    // Synthetic swings (imitation_swings), up to twice the largest speed
+    // deviation of the records above, in the electromechanical part of the
+    // identification band: the CPSS's map from speed to output sampled where
+    // the plant's records are thin.
+    double swingPeakPu = 0.0;
+    const std::size_t plantImitationRecords = imitationRecords.size();
+    if (h_.imitationSwings > 0) {
+        for (const auto& d : imitationRecords)
+            for (double w : d.omegaPu) swingPeakPu = std::max(swingPeakPu, 2.0 * std::abs(w - 1.0));
+        const double low = std::max(0.5, x.signal.bandLowHz), high = std::max(low, std::min(3.0, x.signal.bandHighHz));
+        imitationRecords.push_back(ann::swingRecord(Ts, h_.imitationSwings, 8.0, swingPeakPu, low, high, art_.seed + 4242));
+    }
 
     // The training set: its disturbances at its operating points.
     const std::vector<std::string>& files = x.trainingScenarios;
@@ -578,7 +590,9 @@ void HorizonControllerPhase::run() {
                                    {"attempts", imitationAttempts}, {"chosen_attempt", chosenAttempt},
                                    {"choice", h_.imitationLowestItae ? "lowest_itae" : "first_passing"},
                                    {"records", {{"identification", fitRecords.size()},
-                                                {"teacher_training_runs", imitationRecords.size() - fitRecords.size()}}}}},
+                                                {"teacher_training_runs", plantImitationRecords - fitRecords.size()},
+                                                {"synthetic_swings", h_.imitationSwings},
+                                                {"synthetic_swing_peak_pu", swingPeakPu}}}}},
                     {"controller_speed_washout_s", h_.speedWashoutS},
                     {"identifier_refit", refit},
                     {"training_set_itae_start", rounds.front()["plant_itae"]},

@@ -552,6 +552,9 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
                 const json& r = im["records"];
                 imitationRecords = r.value("identification", json(0)).dump() + " identification, " +
                                    r.value("teacher_training_runs", json(0)).dump() + " teacher training runs";
+                if (r.value("synthetic_swings", 0) > 0)
+                    imitationRecords += ", " + r["synthetic_swings"].dump() + " synthetic swings up to " +
+                                        number(r, "synthetic_swing_peak_pu") + " pu";
             }
             ctrl.push_back({v.name, seed, speedInput, imitationRecords, attempts, number(im, "held_out_u_nrmse"), number(t, "training_set_itae_start", 4),
                             number(t, "training_set_itae_final", 4),

@@ -326,8 +326,14 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
             throw ServiceLost("run " + runId + ": plant " + *plantId + " lost (its DDS heartbeat lease ran out) after step " +
                                   std::to_string(nextStep == 0 ? 0 : nextStep - 1) + " of its record",
                               *plantId);
-        if (Clock::now() - lastProgress > std::chrono::seconds(60))
-            throw std::runtime_error("run " + runId + ": no progress from the plant for 60 s");
+        if (Clock::now() - lastProgress > std::chrono::seconds(60)) {
+            // What was in, so that a run that stalls says where.
+            refreshStatuses();
+            throw std::runtime_error("run " + runId + ": no progress from the plant for 60 s (record " +
+                                     (nextStep == 0 ? std::string("empty") : "up to step " + std::to_string(nextStep - 1)) +
+                                     (finalSeen ? ", final state in" : ", no final state") + (resultSeen ? ", result in" : ", no result") +
+                                     "; plant " + (liveliness_.lost(*plantId) ? "lost" : "alive") + "; services seen: " + describeServices() + ")");
+        }
         if (!(finalSeen && resultSeen)) record_.wait(std::chrono::milliseconds(20));
     }
     report.outcome = result.outcome().to_string();

@@ -53,6 +53,32 @@ ImitationSums imitationSums(const NeuralController& nc, const Dataset& d, const 
 
 }  // namespace
 
+Dataset swingRecord(double sampleTimeS, int episodes, double episodeS, double peakPu, double lowHz, double highHz,
+                    std::uint64_t seed) {
+    if (!(sampleTimeS > 0.0) || episodes < 1 || !(episodeS > sampleTimeS) || !(peakPu > 0.0) || !(lowHz > 0.0) || !(highHz >= lowHz))
+        throw std::invalid_argument("swing record: need Ts > 0, episodes >= 1, an episode longer than Ts, a peak > 0, 0 < low <= high Hz");
+    Dataset d;
+    d.sampleTimeS = sampleTimeS;
+    SeededUniform r(seed);
+    const auto perEpisode = static_cast<std::size_t>(std::llround(episodeS / sampleTimeS));
+    double offset = 0.0;
+    for (int e = 0; e < episodes; ++e) {
+        const double f = r.next(lowHz, highHz);
+        const double amp = peakPu * std::exp(r.next(std::log(0.05), 0.0));
+        const double decay = r.next(0.2, 1.5);
+        const double offsetTarget = r.next(-0.1, 0.1) * peakPu;
+        for (std::size_t k = 0; k < perEpisode; ++k) {
+            const double age = static_cast<double>(k) * sampleTimeS;
+            offset += (1.0 - std::exp(-sampleTimeS / 2.0)) * (offsetTarget - offset);  // a 2 s lag
+            const double swing = amp * std::exp(-decay * age) * std::sin(2.0 * M_PI * f * age);
+            d.timeS.push_back(static_cast<double>(d.size()) * sampleTimeS);
+            d.omegaPu.push_back(1.0 + offset + swing);
+            d.upssPu.push_back(0.0);
+        }
+    }
+    return d;
+}
+
 double imitationError(const NeuralController& nc, const Dataset& d, const LeadLagPssParams& cpss, std::size_t first,
                       std::size_t last) {
     const ImitationSums e = imitationSums(nc, d, cpss, first, last);

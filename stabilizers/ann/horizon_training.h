@@ -39,6 +39,17 @@ struct ImitationReport {
 ImitationReport imitateLeadLag(NeuralController& controller, const std::vector<Dataset>& records, const LeadLagPssParams& cpss,
                                const LmSettings& lm);
 
+// Speed records for the imitation alone, no plant in them: decaying swings
+// (each `episodeS` long, starting at 0) of random frequency in [lowHz,
+// highHz], amplitude log-uniform in [peakPu / 20, peakPu] and decay
+// 0.2-1.5 1/s, on a slow random offset within +-0.1 peakPu (as after a load
+// step). A CPSS's output is
+// a function of the speed alone, so the map the imitation fits can be
+// sampled where the plant's records are thin: the large swings that drive
+// the CPSS into its limits. Seeded: the same seed gives the same records.
+Dataset swingRecord(double sampleTimeS, int episodes, double episodeS, double peakPu, double lowHz, double highHz,
+                    std::uint64_t seed);
+
 // u NRMSE of the controller (own past outputs fed back) against the CPSS on
 // the record's speed, samples [first, last).
 double imitationError(const NeuralController& controller, const Dataset& record, const LeadLagPssParams& cpss,

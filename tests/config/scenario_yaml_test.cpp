@@ -925,6 +925,10 @@ TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
         experimentWith("    - {name: a, method: horizon, controller_speed_delays: 4, controller_output_delays: 0}\n"));
     EXPECT_EQ(d.variants[0].horizonMethod->controllerSpeedDelays, 4);
     EXPECT_EQ(d.variants[0].horizonMethod->controllerOutputDelays, 0);
+    EXPECT_EQ(x.variants[1].horizonMethod->imitationSwings, 0);
+    EXPECT_EQ(loadExperiment(experimentWith("    - {name: a, method: horizon, imitation_swings: 40}\n")).variants[0].horizonMethod->imitationSwings, 40);
+    const std::string swings = experimentError("    - {name: a, method: horizon, imitation_swings: -1}\n");
+    EXPECT_NE(swings.find("controller.variants[1].imitation_swings: must be in 0..10000"), std::string::npos) << swings;
     const std::string delays = experimentError("    - {name: a, method: horizon, controller_output_delays: 51}\n");
     EXPECT_NE(delays.find("controller.variants[1].controller_output_delays: must be in 0..50"), std::string::npos) << delays;
     const std::string msg = experimentError("    - {name: a, method: horizon, speed_washout: -1}\n");

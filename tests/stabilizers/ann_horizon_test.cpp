@@ -243,6 +243,42 @@ TEST(Imitation, AWashedSpeedInputFollowsACpssThroughItsLimits) {
     EXPECT_LT(sum[1], 0.6 * sum[0]) << "mean u NRMSE on dw: " << sum[0] / 3 << ", on washed dw: " << sum[1] / 3;
 }
 
+// The imitation's synthetic swings: seeded, within the peak asked for, in
+// the band asked for (the dominant frequency of each episode), and refused
+// with nonsense settings.
+TEST(Imitation, SyntheticSwingsAreSeededBoundedAndInTheirBand) {
+    const Dataset a = swingRecord(0.02, 20, 8.0, 0.01, 0.5, 2.5, 7), b = swingRecord(0.02, 20, 8.0, 0.01, 0.5, 2.5, 7);
+    ASSERT_EQ(a.size(), 20u * 400u);
+    EXPECT_EQ(a.omegaPu, b.omegaPu);
+    EXPECT_NE(swingRecord(0.02, 20, 8.0, 0.01, 0.5, 2.5, 8).omegaPu, a.omegaPu);
+    double peak = 0.0;
+    for (double w : a.omegaPu) peak = std::max(peak, std::abs(w - 1.0));
+    EXPECT_LE(peak, 1.1 * 0.01);
+    EXPECT_GT(peak, 0.5 * 0.01) << "20 log-uniform amplitudes up to the peak: the largest is near it";
+    // Crossings of each episode's starting level in its first 3 s: twice the
+    // frequency per second, where the swing is larger than the slow offset's
+    // drift (at least half the episodes).
+    int measured = 0;
+    for (int e = 0; e < 20; ++e) {
+        int crossings = 0;
+        for (std::size_t k = 1; k < 150; ++k) {
+            const std::size_t i = static_cast<std::size_t>(e) * 400u + k;
+            const double d0 = a.omegaPu[i - 1] - a.omegaPu[static_cast<std::size_t>(e) * 400u];
+            const double d1 = a.omegaPu[i] - a.omegaPu[static_cast<std::size_t>(e) * 400u];
+            crossings += (d0 < 0.0) != (d1 < 0.0) ? 1 : 0;
+        }
+        if (crossings < 2) continue;
+        ++measured;
+        const double f = crossings / 2.0 / 3.0;
+        EXPECT_GE(f, 0.5 - 0.34) << "episode " << e;
+        EXPECT_LE(f, 2.5 + 0.34) << "episode " << e;
+    }
+    EXPECT_GE(measured, 10);
+    EXPECT_THROW(swingRecord(0.02, 0, 8.0, 0.01, 0.5, 2.5, 1), std::invalid_argument);
+    EXPECT_THROW(swingRecord(0.02, 5, 8.0, 0.01, 2.5, 0.5, 1), std::invalid_argument);
+    EXPECT_THROW(swingRecord(0.02, 5, 8.0, -0.01, 0.5, 2.5, 1), std::invalid_argument);
+}
+
 TEST(ControllerSpeedWashout, RoundTripsInItsModelFileAndTheOnlineTrainerRefusesIt) {
     SmallLoop l = smallLoop(1.4);
     const nlohmann::json j = toJson(l.nc);
