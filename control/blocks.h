@@ -321,12 +321,25 @@ public:
     DiscreteWashout(const Washout& block, double hS) : block_(block), h_(hS) {}
     void reset(double u0) { uPrev_ = u0; yPrev_ = 0.0; }
     double step(double u) {
-        // sT/(1 + sT) with s = 2/h (z-1)/(z+1)
-        const double a = 2.0 * block_.tS / h_;
-        const double y = (a * (u - uPrev_) - (1.0 - a) * yPrev_) / (1.0 + a);
+        const double y = next(block_, h_, u, uPrev_, yPrev_);
         uPrev_ = u;
         yPrev_ = y;
         return y;
+    }
+    // The recursion without a state of its own (for callers that carry the
+    // state themselves, e.g. through an unrolled loop):
+    //   sT/(1 + sT) with s = 2/h (z-1)/(z+1):  y = gain (u - uPrev) + pole yPrev.
+    static double next(const Washout& block, double hS, double u, double uPrev, double yPrev) {
+        const double a = 2.0 * block.tS / hS;
+        return (a * (u - uPrev) - (1.0 - a) * yPrev) / (1.0 + a);
+    }
+    static double gain(const Washout& block, double hS) {
+        const double a = 2.0 * block.tS / hS;
+        return a / (1.0 + a);
+    }
+    static double pole(const Washout& block, double hS) {
+        const double a = 2.0 * block.tS / hS;
+        return -(1.0 - a) / (1.0 + a);
     }
 
 private:

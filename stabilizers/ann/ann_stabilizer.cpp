@@ -14,7 +14,8 @@ AnnStabilizer::AnnStabilizer(AnnModel model, std::unique_ptr<Stabilizer> fallbac
       fallback_(std::move(fallback)),
       assurance_(assurance),
       stepS_(stepS),
-      supervisor_(assurance, model_.identifier.residualSigmaPu, model_.identifier.omegaScale()) {
+      supervisor_(assurance, model_.identifier.residualSigmaPu, model_.identifier.omegaScale()),
+      speedWashout_(model_.controller.speedWashout(), model_.controller.sampleTimeS()) {
     assurance_.validate();
     if (!fallback_ && assurance_.supervisorEnabled)
         throw std::invalid_argument("the neural PSS's supervisor needs a fallback stabilizer");
@@ -42,7 +43,6 @@ std::vector<std::string> AnnStabilizer::eventLog() const {
 void AnnStabilizer::reset() {
     history_.reset(1.0, 0.0);
     washedSpeed_.assign(static_cast<std::size_t>(model_.controller.structure().speedDelays + 1), 0.0);
-    washoutPrevDw_ = 0.0;
     started_ = false;
     predictedOmega_ = lastResidual_ = std::numeric_limits<double>::quiet_NaN();
     lastOutput_ = transferOffset_ = handOverTimeS_ = 0.0;
@@ -76,15 +76,13 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
     }
     if (!started_) {
         history_.reset(omega, 0.0);  // at rest before the first sample
-        washoutPrevDw_ = omega - 1.0;
+        speedWashout_.reset(omega - 1.0);
         started_ = true;
     } else {
         history_.pushOmega(omega);
         if (model_.controller.structure().washedSpeed()) {
             // At rest before the first sample: the washout's output is 0 there.
-            const double x = model_.controller.speedInput(omega - 1.0, washoutPrevDw_, washedSpeed_.front());
-            washoutPrevDw_ = omega - 1.0;
-            washedSpeed_.push_front(x);
+            washedSpeed_.push_front(speedWashout_.step(omega - 1.0));
             washedSpeed_.pop_back();
         }
     }

@@ -62,7 +62,7 @@ private:
     // The controller's washed speed inputs x(k), x(k-1), ... (a controller
     // with a speed washout; otherwise it takes dw from history_).
     std::deque<double> washedSpeed_;
-    double washoutPrevDw_ = 0.0;  // dw(k-1), the washout's input at the last sample
+    control::DiscreteWashout speedWashout_;
     double predictedOmega_ = std::numeric_limits<double>::quiet_NaN();
     double lastResidual_ = std::numeric_limits<double>::quiet_NaN();
     double lastOutput_ = 0.0;

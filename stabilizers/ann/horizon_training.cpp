@@ -305,8 +305,9 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
             for (int j = H - 1; j > 0; --j) xs[static_cast<std::size_t>(j)] = xs[static_cast<std::size_t>(j - 1)];
             xs[0] = xNext;
             if (jac) {
-                Eigen::RowVectorXd sxNext = dNextAll.row(0);
-                if (nc_.structure().washedSpeed()) sxNext = xGain * (dNextAll.row(0) - Sy.row(0)) + xPole * Sx.row(0);
+                const Eigen::RowVectorXd sxNext = nc_.structure().washedSpeed()
+                                                      ? Eigen::RowVectorXd(xGain * (dNextAll.row(0) - Sy.row(0)) + xPole * Sx.row(0))
+                                                      : Eigen::RowVectorXd(dNextAll.row(0));
                 for (int j = H - 1; j > 0; --j) Sx.row(j) = Sx.row(j - 1);
                 Sx.row(0) = sxNext;
             }

@@ -15,6 +15,7 @@ NeuralController::NeuralController(ControllerStructure structure, double sampleT
     if (!(sampleTimeS_ > 0.0)) throw std::invalid_argument("controller sample time must be > 0");
     if (!(structure_.speedWashoutS >= 0.0) || !std::isfinite(structure_.speedWashoutS))
         throw std::invalid_argument("controller speed washout must be a finite time >= 0 s (0: none)");
+    if (structure_.washedSpeed()) speedWashout_ = control::Washout(structure_.speedWashoutS, "controller speed washout");
     if (!(dwScalePu_ > 0.0) || !std::isfinite(dwScalePu_)) throw std::invalid_argument("controller dw scale must be > 0");
     if (!std::isfinite(uMin_) || !std::isfinite(uMax_) || !(uMax_ > uMin_))
         throw std::invalid_argument("controller output limits: need finite min < max");
@@ -22,26 +23,23 @@ NeuralController::NeuralController(ControllerStructure structure, double sampleT
 }
 
 double NeuralController::speedInputGain() const {
-    if (!structure_.washedSpeed()) return 1.0;
-    const double a = 2.0 * structure_.speedWashoutS / sampleTimeS_;
-    return a / (1.0 + a);
+    return structure_.washedSpeed() ? control::DiscreteWashout::gain(speedWashout_, sampleTimeS_) : 1.0;
 }
 
 double NeuralController::speedInputPole() const {
-    if (!structure_.washedSpeed()) return 0.0;
-    const double a = 2.0 * structure_.speedWashoutS / sampleTimeS_;
-    return -(1.0 - a) / (1.0 + a);
+    return structure_.washedSpeed() ? control::DiscreteWashout::pole(speedWashout_, sampleTimeS_) : 0.0;
 }
 
 std::vector<double> NeuralController::speedInputs(const std::vector<double>& omegaPu) const {
     std::vector<double> x(omegaPu.size());
-    double dwPrev = omegaPu.empty() ? 0.0 : omegaPu.front() - 1.0, xPrev = 0.0;
-    for (std::size_t k = 0; k < omegaPu.size(); ++k) {
-        const double dw = omegaPu[k] - 1.0;
-        x[k] = structure_.washedSpeed() ? speedInput(dw, dwPrev, xPrev) : dw;
-        dwPrev = dw;
-        xPrev = x[k];
+    if (!structure_.washedSpeed()) {
+        for (std::size_t k = 0; k < omegaPu.size(); ++k) x[k] = omegaPu[k] - 1.0;
+        return x;
     }
+    // From rest at the first sample.
+    control::DiscreteWashout washout(speedWashout_, sampleTimeS_);
+    washout.reset(omegaPu.empty() ? 0.0 : omegaPu.front() - 1.0);
+    for (std::size_t k = 0; k < omegaPu.size(); ++k) x[k] = washout.step(omegaPu[k] - 1.0);
     return x;
 }
 

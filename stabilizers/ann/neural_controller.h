@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "control/blocks.h"
 #include "stabilizers/ann/dense_network.h"
 #include "stabilizers/ann/narx_identifier.h"
 
@@ -62,9 +63,9 @@ public:
     // dw(k) - dw(k-1) and speedInputPole() on x(k-1).
     double speedInput(double dw, double dwPrev, double xPrev) const {
         if (!structure_.washedSpeed()) return dw;
-        const double a = 2.0 * structure_.speedWashoutS / sampleTimeS_;
-        return (a * (dw - dwPrev) - (1.0 - a) * xPrev) / (1.0 + a);
+        return control::DiscreteWashout::next(speedWashout_, sampleTimeS_, dw, dwPrev, xPrev);
     }
+    const control::Washout& speedWashout() const { return speedWashout_; }  // meaningful when washedSpeed()
     double speedInputGain() const;
     double speedInputPole() const;
     // x over a record of speeds, from rest at its first sample.
@@ -81,6 +82,7 @@ public:
 
 private:
     ControllerStructure structure_;
+    control::Washout speedWashout_;  // the structure's speed washout (when it has one)
     double sampleTimeS_ = 0.01;
     double dwScalePu_ = 0.01;
     double uMin_ = -0.1, uMax_ = 0.1;
