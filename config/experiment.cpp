@@ -201,6 +201,13 @@ HorizonVariant readHorizonVariant(MapReader& v) {
     if (!(hz.trustRatio > 0.0)) v.failAt("trust_ratio", "must be > 0");
     if (!(hz.effortWeight >= 0.0)) v.failAt("effort_weight", "must be >= 0");
     hz.lm.maxEpochs = static_cast<int>(v.number("epochs_per_round", hz.lm.maxEpochs));
+    const std::string gradient = v.text("gradient", "identifier_rollout");
+    if (gradient != "identifier_rollout" && gradient != "plant_trajectory")
+        v.failAt("gradient", "must be identifier_rollout or plant_trajectory, got '" + gradient + "'");
+    hz.gradient = gradient == "plant_trajectory" ? ann::HorizonSettings::Gradient::PlantTrajectory
+                                                 : ann::HorizonSettings::Gradient::IdentifierRollout;
+    hz.trajectoryDamping = v.number("trajectory_damping", hz.trajectoryDamping);
+    if (!(hz.trajectoryDamping > 0.0) || !std::isfinite(hz.trajectoryDamping)) v.failAt("trajectory_damping", "must be > 0");
     h.rounds = static_cast<int>(v.number("rounds", h.rounds));
     if (h.rounds < 0 || h.rounds > 100) v.failAt("rounds", "must be in 0..100");
     h.backtracks = static_cast<int>(v.number("backtracks", h.backtracks));

@@ -87,7 +87,7 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
       imitated_(imitated),
       dir_(fs::path(seed.dir) / variant.name) {
     const config::Experiment& x = ctx.experiment;
-    std::vector<std::string> parts = {"horizon-v1", readTextFile(x.identificationScenario), std::to_string(seed.seed),
+    std::vector<std::string> parts = {"horizon-v2", readTextFile(x.identificationScenario), std::to_string(seed.seed),
                                       exact(h_.sampleTimeS), exact(x.upssLimitPu)};
     for (auto c : h_.identifier.structure.channels) parts.push_back(ann::toString(c));
     for (double v : {double(h_.imitationRestarts), double(h_.refitIdentifier), double(h_.identifyWithTeacher), h_.minDampingRatio, h_.horizon.trustRatio, double(h_.horizon.timeWeighted), double(h_.identifier.structure.increments), double(h_.identifier.structure.delays),
@@ -100,6 +100,8 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
                      x.signal.multisine.levelMinPu, x.signal.multisine.levelMaxPu, double(x.signal.multisine.sinusoids),
                      double(x.signal.multisine.trials)})
         parts.push_back(exact(v));
+    if (h_.horizon.gradient == ann::HorizonSettings::Gradient::PlantTrajectory)
+        parts.insert(parts.end(), {"plant_trajectory", exact(h_.horizon.trajectoryDamping), exact(h_.horizon.itaeFloorPu)});
     for (const auto& f : x.trainingScenarios) parts.push_back(readTextFile(f));
     for (const auto& p : x.trainingPoints)
         for (const auto& [k, v] : p.set) parts.push_back(k + "=" + exact(v));
@@ -419,6 +421,7 @@ void HorizonControllerPhase::run() {
                 ann::HorizonRecord rec;
                 rec.data = datasetFromTrace(states, sc.cosim.exchangeStepS).decimated(factor);
                 rec.segments = recordSegments(sc, rec.data);
+                rec.itaeFromS = metricsSettingsFor(sc, x.upssLimitPu).windowStartS;
                 pc.records.push_back(std::move(rec));
             }
         if (!pc.feasible) pc.itae = std::numeric_limits<double>::infinity();
@@ -530,6 +533,7 @@ void HorizonControllerPhase::run() {
                       {"kept", true},
                       {"runs", current.runs}});
     std::vector<std::string> logLines;
+    const bool onTrajectories = h_.horizon.gradient == ann::HorizonSettings::Gradient::PlantTrajectory;
     for (int r = 1; r <= h_.rounds; ++r) {
         ann::NeuralController trial = nc;
         trial.network().setWeights(keep.best());
@@ -560,9 +564,13 @@ void HorizonControllerPhase::run() {
                               {"min_damping", std::isfinite(pc.minDamping) ? json(pc.minDamping) : json(nullptr)},
                               {"kept", kept},
                               {"runs", pc.runs}});
-            char line[240];
-            std::snprintf(line, sizeof line, "%s: round %d step %.3g: %zu starts (%zu untrusted), model cost %.4g -> %.4g, least damping %.3g, training-set ITAE %.5g (%s; best %.5g)",
-                          what.c_str(), r, scale, hr.starts, hr.untrustedStarts, hr.costBefore, hr.costAfter, pc.minDamping, pc.itae, kept ? "kept" : "rejected", keep.bestCost());
+            char line[280];
+            if (onTrajectories)
+                std::snprintf(line, sizeof line, "%s: round %d step %.3g: gradient along %zu recorded samples (%s), their ITAE %.5g -> %.5g predicted, least damping %.3g, training-set ITAE %.5g (%s; best %.5g)",
+                              what.c_str(), r, scale, hr.starts, hr.lm.stopReason.c_str(), hr.costBefore, hr.costAfter, pc.minDamping, pc.itae, kept ? "kept" : "rejected", keep.bestCost());
+            else
+                std::snprintf(line, sizeof line, "%s: round %d step %.3g: %zu starts (%zu untrusted), model cost %.4g -> %.4g, least damping %.3g, training-set ITAE %.5g (%s; best %.5g)",
+                              what.c_str(), r, scale, hr.starts, hr.untrustedStarts, hr.costBefore, hr.costAfter, pc.minDamping, pc.itae, kept ? "kept" : "rejected", keep.bestCost());
             ctx_.say("controller", line, static_cast<double>(r) / h_.rounds);
             logLines.push_back(line);
             if (kept) current = std::move(pc);
@@ -580,6 +588,7 @@ void HorizonControllerPhase::run() {
                     {"deployed_min_damping", std::isfinite(current.minDamping) ? json(current.minDamping) : json(nullptr)},
                     {"sample_time_s", Ts},
                     {"seed", art_.seed},
+                    {"gradient", onTrajectories ? "plant_trajectory" : "identifier_rollout"},
                     {"horizon", h_.horizon.horizon},
                     {"discount", h_.horizon.discount},
                     {"effort_weight", h_.horizon.effortWeight},

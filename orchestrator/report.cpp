@@ -507,7 +507,7 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
     std::vector<std::vector<std::string>> ident = {{"variant", "seed", "fitted on", "records", "dw/du sign as the plant's",
                                                     "dw/du size / plant's", "closed-loop free-run NRMSE, test (worst point)",
                                                     "closed-loop free-run NRMSE, validation"}};
-    std::vector<std::vector<std::string>> ctrl = {{"variant", "seed", "speed input", "imitation records", "imitation attempts", "imitation held-out u NRMSE",
+    std::vector<std::vector<std::string>> ctrl = {{"variant", "seed", "speed input", "update from", "imitation records", "imitation attempts", "imitation held-out u NRMSE",
                                                    "training-set ITAE, start", "training-set ITAE, final", "updates kept / refused",
                                                    "least damping deployed (required)", "untrusted starts before / after refit"}};
     std::string validationName;
@@ -556,7 +556,11 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
                     imitationRecords += ", " + r["synthetic_swings"].dump() + " synthetic swings up to " +
                                         number(r, "synthetic_swing_peak_pu") + " pu";
             }
-            ctrl.push_back({v.name, seed, speedInput, imitationRecords, attempts, number(im, "held_out_u_nrmse"), number(t, "training_set_itae_start", 4),
+            // Records written before the key existed trained through the identifier's free runs.
+            const std::string gradient = t.value("gradient", std::string("identifier_rollout")) == "plant_trajectory"
+                                             ? "the plant's recorded trajectories, the identifier's derivatives"
+                                             : "the identifier's free runs";
+            ctrl.push_back({v.name, seed, speedInput, gradient, imitationRecords, attempts, number(im, "held_out_u_nrmse"), number(t, "training_set_itae_start", 4),
                             number(t, "training_set_itae_final", 4),
                             t.value("updates_kept", json(0)).dump() + " / " + t.value("updates_rejected", json(0)).dump(),
                             number(t, "deployed_min_damping") + " (" + number(t, "min_damping_required") + ")", refit});
@@ -569,8 +573,9 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
          " (never trained on).");
     table(ident);
     para("Controller: imitation of a CPSS, tried again from other initial weights while the loop linearised at rest has a mode "
-         "damped below the required ratio or a training run is unstable; then horizon training through the identifier, each "
-         "update kept only if the training-set ITAE measured on the plant falls (pu s², the sum over the training "
+         "damped below the required ratio or a training run is unstable; then rounds of training, each update (from the "
+         "identifier run free with the controller, or from the plant's own closed-loop records with the identifier's "
+         "derivatives: column 'update from') kept only if the training-set ITAE measured on the plant falls (pu s², the sum over the training "
          "disturbances and operating points). Least damping: of every oscillatory mode of the deployed controller's loop "
          "linearised at rest at the training points. Speed input: what the network takes; imitation records: what the "
          "imitation was fitted on (identification records, and the imitated CPSS's own responses to the training "

@@ -30,12 +30,13 @@ controller:
     # networks at Ts = 20 ms, an identifier of speed, Pe and Vt increments
     # refined in free run, a controller on the washed-out speed (Tw = 1.4 s,
     # the CPSS's) that first imitates the tuned CPSS, also on its responses
-    # to the training disturbances, and is then trained through the
-    # identifier over 60 samples (1.2 s), each update kept only if the
-    # plant's training-set ITAE falls.
+    # to the training disturbances, and is then trained by the gradient of
+    # the plant's own training-set ITAE along its recorded trajectories, the
+    # identifier giving the derivatives (gradient: plant_trajectory), each
+    # update kept only if the plant's training-set ITAE falls.
     - {name: neural_horizon, method: horizon, sample_time: 0.02, horizon: 60, discount: 0.985, effort_weight: 0.01,
        imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, max_epochs: 60, free_run_epochs: 20,
-       speed_washout: 1.4, imitate_on_training_runs: true}
+       speed_washout: 1.4, imitate_on_training_runs: true, gradient: plant_trajectory, trajectory_damping: 3}
 
 validation:
   scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]   # the study's (a), (b), (c)

@@ -11,6 +11,63 @@ namespace stabnet::stabilizers::ann {
 
 namespace {
 
+// The loop's forward sensitivities to the controller's weights, histories
+// newest first: Sy row c H + i = d y_c(k-i), Su row i = d u(k-1-i), Sx row i =
+// d x(k-i) (x: the controller's speed input, dw or dw washed out). One
+// recursion for the identifier's free runs (cost) and for the plant's records
+// (trajectoryCost); only where the values come from differs.
+class LoopSensitivity {
+public:
+    LoopSensitivity(const NarxIdentifier& ni, const NeuralController& nc, int history)
+        : n_(ni.structure().delays), channels_(ni.structure().numChannels()), m_(nc.structure().speedDelays),
+          p_(nc.structure().outputDelays), H_(history), washed_(nc.structure().washedSpeed()), xGain_(nc.speedInputGain()),
+          xPole_(nc.speedInputPole()), weights_(nc.network().numWeights()) {}
+    void reset() {
+        Sy_.setZero(channels_ * H_, weights_);
+        Su_.setZero(H_, weights_);
+        Sx_.setZero(H_, weights_);
+    }
+    // d u(k) / d weights, from the controller's derivatives with respect to
+    // its weights (gW), its speed inputs (gDw) and its past outputs (gPu).
+    const Eigen::VectorXd& output(const Eigen::VectorXd& gW, const Eigen::VectorXd& gDw, const Eigen::VectorXd& gPu) {
+        du_ = gW;
+        for (int j = 0; j <= m_; ++j) du_.noalias() += gDw[j] * Sx_.row(j).transpose();
+        for (int j = 0; j < p_; ++j) du_.noalias() += gPu[j] * Su_.row(j).transpose();
+        return du_;
+    }
+    // d y(k+1) / d weights (channels x weights), from the identifier's
+    // Jacobians dY, dU at sample k and output()'s d u(k).
+    const Eigen::MatrixXd& next(const Eigen::MatrixXd& dY, const Eigen::MatrixXd& dU) {
+        dNext_ = dU.col(0) * du_.transpose();
+        for (int c = 0; c < channels_; ++c)
+            for (int j = 0; j <= n_; ++j) dNext_.noalias() += dY.col(c * (n_ + 1) + j) * Sy_.row(c * H_ + j);
+        for (int j = 1; j <= n_; ++j) dNext_.noalias() += dU.col(j) * Su_.row(j - 1);
+        return dNext_;
+    }
+    // Shift: y(k+1) and u(k) become the newest samples; the speed input
+    // follows the speed (through the washout: x' = gain (dw' - dw) + pole x).
+    void advance() {
+        const Eigen::RowVectorXd sxNext =
+            washed_ ? Eigen::RowVectorXd(xGain_ * (dNext_.row(0) - Sy_.row(0)) + xPole_ * Sx_.row(0)) : Eigen::RowVectorXd(dNext_.row(0));
+        for (int j = H_ - 1; j > 0; --j) Sx_.row(j) = Sx_.row(j - 1);
+        Sx_.row(0) = sxNext;
+        for (int c = 0; c < channels_; ++c) {
+            for (int j = H_ - 1; j > 0; --j) Sy_.row(c * H_ + j) = Sy_.row(c * H_ + j - 1);
+            Sy_.row(c * H_) = dNext_.row(c);
+        }
+        for (int j = H_ - 1; j > 0; --j) Su_.row(j) = Su_.row(j - 1);
+        Su_.row(0) = du_.transpose();
+    }
+
+private:
+    int n_, channels_, m_, p_, H_;
+    bool washed_;
+    double xGain_, xPole_;
+    Eigen::Index weights_;
+    Eigen::MatrixXd Sy_, Su_, Sx_, dNext_;
+    Eigen::VectorXd du_;
+};
+
 // The CPSS's output on a record's speed, from rest.
 std::vector<double> leadLagOutput(const Dataset& d, const LeadLagPssParams& p) {
     LeadLagPss pss(p, d.sampleTimeS);
@@ -157,8 +214,19 @@ HorizonTrainer::HorizonTrainer(const NarxIdentifier& identifier, NeuralControlle
     history_ = std::max({n + 1, m + 1, p + 1});
     const auto span = static_cast<std::size_t>(std::llround(s_.startSpanS / nc_.sampleTimeS()));
     for (const auto& r : records_) speedIn_.push_back(nc_.speedInputs(r.data.omegaPu));
+    const bool onTrajectories = s_.gradient == HorizonSettings::Gradient::PlantTrajectory;
+    if (onTrajectories && !(s_.trajectoryDamping > 0.0 && std::isfinite(s_.trajectoryDamping)))
+        throw std::invalid_argument("horizon training: trajectory damping must be > 0");
+    if (onTrajectories && !(s_.itaeFloorPu > 0.0 && std::isfinite(s_.itaeFloorPu)))
+        throw std::invalid_argument("horizon training: ITAE floor must be > 0 pu");
     for (std::size_t r = 0; r < records_.size(); ++r) {
         for (Channel c : ni_.structure().channels) records_[r].data.channel(c);  // throws when a channel is missing
+        if (onTrajectories) {
+            for (const auto& sg : records_[r].segments)
+                if (sg.last > sg.first + static_cast<std::size_t>(history_) + 1 && sg.last <= records_[r].data.size())
+                    trajectorySamples_ += sg.last - sg.first - static_cast<std::size_t>(history_) - 1;
+            continue;  // no start states: the record is the trajectory
+        }
         for (const auto& sg : records_[r].segments) {
             const std::size_t from = sg.first + static_cast<std::size_t>(history_);
             const std::size_t to = std::min(sg.last, sg.first + span);
@@ -182,7 +250,10 @@ HorizonTrainer::HorizonTrainer(const NarxIdentifier& identifier, NeuralControlle
             }
         }
     }
-    if (starts_.empty()) throw std::invalid_argument("horizon training: no start states in the records' segments where the identifier reproduces the record");
+    if (onTrajectories && trajectorySamples_ == 0)
+        throw std::invalid_argument("horizon training: no record segment longer than the networks' history");
+    if (!onTrajectories && starts_.empty())
+        throw std::invalid_argument("horizon training: no start states in the records' segments where the identifier reproduces the record");
 }
 
 std::vector<double> HorizonTrainer::rollout(const Start& start) const {
@@ -226,7 +297,7 @@ std::vector<double> HorizonTrainer::rollout(const Start& start) const {
     return out;
 }
 
-double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
+double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte, std::vector<double>* residuals) const {
     const auto& st = ni_.structure();
     const int n = st.delays, nc = st.numChannels(), m = nc_.structure().speedDelays, p = nc_.structure().outputDelays;
     const int H = history_;
@@ -243,9 +314,9 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
     std::vector<double> yIn(static_cast<std::size_t>(nc * (n + 1))), uIn(static_cast<std::size_t>(n + 1));
     std::vector<double> dw(static_cast<std::size_t>(m + 1)), pu(static_cast<std::size_t>(std::max(p, 1)));
     std::vector<double> xs(static_cast<std::size_t>(H));  // the controller's speed inputs, newest first
-    const double xGain = nc_.speedInputGain(), xPole = nc_.speedInputPole();
-    Eigen::MatrixXd Sy, Su, Sx, dY, dU;  // sensitivities d(history)/d(weights)
-    Eigen::VectorXd gW, gDw, gPu, du, dNext;
+    LoopSensitivity sens(ni_, nc_, H);
+    Eigen::MatrixXd dY, dU;
+    Eigen::VectorXd gW, gDw, gPu, du;
     Eigen::MatrixXd rows;
     Eigen::VectorXd errs;
     DenseNetwork::Trace trace;
@@ -261,9 +332,7 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
         for (int i = 0; i < H; ++i) uPast[static_cast<std::size_t>(i)] = d.upssPu[k0 - 1 - static_cast<std::size_t>(i)];
         for (int i = 0; i < H; ++i) xs[static_cast<std::size_t>(i)] = speedIn_[start.record][k0 - static_cast<std::size_t>(i)];
         if (jac) {
-            Sy.setZero(nc * H, np);
-            Su.setZero(H, np);
-            Sx.setZero(H, np);
+            sens.reset();
         }
         double discount = 1.0;
         for (int i = 0; i < s_.horizon; ++i, discount *= s_.discount) {
@@ -275,9 +344,7 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
             if (jac) {
                 gW.setZero(np);
                 nc_.backward(trace, 1.0, gW, gDw, gPu);
-                du = gW;
-                for (int j = 0; j <= m; ++j) du.noalias() += gDw[j] * Sx.row(j).transpose();
-                for (int j = 0; j < p; ++j) du.noalias() += gPu[j] * Su.row(j).transpose();
+                du = sens.output(gW, gDw, gPu);
             }
             for (int c = 0; c < nc; ++c)
                 for (int j = 0; j <= n; ++j) yIn[static_cast<std::size_t>(c * (n + 1) + j)] = Y(c, j);
@@ -288,15 +355,16 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
             const double wSpeed = std::sqrt(weight) / dwScale, wEffort = std::sqrt(weight * s_.effortWeight) / uLimit;
             const double eSpeed = -(next[0] - 1.0) * wSpeed, eEffort = -u * wEffort;
             sse += eSpeed * eSpeed + eEffort * eEffort;
-            Eigen::MatrixXd dNextAll;
+            if (residuals) residuals->insert(residuals->end(), {eSpeed, eEffort});
             if (jac) {
-                dNextAll = dU.col(0) * du.transpose();
-                for (int c = 0; c < nc; ++c)
-                    for (int j = 0; j <= n; ++j) dNextAll.noalias() += dY.col(c * (n + 1) + j) * Sy.row(c * H + j);
-                for (int j = 1; j <= n; ++j) dNextAll.noalias() += dU.col(j) * Su.row(j - 1);
-                jtj->selfadjointView<Eigen::Lower>().rankUpdate(dNextAll.row(0).transpose() * wSpeed);
-                jtj->selfadjointView<Eigen::Lower>().rankUpdate(du * wEffort);
+                const Eigen::MatrixXd& dNextAll = sens.next(dY, dU);
+                // The weight as rankUpdate's alpha, the vector unscaled: Eigen
+                // 3.4.0 applies a scalar factor inside the vector expression
+                // once, not squared (rankUpdate(v * a) adds a v v').
+                jtj->selfadjointView<Eigen::Lower>().rankUpdate(dNextAll.row(0).transpose(), wSpeed * wSpeed);
+                jtj->selfadjointView<Eigen::Lower>().rankUpdate(du, wEffort * wEffort);
                 jte->noalias() += dNextAll.row(0).transpose() * (wSpeed * eSpeed) + du * (wEffort * eEffort);
+                sens.advance();
             }
             // Shift: the prediction and the output become the newest samples;
             // the speed input follows the predicted speed (through the washout:
@@ -304,31 +372,84 @@ double HorizonTrainer::cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
             const double xNext = nc_.speedInput(next[0] - 1.0, Y(0, 0) - 1.0, xs[0]);
             for (int j = H - 1; j > 0; --j) xs[static_cast<std::size_t>(j)] = xs[static_cast<std::size_t>(j - 1)];
             xs[0] = xNext;
-            if (jac) {
-                const Eigen::RowVectorXd sxNext = nc_.structure().washedSpeed()
-                                                      ? Eigen::RowVectorXd(xGain * (dNextAll.row(0) - Sy.row(0)) + xPole * Sx.row(0))
-                                                      : Eigen::RowVectorXd(dNextAll.row(0));
-                for (int j = H - 1; j > 0; --j) Sx.row(j) = Sx.row(j - 1);
-                Sx.row(0) = sxNext;
-            }
             for (int c = 0; c < nc; ++c) {
-                for (int j = H - 1; j > 0; --j) {
-                    Y(c, j) = Y(c, j - 1);
-                    if (jac) Sy.row(c * H + j) = Sy.row(c * H + j - 1);
-                }
+                for (int j = H - 1; j > 0; --j) Y(c, j) = Y(c, j - 1);
                 Y(c, 0) = next[c];
-                if (jac) Sy.row(c * H) = dNextAll.row(c);
             }
-            for (int j = H - 1; j > 0; --j) {
-                uPast[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j - 1)];
-                if (jac) Su.row(j) = Su.row(j - 1);
-            }
+            for (int j = H - 1; j > 0; --j) uPast[static_cast<std::size_t>(j)] = uPast[static_cast<std::size_t>(j - 1)];
             uPast[0] = u;
-            if (jac) Su.row(0) = du.transpose();
         }
     }
     if (jac) jtj->triangularView<Eigen::StrictlyUpper>() = jtj->transpose();
     return sse;
+}
+
+double HorizonTrainer::trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const {
+    const auto& st = ni_.structure();
+    const int n = st.delays, nc = st.numChannels(), m = nc_.structure().speedDelays, p = nc_.structure().outputDelays;
+    const int H = history_;
+    const Eigen::Index np = nc_.network().numWeights();
+    const bool jac = jtj != nullptr;
+    if (jac) {
+        jtj->setZero(np, np);
+        jte->setZero(np);
+    }
+    const double Ts = nc_.sampleTimeS();
+    // The sensitivities start at zero at each segment's start: what the
+    // controller did before (during a fault) is not in the model.
+    LoopSensitivity sens(ni_, nc_, H);
+    Eigen::MatrixXd dY, dU;
+    Eigen::VectorXd gW, gDw, gPu;
+    DenseNetwork::Trace trace;
+    std::vector<double> yIn(static_cast<std::size_t>(nc * (n + 1))), uIn(static_cast<std::size_t>(n + 1));
+    std::vector<double> dw(static_cast<std::size_t>(m + 1)), pu(static_cast<std::size_t>(std::max(p, 1)));
+    std::vector<const std::vector<double>*> channel(static_cast<std::size_t>(nc));
+    double sum = 0.0;
+    for (std::size_t r = 0; r < records_.size(); ++r) {
+        const HorizonRecord& rec = records_[r];
+        const Dataset& d = rec.data;
+        if (rec.segments.empty()) continue;
+        for (int c = 0; c < nc; ++c) channel[static_cast<std::size_t>(c)] = &d.channel(st.channels[static_cast<std::size_t>(c)]);
+        const double t0 = std::isfinite(rec.itaeFromS) ? rec.itaeFromS : d.timeS[rec.segments.front().first];
+        const std::vector<double>& x = speedIn_[r];
+        for (const Segment& sg : rec.segments) {
+            const std::size_t from = sg.first + static_cast<std::size_t>(H);
+            if (sg.last > d.size() || sg.last <= from + 1) continue;
+            if (jac) sens.reset();
+            for (std::size_t k = from; k + 1 < sg.last; ++k) {
+                // The residual: the recorded speed deviation at k+1, ITAE-weighted.
+                const double dwNext = d.omegaPu[k + 1] - 1.0;
+                const double t = d.timeS[k + 1] - t0;
+                const double weight = t > 0.0 ? t * Ts / std::max(std::abs(dwNext), s_.itaeFloorPu) : 0.0;
+                const double root = std::sqrt(weight);
+                sum += weight * dwNext * dwNext;
+                if (!jac) continue;
+                // The controller at the recorded inputs: its derivative only.
+                for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = x[k - static_cast<std::size_t>(j)];
+                for (int j = 0; j < p; ++j) pu[static_cast<std::size_t>(j)] = d.upssPu[k - 1 - static_cast<std::size_t>(j)];
+                const double u = nc_.output(dw.data(), pu.data(), trace);
+                gW.setZero(np);
+                nc_.backward(trace, 1.0, gW, gDw, gPu);
+                sens.output(gW, gDw, gPu);
+                // The identifier's Jacobians at the recorded inputs.
+                for (int c = 0; c < nc; ++c)
+                    for (int j = 0; j <= n; ++j)
+                        yIn[static_cast<std::size_t>(c * (n + 1) + j)] = (*channel[static_cast<std::size_t>(c)])[k - static_cast<std::size_t>(j)];
+                for (int j = 0; j <= n; ++j) uIn[static_cast<std::size_t>(j)] = d.upssPu[k - static_cast<std::size_t>(j)];
+                const Eigen::VectorXd next = ni_.predictNext(yIn.data(), uIn.data(), dY, dU, nullptr);
+                if (!next.allFinite() || !std::isfinite(u) || !dY.allFinite() || !dU.allFinite())
+                    return std::numeric_limits<double>::infinity();
+                const Eigen::MatrixXd& dNextAll = sens.next(dY, dU);
+                if (weight > 0.0) {
+                    jtj->selfadjointView<Eigen::Lower>().rankUpdate(dNextAll.row(0).transpose(), weight);  // alpha: see cost()
+                    jte->noalias() -= dNextAll.row(0).transpose() * (root * root * dwNext);  // e = -sqrt(w) dw
+                }
+                sens.advance();  // the record moves on
+            }
+        }
+    }
+    if (jac) jtj->triangularView<Eigen::StrictlyUpper>() = jtj->transpose();
+    return sum;
 }
 
 namespace {
@@ -349,6 +470,36 @@ private:
 
 HorizonReport HorizonTrainer::train() {
     HorizonReport r;
+    if (s_.gradient == HorizonSettings::Gradient::PlantTrajectory) {
+        r.starts = trajectorySamples_;
+        Eigen::MatrixXd jtj;
+        Eigen::VectorXd jte;
+        r.costBefore = trajectoryCost(&jtj, &jte);
+        r.costAfter = r.costBefore;
+        r.lm.epochs = 0;
+        if (!std::isfinite(r.costBefore) || !jtj.allFinite() || !jte.allFinite()) {
+            r.lm.stopReason = "non-finite derivative along the records";
+            return r;
+        }
+        // Marquardt's scaling: each weight damped by its own curvature (a
+        // floor of 1e-9 of the largest keeps unseen weights fixed).
+        const double floor = 1e-9 * std::max(jtj.diagonal().maxCoeff(), std::numeric_limits<double>::min());
+        Eigen::MatrixXd lhs = jtj;
+        lhs.diagonal().array() += s_.trajectoryDamping * jtj.diagonal().array().max(floor);
+        const Eigen::VectorXd step = lhs.ldlt().solve(jte);
+        if (!step.allFinite()) {
+            r.lm.stopReason = "non-finite Gauss-Newton step";
+            return r;
+        }
+        // The cost the linearisation predicts: |e - J step|^2.
+        r.costAfter = r.costBefore - 2.0 * step.dot(jte) + step.dot(jtj * step);
+        nc_.network().setWeights(nc_.network().weights() + step);
+        r.lm.epochs = 1;
+        r.lm.bestEpoch = 1;
+        r.lm.stopReason = "one Gauss-Newton step along the plant's records";
+        r.lm.trainMse = r.costAfter / static_cast<double>(std::max<std::size_t>(trajectorySamples_, 1));
+        return r;
+    }
     r.starts = starts_.size();
     r.untrustedStarts = untrusted_;
     r.costBefore = cost(nullptr, nullptr) / static_cast<double>(starts_.size());

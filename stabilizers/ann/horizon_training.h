@@ -11,10 +11,21 @@
 //    minimised by Levenberg-Marquardt with the Jacobian through the loop
 //    (forward sensitivities: the controller's feedback of its past outputs
 //    and the identifier's of its predictions included).
+//    Or (gradient: plant_trajectory) the gradient of the ITAE the plant
+//    itself produced, along its recorded closed-loop trajectories: the
+//    states and the cost are the record's, the identifier and the
+//    controller give only the derivatives (their Jacobians evaluated at the
+//    recorded inputs, chained through time as above). A model whose free
+//    run drifts can then still steer the controller, because it is never
+//    asked where the plant goes, only how a small change would move it
+//    (the idea of stochastic value gradients, Heess et al., NeurIPS 2015,
+//    and of model-based iterative learning control). One Gauss-Newton step
+//    per round; the plant then judges it.
 // 3. KeepIfBetter: an update is kept only when a cost measured on the plant
 //    (the orchestrator's closed-loop runs) is lower than the best so far.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -74,6 +85,19 @@ struct HorizonSettings {
     // error rather than to the plant.
     double trustRatio = 0.3;
     double trustFloorPu = 2e-4;
+    // Where the gradient comes from (above): the identifier's free runs from
+    // the records' states (the default), or the plant's own trajectories.
+    enum class Gradient { IdentifierRollout, PlantTrajectory };
+    Gradient gradient = Gradient::IdentifierRollout;
+    // plant_trajectory: the Gauss-Newton step's damping, relative to J'J's
+    // diagonal ((J'J + damping diag(J'J)) step = J'e, Marquardt's scaling):
+    // the Jacobian is a model's, so the step is kept short of the full one.
+    double trajectoryDamping = 1.0;
+    // plant_trajectory: the ITAE integrand t |dw| is written as a weighted
+    // square, w dw^2 with w = t Ts / max(|dw|, itaeFloorPu), the weights taken
+    // at the recorded dw (iteratively reweighted least squares, as `stabnet
+    // bound` does): the floor keeps a zero crossing from weighing without bound.
+    double itaeFloorPu = 1e-5;
     LmSettings lm = [] {
         LmSettings s;
         s.maxEpochs = 8;
@@ -87,12 +111,19 @@ struct HorizonSettings {
 struct HorizonRecord {
     Dataset data;
     std::vector<Segment> segments;
+    // When the record's ITAE starts counting (its first disturbance), s;
+    // NaN: the first segment's first sample. Used by plant_trajectory.
+    double itaeFromS = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct HorizonReport {
     LmResult lm;
+    // identifier_rollout: start states; plant_trajectory: recorded samples in the cost.
     std::size_t starts = 0, untrustedStarts = 0;
-    double costBefore = 0.0, costAfter = 0.0;  // J / starts, model-predicted
+    // identifier_rollout: J / starts, model-predicted. plant_trajectory: the
+    // records' ITAE surrogate (pu s^2, over the segments) before, and after
+    // the step as its linearisation predicts it.
+    double costBefore = 0.0, costAfter = 0.0;
 };
 
 class HorizonTrainer {
@@ -101,9 +132,18 @@ public:
                    std::vector<HorizonRecord> records);
     std::size_t starts() const { return starts_.size(); }
     std::size_t untrustedStarts() const { return untrusted_; }
-    // J at the controller's current weights; with jtj/jte not null, J'J and J'e.
-    double cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const;
-    // Levenberg-Marquardt from the current weights for settings.lm.maxEpochs.
+    // J at the controller's current weights; with jtj/jte not null, J'J and J'e;
+    // with residuals not null, the residuals e themselves (speed and effort
+    // of each predicted sample in turn).
+    double cost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte, std::vector<double>* residuals = nullptr) const;
+    // plant_trajectory: the records' ITAE surrogate sum w dw^2 (weights at the
+    // recorded dw) and, with jtj/jte not null, J'J and J'e with J the
+    // derivative of sqrt(w) dw along the recorded trajectories (the
+    // controller's output recomputed from the recorded inputs for its
+    // derivative; the recorded output is what enters the histories).
+    double trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const;
+    // identifier_rollout: Levenberg-Marquardt from the current weights for
+    // settings.lm.maxEpochs. plant_trajectory: one damped Gauss-Newton step.
     HorizonReport train();
 
 private:
@@ -118,6 +158,7 @@ private:
     std::vector<std::vector<double>> speedIn_;  // per record: the controller's speed input at each sample
     std::vector<Start> starts_;
     std::size_t untrusted_ = 0;
+    std::size_t trajectorySamples_ = 0;  // plant_trajectory: recorded samples in the cost
     int history_ = 1;
     // The predicted speed of a free run with the current controller from a start.
     std::vector<double> rollout(const Start& s) const;

@@ -389,7 +389,14 @@ TEST(Cli, DefaultExperimentHorizonTrainingIsInTheReportAndDeploysNoPoorlyDampedL
         const std::string speedInput = washout > 0.0 ? "dw through a washout, Tw " : "dw";
         const json& records = t["imitation"]["records"];
         const std::string row = "| neural_horizon | " + seed + " | " + speedInput;
-        const std::string rest = " | " + records["identification"].dump() + " identification, " + records["teacher_training_runs"].dump() +
+        // Where its updates came from, as the record says.
+        const std::string from = t.value("gradient", std::string()) == "plant_trajectory"
+                                     ? "the plant's recorded trajectories, the identifier's derivatives"
+                                     : "the identifier's free runs";
+        // The experiment run (its copy beside the report) names the shipped method.
+        const bool onTrajectories = slurp(dir / "experiment.yaml").find("gradient: plant_trajectory") != std::string::npos;
+        EXPECT_EQ(t.value("gradient", std::string()), onTrajectories ? "plant_trajectory" : "identifier_rollout") << "seed " << seed;
+        const std::string rest = " | " + from + " | " + records["identification"].dump() + " identification, " + records["teacher_training_runs"].dump() +
                                  " teacher training runs | " + std::to_string(attempts.size()) + " (" + std::to_string(passed) + " passed) | ";
         ASSERT_NE(md.find(row), std::string::npos) << row;
         EXPECT_NE(md.find(rest, md.find(row)), std::string::npos) << rest;

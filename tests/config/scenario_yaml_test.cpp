@@ -939,6 +939,18 @@ TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
     const std::string choice = experimentError("    - {name: a, method: horizon, imitation_choice: best}\n");
     EXPECT_NE(choice.find("controller.variants[1].imitation_choice: must be first_passing or lowest_itae, got 'best'"), std::string::npos)
         << choice;
+    // Where the updates come from: the identifier's free runs unless asked.
+    using Gradient = stabilizers::ann::HorizonSettings::Gradient;
+    EXPECT_EQ(x.variants[0].horizonMethod->horizon.gradient, Gradient::IdentifierRollout);
+    const Experiment g = loadExperiment(
+        experimentWith("    - {name: a, method: horizon, gradient: plant_trajectory, trajectory_damping: 3}\n"));
+    EXPECT_EQ(g.variants[0].horizonMethod->horizon.gradient, Gradient::PlantTrajectory);
+    EXPECT_EQ(g.variants[0].horizonMethod->horizon.trajectoryDamping, 3.0);
+    const std::string gradient = experimentError("    - {name: a, method: horizon, gradient: plant}\n");
+    EXPECT_NE(gradient.find("controller.variants[1].gradient: must be identifier_rollout or plant_trajectory, got 'plant'"), std::string::npos)
+        << gradient;
+    const std::string damping = experimentError("    - {name: a, method: horizon, trajectory_damping: 0}\n");
+    EXPECT_NE(damping.find("controller.variants[1].trajectory_damping: must be > 0"), std::string::npos) << damping;
 }
 
 TEST(ScenarioTraining, TheOldKeyEffortNamesItsNewName) {

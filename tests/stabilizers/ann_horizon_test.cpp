@@ -168,8 +168,165 @@ TEST_P(HorizonGradient, MatchesFiniteDifferences) {
         fdGrad[i] = (up - down) / (2.0 * hstep);
     }
     EXPECT_LT((fdGrad - grad).norm() / grad.norm(), 1e-6) << "relative error of the horizon cost's gradient";
+    // J'J and J'e are those of the residuals' Jacobian by finite differences
+    // (J = d model / d weights = -d e / d weights). A J'J with the residual
+    // weights applied once instead of squared passes the gradient check above
+    // and steers Levenberg-Marquardt wrongly: Eigen 3.4.0's rankUpdate(v * a)
+    // adds a v v'.
+    std::vector<double> e0;
+    t.cost(nullptr, nullptr, &e0);
+    Eigen::MatrixXd fdJ(static_cast<Eigen::Index>(e0.size()), w0.size());
+    for (Eigen::Index i = 0; i < w0.size(); ++i) {
+        const double hstep = 1e-6 * std::max(1.0, std::abs(w0[i]));
+        std::vector<double> up, down;
+        Eigen::VectorXd w = w0;
+        w[i] += hstep;
+        l.nc.network().setWeights(w);
+        t.cost(nullptr, nullptr, &up);
+        w[i] = w0[i] - hstep;
+        l.nc.network().setWeights(w);
+        t.cost(nullptr, nullptr, &down);
+        l.nc.network().setWeights(w0);
+        ASSERT_EQ(up.size(), e0.size());
+        for (std::size_t k = 0; k < e0.size(); ++k) fdJ(static_cast<Eigen::Index>(k), i) = -(up[k] - down[k]) / (2.0 * hstep);
+    }
+    const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(e0.data(), static_cast<Eigen::Index>(e0.size()));
+    EXPECT_LT((fdJ.transpose() * fdJ - jtj).norm() / jtj.norm(), 1e-6) << "relative error of J'J";
+    EXPECT_LT((fdJ.transpose() * e - jte).norm() / jte.norm(), 1e-6) << "relative error of J'e";
 }
 INSTANTIATE_TEST_SUITE_P(SpeedWashout, HorizonGradient, ::testing::Values(0.0, 1.4, 0.1));
+
+// A plant that is the identifier itself, in closed loop with the controller
+// from the small loop's first samples: the record the plant_trajectory
+// gradient reads, and the trajectory whose derivative it must be.
+Dataset closedLoopOfTheModel(const SmallLoop& l, std::size_t samples) {
+    const int H = 3;  // max(n + 1, m + 1, p + 1) of the small loop
+    const Dataset& r = l.record.data;
+    Dataset d;
+    d.sampleTimeS = r.sampleTimeS;
+    for (std::size_t k = 0; k < samples; ++k) d.timeS.push_back(r.timeS[k]);
+    for (std::size_t k = 0; k <= static_cast<std::size_t>(H); ++k) {
+        d.omegaPu.push_back(r.omegaPu[k]);
+        d.pePu.push_back(r.pePu[k]);
+    }
+    for (std::size_t k = 0; k < static_cast<std::size_t>(H); ++k) d.upssPu.push_back(r.upssPu[k]);
+    for (std::size_t k = static_cast<std::size_t>(H); k + 1 < samples; ++k) {
+        const std::vector<double> x = l.nc.speedInputs(d.omegaPu);
+        const double dw[3] = {x[k], x[k - 1], x[k - 2]};
+        const double past[2] = {d.upssPu[k - 1], d.upssPu[k - 2]};
+        d.upssPu.push_back(l.nc.output(dw, past));
+        const double y[6] = {d.omegaPu[k], d.omegaPu[k - 1], d.omegaPu[k - 2], d.pePu[k], d.pePu[k - 1], d.pePu[k - 2]};
+        const double u[3] = {d.upssPu[k], d.upssPu[k - 1], d.upssPu[k - 2]};
+        const Eigen::VectorXd next = l.model.predictNext(y, u);
+        d.omegaPu.push_back(next[0]);
+        d.pePu.push_back(next[1]);
+    }
+    d.upssPu.push_back(d.upssPu.back());
+    return d;
+}
+
+class TrajectoryGradient : public ::testing::TestWithParam<double> {};
+
+// On a plant that is the identifier, the gradient along the recorded
+// trajectory is the exact derivative of the trajectory's ITAE surrogate
+// (weights fixed at the record): finite differences of the closed loop run
+// again from the same first samples with perturbed controller weights.
+TEST_P(TrajectoryGradient, IsTheDerivativeOfTheRecordedTrajectoryOnAPlantThatIsTheModel) {
+    SmallLoop l = smallLoop(GetParam());
+    HorizonSettings s;
+    s.gradient = HorizonSettings::Gradient::PlantTrajectory;
+    HorizonRecord rec;
+    rec.data = closedLoopOfTheModel(l, 60);
+    rec.segments = {{0, 60}};
+    rec.itaeFromS = 0.1;
+    const Dataset base = rec.data;
+    HorizonTrainer t(l.model, l.nc, s, {rec});
+    Eigen::MatrixXd jtj;
+    Eigen::VectorXd jte;
+    const double cost = t.trajectoryCost(&jtj, &jte);
+    // The surrogate at the record is its ITAE (|dw| above the floor here).
+    double itae = 0.0;
+    std::vector<double> weight(60, 0.0);
+    for (std::size_t k = 4; k < 60; ++k) {
+        const double tk = base.timeS[k] - rec.itaeFromS, dw = base.omegaPu[k] - 1.0;
+        if (tk <= 0.0) continue;
+        ASSERT_GT(std::abs(dw), s.itaeFloorPu);
+        weight[k] = tk * base.sampleTimeS / std::abs(dw);
+        itae += tk * std::abs(dw) * base.sampleTimeS;
+    }
+    EXPECT_NEAR(cost, itae, 1e-12 * itae);
+    const Eigen::VectorXd grad = -2.0 * jte;
+    const Eigen::VectorXd w0 = l.nc.network().weights();
+    auto surrogate = [&](const Eigen::VectorXd& w) {
+        l.nc.network().setWeights(w);
+        const Dataset d = closedLoopOfTheModel(l, 60);
+        l.nc.network().setWeights(w0);
+        double sum = 0.0;
+        for (std::size_t k = 4; k < 60; ++k) sum += weight[k] * (d.omegaPu[k] - 1.0) * (d.omegaPu[k] - 1.0);
+        return sum;
+    };
+    EXPECT_NEAR(surrogate(w0), cost, 1e-12 * cost) << "the model's closed loop reproduces its record";
+    Eigen::VectorXd fdGrad(w0.size());
+    for (Eigen::Index i = 0; i < w0.size(); ++i) {
+        const double h = 1e-6 * std::max(1.0, std::abs(w0[i]));
+        Eigen::VectorXd up = w0, down = w0;
+        up[i] += h;
+        down[i] -= h;
+        fdGrad[i] = (surrogate(up) - surrogate(down)) / (2.0 * h);
+    }
+    ASSERT_GT(grad.norm(), 0.0);
+    EXPECT_LT((fdGrad - grad).norm() / grad.norm(), 1e-6) << "relative error of the gradient along the trajectory";
+    // And J'J is that of the trajectory's Jacobian d (sqrt(w) dw) / d weights.
+    Eigen::MatrixXd fdJ = Eigen::MatrixXd::Zero(60, w0.size());
+    for (Eigen::Index i = 0; i < w0.size(); ++i) {
+        const double h = 1e-6 * std::max(1.0, std::abs(w0[i]));
+        Eigen::VectorXd up = w0, down = w0;
+        up[i] += h;
+        down[i] -= h;
+        l.nc.network().setWeights(up);
+        const Dataset du = closedLoopOfTheModel(l, 60);
+        l.nc.network().setWeights(down);
+        const Dataset dd = closedLoopOfTheModel(l, 60);
+        l.nc.network().setWeights(w0);
+        for (std::size_t k = 4; k < 60; ++k)
+            fdJ(static_cast<Eigen::Index>(k), i) = std::sqrt(weight[k]) * (du.omegaPu[k] - dd.omegaPu[k]) / (2.0 * h);
+    }
+    EXPECT_LT((fdJ.transpose() * fdJ - jtj).norm() / jtj.norm(), 1e-6) << "relative error of J'J along the trajectory";
+}
+INSTANTIATE_TEST_SUITE_P(SpeedWashout, TrajectoryGradient, ::testing::Values(0.0, 1.4));
+
+// The plant_trajectory step, on a plant that is the model: the ITAE of the
+// loop run again with the stepped controller is lower; and the model's own
+// drift does not matter to it (the identifier is never run free).
+TEST(TrajectoryGradient, ItsStepLowersTheITAEOfAPlantThatIsTheModel) {
+    SmallLoop l = smallLoop(1.4);
+    HorizonSettings s;
+    s.gradient = HorizonSettings::Gradient::PlantTrajectory;
+    s.trajectoryDamping = 1.0;
+    auto itaeOf = [&](const Dataset& d) {
+        double sum = 0.0;
+        for (std::size_t k = 4; k < d.size(); ++k)
+            if (d.timeS[k] > 0.1) sum += (d.timeS[k] - 0.1) * std::abs(d.omegaPu[k] - 1.0) * d.sampleTimeS;
+        return sum;
+    };
+    HorizonRecord rec;
+    rec.data = closedLoopOfTheModel(l, 60);
+    rec.segments = {{0, 60}};
+    rec.itaeFromS = 0.1;
+    const double before = itaeOf(rec.data);
+    HorizonTrainer t(l.model, l.nc, s, {rec});
+    const HorizonReport r = t.train();
+    EXPECT_EQ(r.lm.epochs, 1);
+    EXPECT_NEAR(r.costBefore, before, 1e-12 * before);
+    EXPECT_LT(r.costAfter, r.costBefore) << "the linearisation predicts a lower cost";
+    EXPECT_GE(r.costAfter, 0.0) << "a sum of squares";
+    const double after = itaeOf(closedLoopOfTheModel(l, 60));
+    EXPECT_LT(after, before) << "the stepped controller's loop has a lower ITAE";
+    // A record too short for the networks' history is refused.
+    HorizonRecord tooShort = rec;
+    tooShort.segments = {{0, 3}};
+    EXPECT_THROW(HorizonTrainer(l.model, l.nc, s, {tooShort}), std::invalid_argument);
+}
 
 // The washout on the controller's speed input is the CPSS's washout block,
 // sampled the same way: its recursion, its record form and its derivative
