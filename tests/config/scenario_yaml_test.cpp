@@ -940,7 +940,7 @@ TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
     EXPECT_NE(choice.find("controller.variants[1].imitation_choice: must be first_passing or lowest_itae, got 'best'"), std::string::npos)
         << choice;
     // Where the updates come from: the identifier's free runs unless asked.
-    using Gradient = stabilizers::ann::HorizonSettings::Gradient;
+    using Gradient = ann::HorizonSettings::Gradient;
     EXPECT_EQ(x.variants[0].horizonMethod->horizon.gradient, Gradient::IdentifierRollout);
     const Experiment g = loadExperiment(
         experimentWith("    - {name: a, method: horizon, gradient: plant_trajectory, trajectory_damping: 3}\n"));
