@@ -208,6 +208,9 @@ HorizonVariant readHorizonVariant(MapReader& v) {
                                                  : ann::HorizonSettings::Gradient::IdentifierRollout;
     hz.trajectoryDamping = v.number("trajectory_damping", hz.trajectoryDamping);
     if (!(hz.trajectoryDamping > 0.0) || !std::isfinite(hz.trajectoryDamping)) v.failAt("trajectory_damping", "must be > 0");
+    const std::string backtrack = v.text("trajectory_backtrack", "halve");
+    if (backtrack != "halve" && backtrack != "damp") v.failAt("trajectory_backtrack", "must be halve or damp, got '" + backtrack + "'");
+    hz.backtrackByDamping = backtrack == "damp";
     h.rounds = static_cast<int>(v.number("rounds", h.rounds));
     if (h.rounds < 0 || h.rounds > 100) v.failAt("rounds", "must be in 0..100");
     h.backtracks = static_cast<int>(v.number("backtracks", h.backtracks));

@@ -101,7 +101,8 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
                      double(x.signal.multisine.trials)})
         parts.push_back(exact(v));
     if (h_.horizon.gradient == ann::HorizonSettings::Gradient::PlantTrajectory)
-        parts.insert(parts.end(), {"plant_trajectory", exact(h_.horizon.trajectoryDamping), exact(h_.horizon.itaeFloorPu)});
+        parts.insert(parts.end(), {"plant_trajectory", exact(h_.horizon.trajectoryDamping), exact(h_.horizon.itaeFloorPu),
+                                   h_.horizon.backtrackByDamping ? "damp" : "halve"});
     for (const auto& f : x.trainingScenarios) parts.push_back(readTextFile(f));
     for (const auto& p : x.trainingPoints)
         for (const auto& [k, v] : p.set) parts.push_back(k + "=" + exact(v));
@@ -538,23 +539,37 @@ void HorizonControllerPhase::run() {
         ann::NeuralController trial = nc;
         trial.network().setWeights(keep.best());
         ann::HorizonReport hr;
+        std::optional<ann::HorizonTrainer> trainer;
         try {
-            ann::HorizonTrainer trainer(model, trial, h_.horizon, current.records);
-            hr = trainer.train();
+            trainer.emplace(model, trial, h_.horizon, current.records);
+            hr = trainer->train();
         } catch (const std::invalid_argument& e) {
             rounds.push_back({{"round", r}, {"step", "horizon"}, {"error", e.what()}});
             break;
         }
-        const Eigen::VectorXd proposed = trial.network().weights();
+        Eigen::VectorXd proposed = trial.network().weights();
         bool kept = false;
-        double scale = 1.0;
-        for (int b = 0; b <= h_.backtracks && !kept; ++b, scale *= 0.5) {
+        // A refused update is tried again shorter: halved along its direction,
+        // or (plant_trajectory, trajectory_backtrack: damp) solved again with 4 x
+        // the damping from the same records.
+        const bool byDamping = onTrajectories && h_.horizon.backtrackByDamping;
+        double scale = 1.0, dampingFactor = 1.0;
+        for (int b = 0; b <= h_.backtracks && !kept; ++b) {
+            if (b > 0 && byDamping) {
+                dampingFactor *= 4.0;
+                trial.network().setWeights(keep.best());
+                hr = trainer->train(dampingFactor);
+                proposed = trial.network().weights();
+            } else if (b > 0) {
+                scale *= 0.5;
+            }
             ann::NeuralController c = nc;
             c.network().setWeights(keep.best() + scale * (proposed - keep.best()));
             PlantCost pc = evaluate(c, "r" + std::to_string(r) + "b" + std::to_string(b), true);
             kept = keep.offer(c.network().weights(), pc.itae);
             rounds.push_back({{"round", r},
                               {"step", scale},
+                              {"damping_factor", dampingFactor},
                               {"model_cost_before", hr.costBefore},
                               {"model_cost_after", hr.costAfter},
                               {"starts", hr.starts},
@@ -566,8 +581,8 @@ void HorizonControllerPhase::run() {
                               {"runs", pc.runs}});
             char line[280];
             if (onTrajectories)
-                std::snprintf(line, sizeof line, "%s: round %d step %.3g: gradient along %zu recorded samples (%s), their ITAE %.5g -> %.5g predicted, least damping %.3g, training-set ITAE %.5g (%s; best %.5g)",
-                              what.c_str(), r, scale, hr.starts, hr.lm.stopReason.c_str(), hr.costBefore, hr.costAfter, pc.minDamping, pc.itae, kept ? "kept" : "rejected", keep.bestCost());
+                std::snprintf(line, sizeof line, "%s: round %d step %.3g: gradient along %zu recorded samples (%s, damping x%.3g), their ITAE %.5g -> %.5g predicted, least damping %.3g, training-set ITAE %.5g (%s; best %.5g)",
+                              what.c_str(), r, scale, hr.starts, hr.lm.stopReason.c_str(), dampingFactor, hr.costBefore, hr.costAfter, pc.minDamping, pc.itae, kept ? "kept" : "rejected", keep.bestCost());
             else
                 std::snprintf(line, sizeof line, "%s: round %d step %.3g: %zu starts (%zu untrusted), model cost %.4g -> %.4g, least damping %.3g, training-set ITAE %.5g (%s; best %.5g)",
                               what.c_str(), r, scale, hr.starts, hr.untrustedStarts, hr.costBefore, hr.costAfter, pc.minDamping, pc.itae, kept ? "kept" : "rejected", keep.bestCost());

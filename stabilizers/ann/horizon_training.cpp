@@ -468,7 +468,7 @@ private:
 };
 }  // namespace
 
-HorizonReport HorizonTrainer::train() {
+HorizonReport HorizonTrainer::train(double dampingFactor) {
     HorizonReport r;
     if (s_.gradient == HorizonSettings::Gradient::PlantTrajectory) {
         r.starts = trajectorySamples_;
@@ -485,7 +485,8 @@ HorizonReport HorizonTrainer::train() {
         // floor of 1e-9 of the largest keeps unseen weights fixed).
         const double floor = 1e-9 * std::max(jtj.diagonal().maxCoeff(), std::numeric_limits<double>::min());
         Eigen::MatrixXd lhs = jtj;
-        lhs.diagonal().array() += s_.trajectoryDamping * jtj.diagonal().array().max(floor);
+        if (!(dampingFactor > 0.0) || !std::isfinite(dampingFactor)) throw std::invalid_argument("horizon training: damping factor must be > 0");
+        lhs.diagonal().array() += s_.trajectoryDamping * dampingFactor * jtj.diagonal().array().max(floor);
         const Eigen::VectorXd step = lhs.ldlt().solve(jte);
         if (!step.allFinite()) {
             r.lm.stopReason = "non-finite Gauss-Newton step";

@@ -93,6 +93,10 @@ struct HorizonSettings {
     // diagonal ((J'J + damping diag(J'J)) step = J'e, Marquardt's scaling):
     // the Jacobian is a model's, so the step is kept short of the full one.
     double trajectoryDamping = 1.0;
+    // plant_trajectory: a step the plant refuses is tried again shorter,
+    // along the same direction (halve) or with 4 x the damping (damp: the
+    // step turns toward the gradient as it shortens, as a trust region's).
+    bool backtrackByDamping = false;
     // plant_trajectory: the ITAE integrand t |dw| is written as a weighted
     // square, w dw^2 with w = t Ts / max(|dw|, itaeFloorPu), the weights taken
     // at the recorded dw (iteratively reweighted least squares, as `stabnet
@@ -143,8 +147,9 @@ public:
     // derivative; the recorded output is what enters the histories).
     double trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte) const;
     // identifier_rollout: Levenberg-Marquardt from the current weights for
-    // settings.lm.maxEpochs. plant_trajectory: one damped Gauss-Newton step.
-    HorizonReport train();
+    // settings.lm.maxEpochs. plant_trajectory: one damped Gauss-Newton step,
+    // its damping trajectoryDamping x dampingFactor.
+    HorizonReport train(double dampingFactor = 1.0);
 
 private:
     struct Start {

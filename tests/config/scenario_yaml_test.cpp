@@ -949,6 +949,13 @@ TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
     const std::string gradient = experimentError("    - {name: a, method: horizon, gradient: plant}\n");
     EXPECT_NE(gradient.find("controller.variants[1].gradient: must be identifier_rollout or plant_trajectory, got 'plant'"), std::string::npos)
         << gradient;
+    EXPECT_FALSE(g.variants[0].horizonMethod->horizon.backtrackByDamping) << "halve unless asked";
+    EXPECT_TRUE(loadExperiment(experimentWith("    - {name: a, method: horizon, gradient: plant_trajectory, trajectory_backtrack: damp}\n"))
+                    .variants[0]
+                    .horizonMethod->horizon.backtrackByDamping);
+    const std::string backtrack = experimentError("    - {name: a, method: horizon, trajectory_backtrack: shrink}\n");
+    EXPECT_NE(backtrack.find("controller.variants[1].trajectory_backtrack: must be halve or damp, got 'shrink'"), std::string::npos)
+        << backtrack;
     const std::string damping = experimentError("    - {name: a, method: horizon, trajectory_damping: 0}\n");
     EXPECT_NE(damping.find("controller.variants[1].trajectory_damping: must be > 0"), std::string::npos) << damping;
 }

@@ -314,6 +314,7 @@ TEST(TrajectoryGradient, ItsStepLowersTheITAEOfAPlantThatIsTheModel) {
     rec.segments = {{0, 60}};
     rec.itaeFromS = 0.1;
     const double before = itaeOf(rec.data);
+    const Eigen::VectorXd w0 = l.nc.network().weights();
     HorizonTrainer t(l.model, l.nc, s, {rec});
     const HorizonReport r = t.train();
     EXPECT_EQ(r.lm.epochs, 1);
@@ -322,6 +323,13 @@ TEST(TrajectoryGradient, ItsStepLowersTheITAEOfAPlantThatIsTheModel) {
     EXPECT_GE(r.costAfter, 0.0) << "a sum of squares";
     const double after = itaeOf(closedLoopOfTheModel(l, 60));
     EXPECT_LT(after, before) << "the stepped controller's loop has a lower ITAE";
+    // More damping, a shorter step from the same records (trajectory_backtrack: damp).
+    const Eigen::VectorXd stepped = l.nc.network().weights();
+    l.nc.network().setWeights(w0);
+    t.train(16.0);
+    EXPECT_LT((l.nc.network().weights() - w0).norm(), (stepped - w0).norm());
+    l.nc.network().setWeights(w0);
+    EXPECT_THROW(t.train(0.0), std::invalid_argument);
     // A record too short for the networks' history is refused.
     HorizonRecord tooShort = rec;
     tooShort.segments = {{0, 3}};
