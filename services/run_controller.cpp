@@ -126,10 +126,16 @@ std::vector<std::string> RunController::stabilizerEvents(const std::string& runI
         // Killed before it could write them (the plant's result says when).
         if (liveliness_.lost(stabilizerId))
             return {"none received: the process of " + stabilizerId + " was lost (DDS liveliness) before the run ended"};
-        if (Clock::now() > deadline)
+        // What was seen tells a writer never matched (discovery) from a
+        // stabilizer that never ended its run (still busy).
+        if (Clock::now() > deadline) {
+            refreshStatuses();
             throw std::runtime_error("run " + runId + ": stabilizer " + stabilizerId + " sent no events on " +
                                      topic::kStabilizerEvent + " within " + std::to_string(timeout.count()) +
-                                     " s of the run's result (it announces stabilizer_events)");
+                                     " s of the run's result (it announces stabilizer_events); this controller's events reader "
+                                     "matched " + std::to_string(events_.matchedWriters()) + " writer(s); services seen: " +
+                                     describeServices());
+        }
         if (stopRequested()) throw std::runtime_error("run " + runId + " stopped by signal");
         events_.wait(std::chrono::milliseconds(20));
     }
