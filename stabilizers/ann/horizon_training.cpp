@@ -421,6 +421,8 @@ double HorizonTrainer::trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte
                 const double dwNext = d.omegaPu[k + 1] - 1.0;
                 const double t = d.timeS[k + 1] - t0;
                 const double weight = t > 0.0 ? t * Ts / std::max(std::abs(dwNext), s_.itaeFloorPu) : 0.0;
+                // sqrt(w) squared, not w: the shipped figures were measured so,
+                // and the two differ in the last bit.
                 const double root = std::sqrt(weight);
                 sum += weight * dwNext * dwNext;
                 if (!jac) continue;
@@ -442,7 +444,7 @@ double HorizonTrainer::trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte
                 const Eigen::MatrixXd& dNextAll = sens.next(dY, dU);
                 if (weight > 0.0) {
                     jtj->selfadjointView<Eigen::Lower>().rankUpdate(dNextAll.row(0).transpose(), weight);  // alpha: see cost()
-                    jte->noalias() -= dNextAll.row(0).transpose() * (root * root * dwNext);  // e = -sqrt(w) dw
+                    jte->noalias() -= dNextAll.row(0).transpose() * (root * root * dwNext);  // J = sqrt(w) dNext, e = -sqrt(w) dw
                 }
                 sens.advance();  // the record moves on
             }
@@ -471,10 +473,16 @@ private:
 HorizonReport HorizonTrainer::train(double dampingFactor) {
     HorizonReport r;
     if (s_.gradient == HorizonSettings::Gradient::PlantTrajectory) {
+        if (!(dampingFactor > 0.0) || !std::isfinite(dampingFactor)) throw std::invalid_argument("horizon training: damping factor must be > 0");
         r.starts = trajectorySamples_;
-        Eigen::MatrixXd jtj;
-        Eigen::VectorXd jte;
-        r.costBefore = trajectoryCost(&jtj, &jte);
+        const Eigen::VectorXd w0 = nc_.network().weights();
+        if (along_.at.size() != w0.size() || along_.at != w0) {
+            along_.cost = trajectoryCost(&along_.jtj, &along_.jte);
+            along_.at = w0;
+        }
+        const Eigen::MatrixXd& jtj = along_.jtj;
+        const Eigen::VectorXd& jte = along_.jte;
+        r.costBefore = along_.cost;
         r.costAfter = r.costBefore;
         r.lm.epochs = 0;
         if (!std::isfinite(r.costBefore) || !jtj.allFinite() || !jte.allFinite()) {
@@ -485,7 +493,6 @@ HorizonReport HorizonTrainer::train(double dampingFactor) {
         // floor of 1e-9 of the largest keeps unseen weights fixed).
         const double floor = 1e-9 * std::max(jtj.diagonal().maxCoeff(), std::numeric_limits<double>::min());
         Eigen::MatrixXd lhs = jtj;
-        if (!(dampingFactor > 0.0) || !std::isfinite(dampingFactor)) throw std::invalid_argument("horizon training: damping factor must be > 0");
         lhs.diagonal().array() += s_.trajectoryDamping * dampingFactor * jtj.diagonal().array().max(floor);
         const Eigen::VectorXd step = lhs.ldlt().solve(jte);
         if (!step.allFinite()) {
@@ -494,7 +501,7 @@ HorizonReport HorizonTrainer::train(double dampingFactor) {
         }
         // The cost the linearisation predicts: |e - J step|^2.
         r.costAfter = r.costBefore - 2.0 * step.dot(jte) + step.dot(jtj * step);
-        nc_.network().setWeights(nc_.network().weights() + step);
+        nc_.network().setWeights(w0 + step);
         r.lm.epochs = 1;
         r.lm.bestEpoch = 1;
         r.lm.stopReason = "one Gauss-Newton step along the plant's records";

@@ -164,6 +164,16 @@ private:
     std::vector<Start> starts_;
     std::size_t untrusted_ = 0;
     std::size_t trajectorySamples_ = 0;  // plant_trajectory: recorded samples in the cost
+    // plant_trajectory: J'J, J'e and the cost along the records, and the
+    // weights they were computed at (a backtrack with more damping solves
+    // again from the same weights without computing them again).
+    struct NormalEquations {
+        Eigen::VectorXd at;
+        Eigen::MatrixXd jtj;
+        Eigen::VectorXd jte;
+        double cost = 0.0;
+    };
+    NormalEquations along_;
     int history_ = 1;
     // The predicted speed of a free run with the current controller from a start.
     std::vector<double> rollout(const Start& s) const;
