@@ -211,6 +211,11 @@ HorizonVariant readHorizonVariant(MapReader& v) {
     const std::string backtrack = v.text("trajectory_backtrack", "halve");
     if (backtrack != "halve" && backtrack != "damp") v.failAt("trajectory_backtrack", "must be halve or damp, got '" + backtrack + "'");
     hz.backtrackByDamping = backtrack == "damp";
+    // Checked as a number before the cast: a double out of int's range cast to int is undefined.
+    const double window = v.number("trajectory_window", hz.trajectoryWindow);
+    if (!(window >= 0.0 && window <= 100000.0) || window != std::floor(window))
+        v.failAt("trajectory_window", "must be a whole number of samples in 0..100000 (0: the whole segment)");
+    hz.trajectoryWindow = static_cast<int>(window);
     h.rounds = static_cast<int>(v.number("rounds", h.rounds));
     if (h.rounds < 0 || h.rounds > 100) v.failAt("rounds", "must be in 0..100");
     h.backtracks = static_cast<int>(v.number("backtracks", h.backtracks));

@@ -103,6 +103,7 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
     if (h_.horizon.gradient == ann::HorizonSettings::Gradient::PlantTrajectory)
         parts.insert(parts.end(), {"plant_trajectory", exact(h_.horizon.trajectoryDamping), exact(h_.horizon.itaeFloorPu),
                                    h_.horizon.backtrackByDamping ? "damp" : "halve"});
+    if (h_.horizon.trajectoryWindow > 0) parts.push_back("window=" + std::to_string(h_.horizon.trajectoryWindow));
     for (const auto& f : x.trainingScenarios) parts.push_back(readTextFile(f));
     for (const auto& p : x.trainingPoints)
         for (const auto& [k, v] : p.set) parts.push_back(k + "=" + exact(v));
@@ -625,6 +626,7 @@ void HorizonControllerPhase::run() {
                     {"updates_rejected", keep.rejected()},
                     {"rounds", rounds},
                     {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+    if (onTrajectories) va_.training["trajectory_window_samples"] = h_.horizon.trajectoryWindow;  // 0: the whole segment
     ann::saveModel((dir_ / "controller.json").string(), ann::toJson(nc, va_.training));
     {
         std::ofstream csv(va_.trainingCsv);

@@ -557,9 +557,11 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
                                         number(r, "synthetic_swing_peak_pu") + " pu";
             }
             // Records written before the key existed trained through the identifier's free runs.
-            const std::string gradient = t.value("gradient", std::string("identifier_rollout")) == "plant_trajectory"
-                                             ? "the plant's recorded trajectories, the identifier's derivatives"
-                                             : "the identifier's free runs";
+            std::string gradient = t.value("gradient", std::string("identifier_rollout")) == "plant_trajectory"
+                                       ? "the plant's recorded trajectories, the identifier's derivatives"
+                                       : "the identifier's free runs";
+            if (t.value("trajectory_window_samples", 0) > 0)
+                gradient += ", sensitivities restarted every " + t["trajectory_window_samples"].dump() + " samples";
             ctrl.push_back({v.name, seed, speedInput, gradient, imitationRecords, attempts, number(im, "held_out_u_nrmse"), number(t, "training_set_itae_start", 4),
                             number(t, "training_set_itae_final", 4),
                             t.value("updates_kept", json(0)).dump() + " / " + t.value("updates_rejected", json(0)).dump(),

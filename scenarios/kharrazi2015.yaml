@@ -32,11 +32,14 @@ controller:
     # the CPSS's) that first imitates the tuned CPSS, also on its responses
     # to the training disturbances, and is then trained by the gradient of
     # the plant's own training-set ITAE along its recorded trajectories, the
-    # identifier giving the derivatives (gradient: plant_trajectory), each
-    # update kept only if the plant's training-set ITAE falls.
+    # identifier giving the derivatives (gradient: plant_trajectory) over
+    # windows of 0.5 s (trajectory_window: 25 samples), each update kept only
+    # if the plant's training-set ITAE falls and the loop keeps every mode
+    # damped >= 0.1 (min_damping, the tuned CPSS's own constraint).
     - {name: neural_horizon, method: horizon, sample_time: 0.02, horizon: 60, discount: 0.985, effort_weight: 0.01,
        imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, max_epochs: 60, free_run_epochs: 20,
-       speed_washout: 1.4, imitate_on_training_runs: true, gradient: plant_trajectory, trajectory_damping: 3}
+       speed_washout: 1.4, imitate_on_training_runs: true, gradient: plant_trajectory, trajectory_damping: 3,
+       trajectory_window: 25, min_damping: 0.1}
 
 validation:
   scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]   # the study's (a), (b), (c)

@@ -219,6 +219,7 @@ HorizonTrainer::HorizonTrainer(const NarxIdentifier& identifier, NeuralControlle
         throw std::invalid_argument("horizon training: trajectory damping must be > 0");
     if (onTrajectories && !(s_.itaeFloorPu > 0.0 && std::isfinite(s_.itaeFloorPu)))
         throw std::invalid_argument("horizon training: ITAE floor must be > 0 pu");
+    if (s_.trajectoryWindow < 0) throw std::invalid_argument("horizon training: trajectory window must be >= 0 samples");
     for (std::size_t r = 0; r < records_.size(); ++r) {
         for (Channel c : ni_.structure().channels) records_[r].data.channel(c);  // throws when a channel is missing
         if (onTrajectories) {
@@ -395,8 +396,10 @@ double HorizonTrainer::trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte
         jte->setZero(np);
     }
     const double Ts = nc_.sampleTimeS();
+    const auto window = static_cast<std::size_t>(s_.trajectoryWindow);
     // The sensitivities start at zero at each segment's start: what the
-    // controller did before (during a fault) is not in the model.
+    // controller did before (during a fault) is not in the model; and at
+    // each window's start when a window is set.
     LoopSensitivity sens(ni_, nc_, H);
     Eigen::MatrixXd dY, dU;
     Eigen::VectorXd gW, gDw, gPu;
@@ -415,8 +418,8 @@ double HorizonTrainer::trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte
         for (const Segment& sg : rec.segments) {
             const std::size_t from = sg.first + static_cast<std::size_t>(H);
             if (sg.last > d.size() || sg.last <= from + 1) continue;
-            if (jac) sens.reset();
             for (std::size_t k = from; k + 1 < sg.last; ++k) {
+                if (jac && (k == from || (window > 0 && (k - from) % window == 0))) sens.reset();
                 // The residual: the recorded speed deviation at k+1, ITAE-weighted.
                 const double dwNext = d.omegaPu[k + 1] - 1.0;
                 const double t = d.timeS[k + 1] - t0;

@@ -102,6 +102,12 @@ struct HorizonSettings {
     // at the recorded dw (iteratively reweighted least squares, as `stabnet
     // bound` does): the floor keeps a zero crossing from weighing without bound.
     double itaeFloorPu = 1e-5;
+    // plant_trajectory: the sensitivities restart at zero every this many
+    // samples (0: only at each segment's start), so a residual sees the
+    // weights' effect over at most one window (truncated, as truncated
+    // BPTT): where the linearised loop along the record is unstable, the
+    // chained Jacobians grow without bound over a whole segment.
+    int trajectoryWindow = 0;
     LmSettings lm = [] {
         LmSettings s;
         s.maxEpochs = 8;

@@ -390,9 +390,16 @@ TEST(Cli, DefaultExperimentHorizonTrainingIsInTheReportAndDeploysNoPoorlyDampedL
         const json& records = t["imitation"]["records"];
         const std::string row = "| neural_horizon | " + seed + " | " + speedInput;
         // Where its updates came from, as the record says.
-        const std::string from = t.value("gradient", std::string()) == "plant_trajectory"
-                                     ? "the plant's recorded trajectories, the identifier's derivatives"
-                                     : "the identifier's free runs";
+        std::string from = t.value("gradient", std::string()) == "plant_trajectory"
+                               ? "the plant's recorded trajectories, the identifier's derivatives"
+                               : "the identifier's free runs";
+        // And the sensitivity window, as the experiment file sets it.
+        const std::string experimentText = slurp(dir / "experiment.yaml");
+        const std::size_t windowKey = experimentText.find("trajectory_window: ");
+        const int window = windowKey == std::string::npos ? 0 : std::stoi(experimentText.substr(windowKey + 19));
+        EXPECT_EQ(t.value("trajectory_window_samples", -1), t.value("gradient", std::string()) == "plant_trajectory" ? window : -1)
+            << "seed " << seed;
+        if (window > 0) from += ", sensitivities restarted every " + std::to_string(window) + " samples";
         // The experiment run (its copy beside the report) names the shipped method.
         const bool onTrajectories = slurp(dir / "experiment.yaml").find("gradient: plant_trajectory") != std::string::npos;
         EXPECT_EQ(t.value("gradient", std::string()), onTrajectories ? "plant_trajectory" : "identifier_rollout") << "seed " << seed;

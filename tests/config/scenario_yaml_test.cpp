@@ -958,6 +958,17 @@ TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
         << backtrack;
     const std::string damping = experimentError("    - {name: a, method: horizon, trajectory_damping: 0}\n");
     EXPECT_NE(damping.find("controller.variants[1].trajectory_damping: must be > 0"), std::string::npos) << damping;
+    // The sensitivity window: the whole segment unless asked; a whole number of samples.
+    EXPECT_EQ(g.variants[0].horizonMethod->horizon.trajectoryWindow, 0);
+    EXPECT_EQ(loadExperiment(experimentWith("    - {name: a, method: horizon, gradient: plant_trajectory, trajectory_window: 25}\n"))
+                  .variants[0]
+                  .horizonMethod->horizon.trajectoryWindow,
+              25);
+    for (const char* bad : {"2.5", "-1", "1e12"}) {
+        const std::string window = experimentError(std::string("    - {name: a, method: horizon, trajectory_window: ") + bad + "}\n");
+        EXPECT_NE(window.find("controller.variants[1].trajectory_window: must be a whole number of samples in 0..100000"), std::string::npos)
+            << bad << ": " << window;
+    }
 }
 
 TEST(ScenarioTraining, TheOldKeyEffortNamesItsNewName) {

@@ -3,7 +3,9 @@
 // rule and the sample-and-hold of a stabilizer with its own sample time.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "stabilizers/ann/ann_stabilizer.h"
 #include "stabilizers/ann/free_run_training.h"
@@ -294,6 +296,52 @@ TEST_P(TrajectoryGradient, IsTheDerivativeOfTheRecordedTrajectoryOnAPlantThatIsT
     EXPECT_LT((fdJ.transpose() * fdJ - jtj).norm() / jtj.norm(), 1e-6) << "relative error of J'J along the trajectory";
 }
 INSTANTIATE_TEST_SUITE_P(SpeedWashout, TrajectoryGradient, ::testing::Values(0.0, 1.4));
+
+// A sensitivity window restarts the sensitivities every W samples: the same
+// cost, J'J and J'e as the record cut into segments at the window starts
+// (each with the networks' history before it), where they restart anyway. A
+// window longer than the segment changes nothing; one that restarts changes
+// the derivative (else this test would not see the window at all).
+TEST(TrajectoryGradient, AWindowIsTheRecordCutIntoSegmentsAtItsStarts) {
+    SmallLoop l = smallLoop(1.4);
+    HorizonSettings s;
+    s.gradient = HorizonSettings::Gradient::PlantTrajectory;
+    HorizonRecord whole;
+    whole.data = closedLoopOfTheModel(l, 60);
+    whole.segments = {{0, 60}};
+    whole.itaeFromS = 0.1;
+    auto derivative = [&](const HorizonSettings& settings, const HorizonRecord& rec) {
+        HorizonTrainer t(l.model, l.nc, settings, {rec});
+        Eigen::MatrixXd jtj;
+        Eigen::VectorXd jte;
+        const double cost = t.trajectoryCost(&jtj, &jte);
+        return std::make_tuple(cost, jtj, jte);
+    };
+    const auto [cost0, jtj0, jte0] = derivative(s, whole);
+    const std::size_t H = 3, W = 10;  // the small loop's history; the window
+    HorizonSettings windowed = s;
+    windowed.trajectoryWindow = static_cast<int>(W);
+    const auto [costW, jtjW, jteW] = derivative(windowed, whole);
+    HorizonRecord cut = whole;
+    cut.segments.clear();
+    for (std::size_t start = H; start + 1 < 60; start += W) cut.segments.push_back({start - H, std::min<std::size_t>(start + W + 1, 60)});
+    ASSERT_EQ(cut.segments.size(), 6u);
+    const auto [costC, jtjC, jteC] = derivative(s, cut);
+    EXPECT_NEAR(costW, costC, 1e-14 * costC);
+    EXPECT_NEAR(costW, cost0, 1e-14 * cost0) << "the cost is the record's, with or without a window";
+    EXPECT_LT((jteW - jteC).norm(), 1e-12 * jteC.norm());
+    EXPECT_LT((jtjW - jtjC).norm(), 1e-12 * jtjC.norm());
+    EXPECT_GT((jteW - jte0).norm(), 1e-3 * jte0.norm()) << "a window that restarts changes the derivative";
+    HorizonSettings longer = s;
+    longer.trajectoryWindow = 1000;
+    const auto [costL, jtjL, jteL] = derivative(longer, whole);
+    EXPECT_EQ(costL, cost0);
+    EXPECT_EQ(jteL, jte0);
+    EXPECT_EQ(jtjL, jtj0);
+    HorizonSettings negative = s;
+    negative.trajectoryWindow = -1;
+    EXPECT_THROW(HorizonTrainer(l.model, l.nc, negative, {whole}), std::invalid_argument);
+}
 
 // The plant_trajectory step, on a plant that is the model: the ITAE of the
 // loop run again with the stepped controller is lower; and the model's own
