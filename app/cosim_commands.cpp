@@ -184,6 +184,7 @@ int stabilizerCommand(const services::dds::ConnectionSettings& dds, const std::s
     if (!modelDir.empty())
         annModel = std::make_shared<const stabilizers::ann::AnnModel>(stabilizers::ann::loadModelDirectory(modelDir));
     services::StabilizerService service(dds, id, kind, annModel);
+    service.logRunsTo(&std::cout);
     std::cout << "stabilizer service " << id << " (" << kind << ") on domain " << dds.domainId << ", partition "
               << dds.partition << std::endl;
     if (answerDelayMs > 0.0) {

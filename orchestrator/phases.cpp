@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "common/ids.h"
+#include "services/service_lost.h"
 
 namespace stabnet::orchestrator {
 
@@ -79,10 +80,25 @@ ann::NeuralController trainController(Transport& transport, const ann::NarxIdent
             r.scenario = sc.name;
             const double h = sc.cosim.exchangeStepS;
             const std::string name = "train-" + std::to_string(plan.seed) + "-" + plan.name + "-" + std::to_string(++n);
-            const EpisodeOutcome e = transport.trainingEpisode({identifier, nc}, sc, plan.training, boundedId(name, 64),
-                                                               [&](const services::StepState& s) {
-                                                                   if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
-                                                               });
+            EpisodeOutcome e;
+            for (int attempt = 1;; ++attempt) {
+                // Each attempt from the same weights (nc) and a fresh ITAE;
+                // a name of its own, so no late sample of the lost attempt's
+                // run or learnt model is taken for this one's.
+                r.itae = 0.0;
+                const std::string runName = attempt == 1 ? name : name + "-a" + std::to_string(attempt);
+                try {
+                    e = transport.trainingEpisode({identifier, nc}, sc, plan.training, boundedId(runName, 64),
+                                                  [&](const services::StepState& s) {
+                                                      if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
+                                                  });
+                    break;
+                } catch (const services::ServiceLost& lost) {
+                    if (attempt >= plan.runAttempts) throw;
+                    r.requeued.push_back(lost.what());
+                    if (plan.onRequeue) plan.onRequeue(lost.what(), attempt + 1);
+                }
+            }
             for (const auto& s : e.log) r.meanCost += s.cost;
             r.steps = e.log.size();
             if (r.steps) r.meanCost /= static_cast<double>(r.steps);
@@ -113,6 +129,9 @@ nlohmann::json episodesJson(const std::vector<EpisodeResult>& episodes) {
     for (const auto& r : episodes)
         eps.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"mean_cost", r.meanCost}, {"itae", r.itae},
                        {"peak_abs_dw_pu", r.peakAbsDwPu}, {"outcome", r.outcome}});
+    // Only where it happened: an episode run once keeps its record as it was.
+    for (std::size_t i = 0; i < episodes.size(); ++i)
+        if (!episodes[i].requeued.empty()) eps[i]["requeued"] = episodes[i].requeued;
     return eps;
 }
 

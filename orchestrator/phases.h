@@ -61,6 +61,12 @@ struct ControllerTrainingPlan {
     double upssMinPu = -0.1, upssMaxPu = 0.1;
     std::uint64_t seed = 1;
     std::string name = "controller";  // names the episodes' runs and models (unique per experiment)
+    // An episode whose service went away (services::ServiceLost: its plant,
+    // or its neural stabilizer, killed or cut off) is run again from the
+    // same starting weights on whatever services are idle then, up to this
+    // many attempts in all; onRequeue hears each re-run (why, attempt).
+    int runAttempts = 1;
+    std::function<void(const std::string& why, int attempt)> onRequeue;
 };
 
 struct EpisodeResult {
@@ -71,6 +77,7 @@ struct EpisodeResult {
     double itae = 0.0;       // integral of t |dw| dt, pu s^2
     double peakAbsDwPu = 0.0;
     std::size_t steps = 0;
+    std::vector<std::string> requeued;  // why each earlier attempt was given up (a service lost)
 };
 
 struct TrainingLogRow {

@@ -185,6 +185,11 @@ void ControllerPhase::run() {
     plan.upssMaxPu = x.upssLimitPu;
     plan.seed = art_.seed;
     plan.name = variant_.name;
+    plan.runAttempts = x.runAttempts;
+    plan.onRequeue = [&](const std::string& why, int attempt) {
+        ctx_.say("controller", variant_.name + " seed " + std::to_string(art_.seed) + ": " + why + "; episode run again (attempt " +
+                                   std::to_string(attempt) + " of " + std::to_string(x.runAttempts) + ")");
+    };
     std::vector<EpisodeResult> episodes;
     std::vector<TrainingLogRow> log;
     int done = 0;

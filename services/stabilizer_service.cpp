@@ -78,6 +78,10 @@ void StabilizerService::prepare(const cosim::RunControl& command) {
     run->model = stabilizers::makeStabilizer(sc.cosim.stabilizer, command.exchange_step_s(), ann.get());
     run->config = sc.cosim.stabilizer;
     run->exchangeStepS = command.exchange_step_s();
+    // What an operator (or a fault test) looks for: which run this service took.
+    if (runLog_)
+        *runLog_ << "run " << runId << ": prepared (" << kind_ << (run->config.onlineTraining ? ", training episode" : "") << ")"
+                 << std::endl;
     run_ = std::move(run);
 }
 
@@ -134,6 +138,7 @@ void StabilizerService::finish(const std::string& runId) {
     cosim::StabilizerEvents e = eventsSample(runId, id_, events);
     events_.write(e);
     events_.waitForAcknowledgments(std::chrono::seconds(5));
+    if (runLog_) *runLog_ << "run " << runId << ": finished" << std::endl;
     run_.reset();
 }
 

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <ostream>
 #include <set>
 #include <string>
 #include <thread>
@@ -38,7 +39,12 @@ public:
         slowEvery_ = every == 0 ? 1 : every;
     }
 
+    // One line per run prepared and per run finished, to this stream (the
+    // command line's: standard output); none by default.
+    void logRunsTo(std::ostream* log) { runLog_ = log; }
+
 private:
+    std::ostream* runLog_ = nullptr;
     // The run being served: its model and the answer path's state, shared by
     // the service thread and the states reader's handler.
     struct ActiveRun {

@@ -114,6 +114,12 @@ set_tests_properties(packet_loss_keeps_the_trace PROPERTIES TIMEOUT 400 RUN_SERI
 add_test(NAME training_requeued_when_its_service_dies
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/training_requeue_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
 set_tests_properties(training_requeued_when_its_service_dies PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+# An ann service killed (SIGKILL) in the middle of a 1-step controller
+# training episode: the episode is run again from the same weights on the
+# other ann service; the controller equals the embedded run's.
+add_test(NAME training_episode_requeued_when_its_service_dies
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/episode_requeue_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(training_episode_requeued_when_its_service_dies PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
 # Secure mode (DDS Security, scripts/make-security.sh) over UDP on the
 # loopback of the test's own network namespace: trace byte-identical, the
 # run's name and partition captured in plain text without it and nowhere
