@@ -83,6 +83,9 @@ public:
         ++counters_.retransmittedStates;
         resentSteps_.insert(step_);
     }
+    // The state of this step went out in two copies at once (a lossy
+    // network): a second answer to it is an answer to a repeat, not a drop.
+    void markSentInCopies() { resentSteps_.insert(step_); }
     // How long this step's answers took, from its state's first sending
     // (the plant's wall clock); later than the deadline is a miss.
     void noteAnswerTime(double seconds, double deadlineS) {

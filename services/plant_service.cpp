@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bitset>
 #include <chrono>
 #include <cstdio>
 #include <condition_variable>
@@ -115,8 +116,10 @@ public:
                 gate_.countRetransmission();
                 ++resentThisStep_;
                 lastSent_ = Clock::now();
+                const unsigned copies = copies_;
+                redundantCopies_ += copies - 1;
                 lock.unlock();
-                states_.write(message_);
+                for (unsigned c = 0; c < copies; ++c) states_.write(message_);
                 lock.lock();
                 driveLocked(lock);  // the answer may have come inside write()
                 continue;
@@ -302,10 +305,18 @@ private:
     // write so that such an answer can be taken.
     // Every published state also goes into the record, once.
     void publishLocked(std::unique_lock<std::mutex>& lock, const StepState& s) {
+        unsigned copies = 1;
         if (s.finalStep) done_ = true;
         else {
+            if (s.step > 0) noteRepeatsOfLastStep(s.step);
             gate_.beginStep(s.step, s.outputs.tS);
             resentThisStep_ = 0;
+            copies = copies_;
+            if (copies > 1) {
+                // Either copy's answer is an answer to a state sent again.
+                gate_.markSentInCopies();
+                redundantCopies_ += copies - 1;
+            }
             if (fallback_) {
                 // Once per state, like a stabilizer service (never for a
                 // state sent again), from the same inputs.
@@ -318,9 +329,37 @@ private:
         if (s.finalStep) finished_ = stepStarted_;
         message_ = toIdl(runId_, s);
         lock.unlock();
-        states_.write(message_);
+        for (unsigned c = 0; c < copies; ++c) states_.write(message_);
         record(s);
         lock.lock();
+        if (s.finalStep && redundantCopies_ > 0)
+            events_.push_back(std::to_string(redundantCopies_) + " extra copies of states sent (2 or 3 at once while " +
+                              std::to_string(kRedundantOn) + " or more of the last 64 steps had needed a repeat: a lossy network)");
+    }
+
+    // Redundancy on a lossy network: a lost state or answer costs a
+    // retransmission delay, and at 30 % loss half the round trips fail
+    // (1 - 0.7^2), so the lockstep took 3.8-5.8x the loss-free one. Copies
+    // of each state sent at once (a stabilizer answers each; the plant takes
+    // the first answer and counts the others) make a round trip fail far
+    // less often. Two copies while at least kRedundantOn of the last 64
+    // steps needed a repeat, three at kThreeCopiesOn or more with two;
+    // back to two at kThreeCopiesOff or fewer, to one at kRedundantOff or
+    // fewer, each no sooner than kCopiesHoldSteps after the last raise (a
+    // descheduled process on a loss-free host repeats a state now and then:
+    // 7-66 in 1,500 steps on a loaded machine). Measured at 30 % loss
+    // (docs/PERFORMANCE.md): one copy 4.4-6.7x the loss-free lockstep,
+    // two 2.3-3.6x, two then three 1.7-2.1x.
+    void noteRepeatsOfLastStep(std::uint64_t step) {
+        repeatHistory_ = (repeatHistory_ << 1) | (resentThisStep_ > 0 ? 1u : 0u);
+        const auto repeats = std::bitset<64>(repeatHistory_).count();
+        // Copies hide the loss they answer for (few repeats while they go
+        // out): a raised count holds for kCopiesHoldSteps before it may fall.
+        const bool mayLower = step - copiesRaisedAt_ >= kCopiesHoldSteps;
+        if (repeats >= kThreeCopiesOn && copies_ == 2) copies_ = 3, copiesRaisedAt_ = step;
+        else if (repeats >= kRedundantOn && copies_ == 1) copies_ = 2, copiesRaisedAt_ = step;
+        else if (mayLower && repeats <= kThreeCopiesOff && copies_ == 3) copies_ = 2;
+        else if (mayLower && repeats <= kRedundantOff) copies_ = 1;
     }
 
     // Only the driver calls it (driving_ set), so the chunk needs no lock.
@@ -369,6 +408,12 @@ private:
     std::array<Clock::duration, 31> recent_{};  // the last answer times at a first sending, a ring
     std::size_t recentNext_ = 0;
     unsigned resentThisStep_ = 0;  // times the current state was sent again
+    static constexpr std::size_t kRedundantOn = 8, kRedundantOff = 1, kThreeCopiesOn = 16, kThreeCopiesOff = 4;
+    static constexpr std::uint64_t kCopiesHoldSteps = 1000;
+    std::uint64_t copiesRaisedAt_ = 0;
+    std::uint64_t repeatHistory_ = 0;  // bit i: the step i steps back needed a repeat
+    unsigned copies_ = 1;              // each state sent this many times at once
+    std::uint64_t redundantCopies_ = 0;
     const LostPolicy policy_;
     std::unique_ptr<stabilizers::Stabilizer> fallback_;
     double fallbackU_ = 0.0;  // its output for the current state

@@ -385,16 +385,18 @@ TEST(Lockstep, AKindThatNoServiceOffersFailsFastListingWhatIsThere) {
 }
 
 namespace {
-// A stabilizer behind a lossy link: the first copy of every 7th plant state
-// never reaches it. Otherwise it follows the protocol (docs/PROTOCOL.md),
-// including its rule for a repeated state.
+// A stabilizer behind a lossy link: the first copy of every `period`-th
+// plant state never reaches it. Otherwise it follows the protocol
+// (docs/PROTOCOL.md), including its rule for a repeated state. It counts the
+// lost states and those of them a later copy reached.
 class LossyStabilizer : public ServiceBase {
 public:
-    LossyStabilizer(const services::dds::ConnectionSettings& s, const std::string& id)
+    LossyStabilizer(const services::dds::ConnectionSettings& s, const std::string& id, std::uint64_t period = 7)
         : ServiceBase(s, id, "stabilizer", "cpss"),
           states_(participant_, topic::kPlantState, "lockstep_reader"),
-          outputs_(participant_, topic::kStabilizerOutput, "step_writer") {}
-    int lost = 0;
+          outputs_(participant_, topic::kStabilizerOutput, "step_writer"),
+          period_(period) {}
+    int lost = 0, recovered = 0, repeatsAnswered = 0;
 
 private:
     void prepare(const cosim::RunControl& c) override {
@@ -416,12 +418,16 @@ private:
             while (states_.take(st)) {
                 if (st.run_id().to_string() != runId) continue;
                 if (st.final_step()) return;
-                if (st.step() % 7 == 3 && seen.insert(st.step()).second) {
-                    ++lost;  // the first copy is lost on the way
-                    continue;
+                if (st.step() % period_ == 3 % period_) {
+                    if (seen.insert(st.step()).second) {
+                        ++lost;  // the first copy is lost on the way
+                        continue;
+                    }
+                    if (st.step() == expected) ++recovered;  // the first copy of it that arrives
                 }
                 if (expected > 0 && st.step() + 1 == expected) {
                     outputs_.write(out);  // repeated state: the same answer
+                    ++repeatsAnswered;
                     continue;
                 }
                 if (st.step() < expected) continue;
@@ -437,6 +443,7 @@ private:
     std::unique_ptr<stabilizers::Stabilizer> model_;
     services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
     services::dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
+    const std::uint64_t period_;
 };
 }  // namespace
 
@@ -455,14 +462,43 @@ TEST(Lockstep, ALostStateIsSentAgainAndTheTrajectoryIsUnchanged) {
     EXPECT_EQ(r.outcome, "stable") << r.reason;
     expectIdentical(states, direct(sc));
     ASSERT_GT(lossy.lost, 10);
-    // Every lost state was sent again. A slow answer (over 20 ms on a loaded
-    // machine) is retransmitted too, and its second answer is dropped as a
-    // duplicate or stale: only those extras may be counted, nothing else.
-    const auto lost = static_cast<std::uint32_t>(lossy.lost);
-    ASSERT_GE(r.counters.retransmittedStates, lost);
-    const auto extra = r.counters.retransmittedStates - lost;
-    EXPECT_LE(r.counters.droppedDuplicate + r.counters.droppedStale, extra);
+    // Every lost state was sent again (retransmitted, or, once the plant
+    // sees repeats in 8 of 64 steps, as a copy sent at once: a loaded
+    // machine's slow answers can add enough repeats to 1 in 7 lost).
+    EXPECT_EQ(lossy.recovered, lossy.lost);
+    EXPECT_GT(r.counters.retransmittedStates, 0u);
+    // A second answer to a state sent again (or in copies) is counted apart,
+    // never as a drop.
+    EXPECT_LE(r.counters.droppedDuplicate + r.counters.droppedStale, r.counters.retransmittedStates);
     EXPECT_EQ(r.counters.droppedOtherRun + r.counters.droppedFuture + r.counters.droppedUnknownSender + r.counters.badValues, 0u);
+}
+
+// On a link that loses a third of the states, the plant sends each state in
+// copies at once (2, then 3): most lost states are answered through a copy
+// without waiting for a retransmission, every second answer is counted as
+// an answer to a repeat, the run's record says how many copies went out,
+// and the trajectory is unchanged.
+TEST(Lockstep, OnALossyLinkStatesGoInCopiesAndTheTrajectoryIsUnchanged) {
+    const config::Scenario sc = shortScenario(3.0);
+    const auto s = local("t-copies");
+    PlantService plantService(s, "plant-copies");
+    LossyStabilizer lossy(s, "stabilizer-copies", 3);
+    TestThreads services;
+    services.start("plant-copies", [&] { plantService.serve(true); });
+    services.start("stabilizer-copies", [&] { lossy.serve(true); });
+    RunController controller(s, "controller-copies");
+    std::vector<StepState> states;
+    const RunReport r = controller.execute(sc, "run-copies", [&](const StepState& st) { states.push_back(st); });
+    services.join(kServiceEnds);
+    EXPECT_EQ(r.outcome, "stable") << r.reason;
+    expectIdentical(states, direct(sc));
+    ASSERT_GT(lossy.lost, 90);
+    EXPECT_EQ(lossy.recovered, lossy.lost);
+    EXPECT_LT(r.counters.retransmittedStates, static_cast<std::uint32_t>(lossy.lost) / 2)
+        << "the copies, not retransmissions, recover most lost states";
+    EXPECT_GT(lossy.repeatsAnswered, 100) << "states arrived in copies, each answered (their second answers are not drops)";
+    EXPECT_EQ(r.counters.droppedDuplicate + r.counters.droppedStale, 0u);
+    EXPECT_NE(r.reason.find("extra copies of states sent"), std::string::npos) << r.reason;
 }
 
 // Also: a state whose time is not k h (what a PlantState of another layout
