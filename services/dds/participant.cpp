@@ -117,6 +117,7 @@ Participant::Participant(const ConnectionSettings& settings, const std::string& 
     pq.name(name);
     if (!sharedMemory().usable) withoutSharedMemory(pq);
     if (!settings.securityDir.empty()) applySecurity(settings.securityDir, pq);
+    if (settings.adjustParticipantQos) settings.adjustParticipantQos(pq);
     participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domainId), pq);
     if (!participant_) {
         if (!settings.securityDir.empty())  // Fast DDS logged why (a certificate or a document refused)

@@ -49,6 +49,10 @@ struct ConnectionSettings {
     // bookkeeping is weakest (one start of the shipped experiment crashed
     // there, 0.2 s in, while its services matched).
     bool heartbeat = true;
+    // Tests only: a last change to the participant's QoS before it is
+    // created, e.g. a transport of the test's own that reorders datagrams
+    // (tests/services/reordering_transport.h). Empty: the profile's QoS.
+    std::function<void(eprosima::fastdds::dds::DomainParticipantQos&)> adjustParticipantQos;
     // The plant's and the stabilizers' step readers: best effort always, the
     // lockstep retransmits a state whose answer is missing.
     static const char* lockstepReaderProfile() { return "lockstep_reader"; }

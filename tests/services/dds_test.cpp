@@ -26,6 +26,7 @@
 #include "stabilizers/ann/identifier_training.h"
 #include "stabilizers/ann/model_file.h"
 #include "stabilizers/registry.h"
+#include "tests/services/reordering_transport.h"
 
 #include <algorithm>
 #include <cmath>
@@ -499,6 +500,38 @@ TEST(Lockstep, OnALossyLinkStatesGoInCopiesAndTheTrajectoryIsUnchanged) {
     EXPECT_GT(lossy.repeatsAnswered, 100) << "states arrived in copies, each answered (their second answers are not drops)";
     EXPECT_EQ(r.counters.droppedDuplicate + r.counters.droppedStale, 0u);
     EXPECT_NE(r.reason.find("extra copies of states sent"), std::string::npos) << r.reason;
+}
+
+// Datagrams reordered on the way (tests/services/reordering_transport.h:
+// every 5th datagram a channel receives is delivered after the next one),
+// between a real plant service and a real CPSS service over UDP on the
+// loopback: nothing is applied twice, the answers that arrive late or twice
+// are counted apart from the drops, and the trajectory is unchanged.
+TEST(Lockstep, ReorderedDatagramsAreNeverAppliedTwiceAndTheTrajectoryIsUnchanged) {
+    const config::Scenario sc = shortScenario(2.0);
+    const services::testing::NoIntraprocessDelivery overTheWire;
+    auto s = local("t-reorder");
+    const auto counters = std::make_shared<services::testing::ReorderCounters>();
+    s.adjustParticipantQos = services::testing::reorderingTransport(counters, 5);
+    PlantService plantService(s, "plant-reorder");
+    StabilizerService stabilizer(s, "stabilizer-reorder", "cpss");
+    TestThreads services;
+    services.start("plant-reorder", [&] { plantService.serve(true); });
+    services.start("stabilizer-reorder", [&] { stabilizer.serve(true); });
+    RunController controller(s, "controller-reorder");
+    std::vector<StepState> states;
+    const RunReport r = controller.execute(sc, "run-reorder", [&](const StepState& st) { states.push_back(st); });
+    services.join(kServiceEnds);
+    EXPECT_EQ(r.outcome, "stable") << r.reason;
+    expectIdentical(states, direct(sc));
+    EXPECT_GT(counters->swapped.load(), 100u) << "of " << counters->received.load() << " datagrams";
+    // A held answer comes after the state was sent again: the second answer
+    // is an answer to a repeat (counted apart), never a second step.
+    EXPECT_GT(r.counters.retransmittedStates, 0u);
+    EXPECT_LE(r.counters.droppedDuplicate + r.counters.droppedStale, r.counters.retransmittedStates);
+    EXPECT_EQ(r.counters.droppedOtherRun + r.counters.droppedFuture + r.counters.droppedUnknownSender + r.counters.badValues +
+                  r.counters.droppedInconsistent,
+              0u);
 }
 
 // Also: a state whose time is not k h (what a PlantState of another layout
