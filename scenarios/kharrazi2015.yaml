@@ -38,7 +38,7 @@ controller:
     # damped >= 0.1 (min_damping, the tuned CPSS's own constraint).
     - {name: neural_horizon, method: horizon, sample_time: 0.02, horizon: 60, discount: 0.985, effort_weight: 0.01,
        imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, max_epochs: 60, free_run_epochs: 20,
-       speed_washout: 1.4, imitate_on_training_runs: true, gradient: plant_trajectory, trajectory_damping: 3,
+       speed_washout: 1.4, imitate_on_training_runs: true, gradient: plant_trajectory, trajectory_damping: 1,
        trajectory_window: 25, min_damping: 0.1}
 
 validation:
