@@ -337,7 +337,8 @@ private:
                               std::to_string(kRedundantOn) + " or more of the last 64 steps had needed a repeat: a lossy network)");
     }
 
-    // Redundancy on a lossy network: a lost state or answer costs a
+    // Redundancy on a lossy network (steps whose repeat brought a second,
+    // late answer are not counted as lost: below): a lost state or answer costs a
     // retransmission delay, and at 30 % loss half the round trips fail
     // (1 - 0.7^2), so the lockstep took 3.8-5.8x the loss-free one. Copies
     // of each state sent at once (a stabilizer answers each; the plant takes
@@ -347,12 +348,26 @@ private:
     // back to two at kThreeCopiesOff or fewer, to one at kRedundantOff or
     // fewer, each no sooner than kCopiesHoldSteps after the last raise (a
     // descheduled process on a loss-free host repeats a state now and then:
-    // 7-66 in 1,500 steps on a loaded machine). Measured at 30 % loss
+    // 7-66 in 1,500 steps on a loaded machine; a repeat answered twice was
+    // late, not lost, and is not counted: with DDS Security on a loaded
+    // host the copies went out for late answers and only added load,
+    // docs/DEPLOY.md). Measured at 30 % loss
     // (docs/PERFORMANCE.md): one copy 4.4-6.7x the loss-free lockstep,
     // two 2.3-3.6x, two then three 1.7-2.1x.
     void noteRepeatsOfLastStep(std::uint64_t step) {
         repeatHistory_ = (repeatHistory_ << 1) | (resentThisStep_ > 0 ? 1u : 0u);
-        const auto repeats = std::bitset<64>(repeatHistory_).count();
+        // A repeat whose state was not lost but late (a slow or busy
+        // stabilizer; encryption on a loaded host) brings a second answer,
+        // counted by the gate as an answer to a repeat; a lost one brings
+        // none. Only while no copies go out (their answers count there too)
+        // is that the evidence: copies are for loss, and would only add load
+        // to a late stabilizer.
+        const std::uint32_t lateAnswers = gate_.counters().answersToResentStates;
+        lateHistory_ = (lateHistory_ << 1) | (copies_ == 1 && lateAnswers > lateAnswersSeen_ ? 1u : 0u);
+        lateAnswersSeen_ = lateAnswers;
+        const std::size_t late = std::bitset<64>(lateHistory_).count();
+        const std::size_t repeated = std::bitset<64>(repeatHistory_).count();
+        const std::size_t repeats = repeated > late ? repeated - late : 0;  // those that look lost
         // Copies hide the loss they answer for (few repeats while they go
         // out): a raised count holds for kCopiesHoldSteps before it may fall.
         const bool mayLower = step - copiesRaisedAt_ >= kCopiesHoldSteps;
@@ -412,6 +427,8 @@ private:
     static constexpr std::uint64_t kCopiesHoldSteps = 1000;
     std::uint64_t copiesRaisedAt_ = 0;
     std::uint64_t repeatHistory_ = 0;  // bit i: the step i steps back needed a repeat
+    std::uint64_t lateHistory_ = 0;    // bit i: an answer to a repeated state came in that step (a late, not a lost, one)
+    std::uint32_t lateAnswersSeen_ = 0;
     unsigned copies_ = 1;              // each state sent this many times at once
     std::uint64_t redundantCopies_ = 0;
     const LostPolicy policy_;

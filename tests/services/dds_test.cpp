@@ -392,11 +392,14 @@ namespace {
 // lost states and those of them a later copy reached.
 class LossyStabilizer : public ServiceBase {
 public:
-    LossyStabilizer(const services::dds::ConnectionSettings& s, const std::string& id, std::uint64_t period = 7)
+    // late: the first copy is not lost but answered 3 ms late (a slow or
+    // busy stabilizer), by then the plant has sent it again.
+    LossyStabilizer(const services::dds::ConnectionSettings& s, const std::string& id, std::uint64_t period = 7, bool late = false)
         : ServiceBase(s, id, "stabilizer", "cpss"),
           states_(participant_, topic::kPlantState, "lockstep_reader"),
           outputs_(participant_, topic::kStabilizerOutput, "step_writer"),
-          period_(period) {}
+          period_(period),
+          late_(late) {}
     int lost = 0, recovered = 0, repeatsAnswered = 0;
 
 private:
@@ -420,7 +423,11 @@ private:
                 if (st.run_id().to_string() != runId) continue;
                 if (st.final_step()) return;
                 if (st.step() % period_ == 3 % period_) {
-                    if (seen.insert(st.step()).second) {
+                    if (late_ && seen.insert(st.step()).second) {
+                        ++lost;  // counted as affected; answered below, late
+                        ++recovered;
+                        std::this_thread::sleep_for(std::chrono::milliseconds(3));
+                    } else if (!late_ && seen.insert(st.step()).second) {
                         ++lost;  // the first copy is lost on the way
                         continue;
                     }
@@ -445,6 +452,7 @@ private:
     services::dds::Reader<cosim::PlantState, cosim::PlantStatePubSubType> states_;
     services::dds::Writer<cosim::StabilizerOutput, cosim::StabilizerOutputPubSubType> outputs_;
     const std::uint64_t period_;
+    const bool late_;
 };
 }  // namespace
 
@@ -500,6 +508,29 @@ TEST(Lockstep, OnALossyLinkStatesGoInCopiesAndTheTrajectoryIsUnchanged) {
     EXPECT_GT(lossy.repeatsAnswered, 100) << "states arrived in copies, each answered (their second answers are not drops)";
     EXPECT_EQ(r.counters.droppedDuplicate + r.counters.droppedStale, 0u);
     EXPECT_NE(r.reason.find("extra copies of states sent"), std::string::npos) << r.reason;
+}
+
+// A stabilizer that answers every third state 3 ms late (not lost): the
+// plant sends those states again and gets two answers for each; that is
+// lateness, not loss, and no copies go out (they would only add load to a
+// slow stabilizer). Fails with the late answers counted as loss (checked).
+TEST(Lockstep, LateAnswersAreNotTakenForLossNoCopiesGoOut) {
+    const config::Scenario sc = shortScenario(3.0);
+    const auto s = local("t-late");
+    PlantService plantService(s, "plant-late");
+    LossyStabilizer late(s, "stabilizer-late", 3, true);
+    TestThreads services;
+    services.start("plant-late", [&] { plantService.serve(true); });
+    services.start("stabilizer-late", [&] { late.serve(true); });
+    RunController controller(s, "controller-late");
+    std::vector<StepState> states;
+    const RunReport r = controller.execute(sc, "run-late", [&](const StepState& st) { states.push_back(st); });
+    services.join(kServiceEnds);
+    EXPECT_EQ(r.outcome, "stable") << r.reason;
+    expectIdentical(states, direct(sc));
+    ASSERT_GT(late.lost, 90);
+    EXPECT_GT(r.counters.retransmittedStates, static_cast<std::uint32_t>(late.lost) / 2) << "the late states were sent again";
+    EXPECT_EQ(r.reason.find("extra copies"), std::string::npos) << r.reason;
 }
 
 // Datagrams reordered on the way (tests/services/reordering_transport.h:
