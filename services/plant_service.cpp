@@ -371,10 +371,14 @@ private:
         // Copies hide the loss they answer for (few repeats while they go
         // out): a raised count holds for kCopiesHoldSteps before it may fall.
         const bool mayLower = step - copiesRaisedAt_ >= kCopiesHoldSteps;
-        if (repeats >= kThreeCopiesOn && copies_ == 2) copies_ = 3, copiesRaisedAt_ = step;
-        else if (repeats >= kRedundantOn && copies_ == 1) copies_ = 2, copiesRaisedAt_ = step;
-        else if (mayLower && repeats <= kThreeCopiesOff && copies_ == 3) copies_ = 2;
-        else if (mayLower && repeats <= kRedundantOff) copies_ = 1;
+        if ((repeats >= kThreeCopiesOn && copies_ == 2) || (repeats >= kRedundantOn && copies_ == 1)) {
+            ++copies_;
+            copiesRaisedAt_ = step;
+        } else if (mayLower && repeats <= kThreeCopiesOff && copies_ == 3) {
+            copies_ = 2;
+        } else if (mayLower && repeats <= kRedundantOff) {
+            copies_ = 1;
+        }
     }
 
     // Only the driver calls it (driving_ set), so the chunk needs no lock.
