@@ -1,7 +1,7 @@
 #include "orchestrator/orchestrator.h"
 
 #include <algorithm>
-#include <condition_variable>
+#include <atomic>
 #include <exception>
 #include <fstream>
 #include <memory>
@@ -42,22 +42,16 @@ std::unique_ptr<Transport> makeTransport(const config::Experiment& x, const Orch
 // variant (which records its own identification at its sample time). The
 // units go to the transport's workers, one thread each, longest first; a
 // unit's results do not depend on which worker ran it or when.
-// The tuned CPSS baselines are a unit too, the first: a horizon variant
-// that imitates one waits for it, the seeds' own units do not (before,
-// the tuning ran alone on one worker while the other idled: about 8 s of
-// `stabnet run`).
-void trainSeeds(const PipelineContext& ctx, config::Experiment& validated, Transport& transport,
+void trainSeeds(const PipelineContext& ctx, const config::Experiment& validated, Transport& transport,
                 std::vector<SeedArtifacts>& seeds) {
     const config::Experiment& x = ctx.experiment;
     struct Unit {
-        bool tuning = false;  // the tuned CPSS baselines (validated's entries get their parameters)
         std::size_t seed = 0;
         const config::ControllerVariant* horizon = nullptr;  // null: the seed's identification, identifier and other variants
         SeedArtifacts horizonArtifacts;            // a horizon unit's own (merged below, in the variants' order)
         OrchestratorResult result;                 // its phasesSkipped (merged below, in the units' order)
     };
     std::vector<Unit> units;
-    units.emplace_back().tuning = true;
     for (const std::uint64_t seed : x.seeds) {
         SeedArtifacts& art = seeds.emplace_back();
         art.seed = seed;
@@ -80,54 +74,16 @@ void trainSeeds(const PipelineContext& ctx, config::Experiment& validated, Trans
         std::lock_guard<std::mutex> lock(mu);
         ctx.say(phase, detail, fraction);
     };
-    // A worker takes the first unit not taken that is ready: a horizon unit
-    // once the tuning is done, any other at once.
-    std::mutex queueMutex;
-    std::condition_variable queueChanged;
-    std::vector<bool> taken(units.size(), false);
-    bool tuned = false, stop = false;
-    auto take = [&]() -> std::size_t {
-        std::unique_lock<std::mutex> lock(queueMutex);
-        while (true) {
-            bool waiting = false;
-            for (std::size_t i = 0; i < units.size() && !stop; ++i) {
-                if (taken[i]) continue;
-                if (units[i].horizon && !tuned) {
-                    waiting = true;
-                    continue;
-                }
-                taken[i] = true;
-                return i;
-            }
-            if (stop || !waiting) return units.size();
-            queueChanged.wait(lock);
-        }
-    };
+    std::atomic<std::size_t> next{0};
     std::exception_ptr failure;
     auto worker = [&](int w) {
         WorkerTransport mine(transport, w);
         while (true) {
-            const std::size_t u = take();
+            const std::size_t u = next++;
             if (u >= units.size()) return;
             Unit& unit = units[u];
             const PipelineContext uctx{x, mine, ctx.runDir, progress, unit.result};
             try {
-                if (unit.tuning) {
-                    // Training data only: validation runs them with the tuned
-                    // parameters, and a horizon-trained controller may start
-                    // by imitating one.
-                    for (auto& e : validated.stabilizers) {
-                        const auto t = x.cpssTunings.find(e.name);
-                        if (t == x.cpssTunings.end()) continue;
-                        CpssTuningPhase tuning(uctx, e, t->second);
-                        runOrReuse(tuning, uctx);
-                        e.leadLag = tuning.tuned();
-                    }
-                    std::lock_guard<std::mutex> lock(queueMutex);
-                    tuned = true;
-                    queueChanged.notify_all();
-                    continue;
-                }
                 if (unit.horizon) {
                     std::optional<control::LeadLagPssParams> teacher;
                     for (const auto& e : validated.stabilizers)
@@ -147,13 +103,9 @@ void trainSeeds(const PipelineContext& ctx, config::Experiment& validated, Trans
                     runOrReuse(controller, uctx);
                 }
             } catch (...) {
-                {
-                    std::lock_guard<std::mutex> lock(mu);
-                    if (!failure) failure = std::current_exception();
-                }
-                std::lock_guard<std::mutex> lock(queueMutex);
-                stop = true;  // the first failure ends the training
-                queueChanged.notify_all();
+                std::lock_guard<std::mutex> lock(mu);
+                if (!failure) failure = std::current_exception();
+                next = units.size();  // the first failure ends the training
             }
         }
     };
@@ -207,9 +159,17 @@ OrchestratorResult orchestrate(const config::Experiment& x, const OrchestratorOp
     ReportData report;
     report.experiment = &x;  // the tuned entries' parameters: below, once tuned
     report.runDir = o.runDir;
-    // The tuned CPSS baselines are tuned inside trainSeeds (its first unit),
-    // into this copy of the experiment that validation then runs.
+    // The tuned CPSS baselines first (training data only): validation runs
+    // them with the tuned parameters, and a horizon-trained controller may
+    // start by imitating one.
     config::Experiment validated = x;
+    for (auto& e : validated.stabilizers) {
+        const auto t = x.cpssTunings.find(e.name);
+        if (t == x.cpssTunings.end()) continue;
+        CpssTuningPhase tuning(ctx, e, t->second);
+        runOrReuse(tuning, ctx);
+        e.leadLag = tuning.tuned();
+    }
     trainSeeds(ctx, validated, *transport, report.seeds);
     const PipelineContext validationCtx{validated, *transport, dir, progress, result};
     ValidationPhase validation(validationCtx, report.seeds);
