@@ -7,6 +7,17 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
+# Release at -O2 (as Debian builds its packages), not CMake's default -O3:
+# measured side by side twice on 2 cores, the program's clean build took
+# 136 s at -O2 against 169 s at -O3 (257 against 320 s of compiler CPU), and
+# neither `stabnet run` (44.8 against 46.3 s) nor `stabnet bench cosim` was
+# faster at -O3 (docs/PERFORMANCE.md, 2026-12-18). Results are reproducible
+# within a build, not across optimisation levels: GCC forms fused
+# multiply-adds differently, so the last bits differ. A level given on the
+# command line (-DCMAKE_CXX_FLAGS_RELEASE=...) is kept.
+if(CMAKE_CXX_FLAGS_RELEASE STREQUAL "-O3 -DNDEBUG")
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+endif()
 
 option(STABNET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STABNET_BUILD_BENCH "Build the Google Benchmark programs" ON)
