@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "config/scenario.h"
 #include "services/plant_service.h"
 #include "services/run_controller.h"
 #include "services/stabilizer_service.h"
@@ -307,6 +308,49 @@ double fullLockstep(const config::Scenario& sc, const std::string& partition, bo
     return static_cast<double>(r.steps) / r.lockstepWallS;
 }
 
+// What a run costs beyond its steps over DDS: the cycle of PREPARE, READY,
+// START, the record, the result and the stabilizer's events, for runs so
+// short (a few steps) that the cycle is nearly all of it. Embedded services
+// serve `runs` runs in turn for one controller, as the orchestrator's
+// workers do (its CPSS tuning and training run hundreds of runs); returned
+// as milliseconds per run, from the first run's start to the last one's end.
+double embeddedRunCycleMs(const config::Scenario& shortRun, const std::string& partition, int runs) {
+    auto inProcess = benchSettings(partition);
+    inProcess.heartbeat = false;  // services in this process die with it
+    services::PlantService plant(inProcess, "bench-plant-cycle");
+    services::StabilizerService stabilizer(inProcess, "bench-cpss-cycle", "cpss");
+    std::thread a([&] { plant.serve(false); });
+    std::thread b([&] { stabilizer.serve(false); });
+    // serve(false) ends on the process's stop flag: raised to end them, then
+    // put back as it was (a signal caught meanwhile stays).
+    auto stopServices = [&] {
+        const bool signalled = services::stopRequested().exchange(true);
+        a.join();
+        b.join();
+        services::stopRequested() = signalled;
+    };
+    double ms = 0.0;
+    try {
+        services::RunController controller(inProcess, "bench-cycle-controller");
+        controller.execute(shortRun, "bench-cycle-warm-up", nullptr);  // discovery and first-run costs are not the cycle's
+        const auto t0 = Clock::now();
+        for (int i = 0; i < runs && !services::stopRequested(); ++i)
+            controller.execute(shortRun, "bench-cycle-" + std::to_string(i), nullptr);
+        ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / runs;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "stabnet bench cosim: run cycle: %s\n", e.what());
+        ms = 0.0;
+    }
+    stopServices();
+    return ms;
+}
+
+double directRunMs(const config::Scenario& shortRun, int runs) {
+    const auto t0 = Clock::now();
+    for (int i = 0; i < runs; ++i) services::runDirect(shortRun, nullptr);
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / runs;
+}
+
 double directLockstep(const config::Scenario& sc) {
     const auto t0 = Clock::now();
     const auto r = services::runDirect(sc, nullptr);
@@ -321,6 +365,10 @@ int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, d
     // Long enough that the run's start and end (and the recorder's 1 ms
     // polling) are a small part of the measured time.
     sc.simulation.tEndS = tEndS;
+    // The services run the scenario's text, not this structure: written anew,
+    // or they would run the file's own end (cosim_cpss_a: 1,500 steps, not
+    // the 6,000 this header announces; before 2026-12-18 they did).
+    sc.text = config::emitYaml(config::toYaml(sc));
     const std::string tag = std::to_string(::getpid());
     std::printf("stabnet bench cosim: %d round trips per transport measurement, scenario %s (%g steps of %g s), "
                 "%d repetition%s\n",
@@ -331,6 +379,12 @@ int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, d
     // reported as its median over the repetitions, with the range.
     enum { Udp, DdsProc, DdsThread, Direct, LockEmbedded, LockProc, Count };
     std::vector<std::vector<double>> rates(Count);
+    // Runs of 10 steps for the run cycle: the same scenario, ended early.
+    config::Scenario shortRun = sc;
+    shortRun.simulation.tEndS = 10 * sc.cosim.exchangeStepS;
+    shortRun.text = config::emitYaml(config::toYaml(shortRun));
+    constexpr int kCycleRuns = 40;
+    std::vector<double> cycleMs, directMs;
     for (int rep = 0; rep < repetitions && !services::stopRequested(); ++rep) {
         const std::string r = tag + "-" + std::to_string(rep);
         rates[Udp].push_back(udpPingPong(n));
@@ -339,6 +393,8 @@ int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, d
         rates[Direct].push_back(directLockstep(sc));
         rates[LockEmbedded].push_back(fullLockstep(sc, "bench-le-" + r, false, stabnetExe));
         rates[LockProc].push_back(fullLockstep(sc, "bench-lp-" + r, true, stabnetExe));
+        cycleMs.push_back(embeddedRunCycleMs(shortRun, "bench-rc-" + r, kCycleRuns));
+        directMs.push_back(directRunMs(shortRun, kCycleRuns));
         std::printf("  repetition %d of %d: UDP %.0f, DDS %.0f / %.0f, lockstep in process %.0f, embedded %.0f, "
                     "process to process %.0f per second\n",
                     rep + 1, repetitions, rates[Udp].back(), rates[DdsProc].back(), rates[DdsThread].back(),
@@ -379,6 +435,13 @@ int benchCosim(const std::string& stabnetExe, const std::string& scenarioFile, d
     row("lockstep with plant + CPSS, in-process (no DDS)", Direct);
     row("lockstep with plant + CPSS, embedded (DDS, threads)", LockEmbedded);
     row("lockstep with plant + CPSS, process to process (DDS)", LockProc);
+    for (double v : cycleMs)
+        if (!(v > 0.0)) failed = true;
+    const double cycle = median(cycleMs), directRun = median(directMs);
+    std::printf("\nrun cycle, %d runs of 10 steps in turn: embedded (DDS) %.2f ms per run (range %.2f-%.2f), in "
+                "process %.3f ms per run; the cycle over DDS costs %.2f ms a run\n",
+                kCycleRuns, cycle, *std::min_element(cycleMs.begin(), cycleMs.end()),
+                *std::max_element(cycleMs.begin(), cycleMs.end()), directRun, cycle - directRun);
     // The co-simulation's throughput targets (docs/PERFORMANCE.md), on the
     // medians: the first ones (met since 2026-12-15 on a quiet machine) and
     // issue 17's, the embedded one as a ratio to the in-process lockstep of

@@ -258,8 +258,12 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
         return "";
     };
     std::map<std::string, Clock::time_point> lostSince;
-    while (!(isReady(*plantId) && isReady(*stabilizerId))) {
+    while (true) {
+        // Checked right after the statuses are read: the READY just taken
+        // may be the last sample to come, and waiting first would sleep the
+        // whole timeout on it (50 ms per run, measured).
         refreshStatuses();
+        if (isReady(*plantId) && isReady(*stabilizerId)) break;
         for (const auto& id : {*plantId, *stabilizerId})
             if (const std::string why = failedPrepare(id); !why.empty()) {
                 send(scenario, runId, cosim::RUN_STOP, *plantId, *stabilizerId);
@@ -340,7 +344,15 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
                                      (finalSeen ? ", final state in" : ", no final state") + (resultSeen ? ", result in" : ", no result") +
                                      "; plant " + (liveliness_.lost(*plantId) ? "lost" : "alive") + "; services seen: " + describeServices() + ")");
         }
-        if (!(finalSeen && resultSeen)) record_.wait(std::chrono::milliseconds(20));
+        // Wait on the topic still to come: the result arrives on its own
+        // reader, so waiting on the record after its final state slept the
+        // whole 20 ms (measured: 12-20 ms per run).
+        if (!(finalSeen && resultSeen)) {
+            if (finalSeen)
+                results_.wait(std::chrono::milliseconds(20));
+            else
+                record_.wait(std::chrono::milliseconds(20));
+        }
     }
     report.outcome = result.outcome().to_string();
     report.reason = result.reason().to_string();

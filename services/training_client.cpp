@@ -136,8 +136,14 @@ TrainingClient::EpisodeModel TrainingClient::waitEpisodeModel(const std::string&
                                      " within " + std::to_string(timeout.count()) +
                                      " s (the training episode's stabilizer service)");
         if (stopRequested()) throw std::runtime_error(source + ": stopped by signal");
+        const bool modelIn = model != models_.end();  // read under the lock
         lock.unlock();
-        modelReader_.wait(std::chrono::milliseconds(20));
+        // Wait on what is still missing: the log's chunks come on their own
+        // topic, and a wait on the model's reader would sleep through them.
+        if (!modelIn)
+            modelReader_.wait(std::chrono::milliseconds(20));
+        else
+            logs_.wait(std::chrono::milliseconds(20));
     }
 }
 
