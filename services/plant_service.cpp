@@ -521,7 +521,7 @@ void PlantService::serveRun(const cosim::RunControl& command) {
         setResult(runId, "aborted", "no START received for the run", plant_.get(), none);
         return;
     }
-    if (!waitForPeers(stabilizerIds_.size(), std::chrono::seconds(10))) {
+    if (!waitForPeers(stabilizerIds_.size(), kStepTopicMatchTimeout)) {
         setResult(runId, "aborted", "stabilizers not matched on the step topics, or no recorder on " + topic::kPlantRecord,
                   plant_.get(), none);
         return;

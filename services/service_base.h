@@ -32,6 +32,16 @@
 
 namespace stabnet::services {
 
+// How long a service waits for a run's peers to be matched on the step
+// topics (the stabilizer before READY, the plant after START). On one host
+// they match within milliseconds; on a lossy network a lost discovery
+// message (SEDP) is repaired only at Fast DDS's builtin heartbeat (every
+// 3 s), so at 30 % loss 10 s was sometimes too short ("no plant matched on
+// the step topics within 10 s": 2 of 5 packet-loss runs, 2026-12-18).
+// Below the run controller's 30 s for READY, so that a refusal still
+// reaches it with its reason.
+inline constexpr std::chrono::seconds kStepTopicMatchTimeout{25};
+
 class ServiceBase : public Service {
 public:
     ServiceBase(const dds::ConnectionSettings& settings, std::string serviceId, std::string role, std::string kind);

@@ -87,10 +87,11 @@ void StabilizerService::prepare(const cosim::RunControl& command) {
 
 std::string StabilizerService::awaitPeers(const cosim::RunControl&) {
     // Ready only once the step topics are matched, so no step is missed.
-    const auto deadline = Clock::now() + std::chrono::seconds(10);
-    while ((states_.matchedWriters() < 1 || outputs_.matchedReaders() < 1) && Clock::now() < deadline)
+    const auto deadline = Clock::now() + kStepTopicMatchTimeout;
+    while ((states_.matchedWriters() < 1 || outputs_.matchedReaders() < 1) && Clock::now() < deadline && !stopRequested())
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    if (states_.matchedWriters() < 1 || outputs_.matchedReaders() < 1) return "no plant matched on the step topics within 10 s";
+    if (states_.matchedWriters() < 1 || outputs_.matchedReaders() < 1)
+        return "no plant matched on the step topics within " + std::to_string(kStepTopicMatchTimeout.count()) + " s";
     return "";
 }
 
