@@ -334,9 +334,10 @@ double embeddedRunCycleMs(const config::Scenario& shortRun, const std::string& p
         services::RunController controller(inProcess, "bench-cycle-controller");
         controller.execute(shortRun, "bench-cycle-warm-up", nullptr);  // discovery and first-run costs are not the cycle's
         const auto t0 = Clock::now();
-        for (int i = 0; i < runs && !services::stopRequested(); ++i)
-            controller.execute(shortRun, "bench-cycle-" + std::to_string(i), nullptr);
-        ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / runs;
+        int done = 0;
+        for (; done < runs && !services::stopRequested(); ++done)
+            controller.execute(shortRun, "bench-cycle-" + std::to_string(done), nullptr);
+        if (done > 0) ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / done;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "stabnet bench cosim: run cycle: %s\n", e.what());
         ms = 0.0;
