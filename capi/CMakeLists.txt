@@ -2,7 +2,8 @@
 # a shared library with only the stabnet_* C symbols exported, C++ inside
 # (stabnet's DDS participant, the types generated from idl/stabnet.idl, the
 # QoS XML profiles). docs/INTEGRATION.md.
-add_library(stabnet_client SHARED stabnet_client.cpp ${PROJECT_SOURCE_DIR}/services/dds/participant.cpp
+add_library(stabnet_client SHARED stabnet_client.cpp ${PROJECT_SOURCE_DIR}/services/dds/discovery_log.cpp
+            ${PROJECT_SOURCE_DIR}/services/dds/participant.cpp
             ${PROJECT_SOURCE_DIR}/services/dds/security.cpp)
 target_include_directories(stabnet_client
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <random>
@@ -72,12 +73,40 @@ DdsTransport::DdsTransport(const OrchestratorOptions& o, const std::vector<std::
                 }
             });
         }
-        controllers_[0] = std::make_unique<services::RunController>(partitions_[0], "orchestrator-phases");
-        controllers_[0]->shareClaims(claims_);
-        controllers_[0]->requireServices(kinds, std::chrono::seconds(10));
+        controllers_[0] = connectController(partitions_[0], "orchestrator-phases", kinds);
     } catch (...) {
         stopServices();
         throw;
+    }
+}
+
+// A controller that sees a plant and a stabilizer of every kind. Fast DDS
+// 2.9.1 now and then leaves a DDS Security handshake unfinished for good
+// when many secure participants start at once: across four namespace hosts
+// with an identity per service, 3 of 8 starts of the shortened experiment
+// missed a service; the two logged had one and two pairs (an orchestrator
+// participant and the plant) discovered on both sides and never
+// authenticated, while every other pair authenticated within 0.1-1.2 s
+// (STABNET_DDS_DISCOVERY_LOG; docs/DEPLOY.md). Not found in Fast DDS's code. A participant of a new
+// GUID handshakes anew with everyone, so a controller that misses a
+// service it discovered but could not authenticate is made again, twice at
+// most, with a warning that names the services.
+std::unique_ptr<services::RunController> DdsTransport::connectController(const services::dds::ConnectionSettings& s,
+                                                                         const std::string& name,
+                                                                         const std::vector<std::string>& kinds) {
+    constexpr int kAttempts = 3;
+    for (int attempt = 1;; ++attempt) {
+        auto c = std::make_unique<services::RunController>(s, name);
+        c->shareClaims(claims_);
+        try {
+            c->requireServices(kinds, std::chrono::seconds(10));
+            return c;
+        } catch (const std::runtime_error& e) {
+            const std::string unfinished = c->unfinishedHandshakes();
+            if (attempt == kAttempts || unfinished.empty() || services::stopRequested()) throw;
+            std::fprintf(stderr, "warning: %s: %s; joining the domain again with a new participant (attempt %d of %d)\n",
+                         name.c_str(), unfinished.substr(2).c_str(), attempt + 1, kAttempts);
+        }
     }
 }
 
@@ -106,10 +135,8 @@ services::RunController& DdsTransport::controller(int worker) {
     std::lock_guard<std::mutex> lock(controllersMutex_);
     auto& c = controllers_.at(static_cast<std::size_t>(worker));
     if (!c) {
-        c = std::make_unique<services::RunController>(partitions_[static_cast<std::size_t>(worker)],
-                                                      "orchestrator-w" + std::to_string(worker));
-        c->shareClaims(claims_);
-        c->requireServices(kinds_, std::chrono::seconds(10));
+        c = connectController(partitions_[static_cast<std::size_t>(worker)], "orchestrator-w" + std::to_string(worker),
+                              kinds_);
     }
     return *c;
 }

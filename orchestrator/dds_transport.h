@@ -49,6 +49,9 @@ private:
     // session still hold the last one's models and jobs under the old ids.
     std::string sessionId(const std::string& name, std::size_t maxSize) const;
     services::RunController& controller(int worker);
+    std::unique_ptr<services::RunController> connectController(const services::dds::ConnectionSettings& s,
+                                                               const std::string& name,
+                                                               const std::vector<std::string>& kinds);
     void stopServices();
 
     const std::string mode_;  // "dds-embedded" or "dds-external"

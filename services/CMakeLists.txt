@@ -6,6 +6,7 @@ target_link_libraries(stabnet_lockstep PUBLIC stabnet_config PRIVATE stabnet_war
 
 # The DDS services.
 add_library(stabnet_services
+  dds/discovery_log.cpp
   dds/participant.cpp
   dds/security.cpp
   service_base.cpp

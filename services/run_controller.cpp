@@ -19,7 +19,16 @@ RunController::RunController(const dds::ConnectionSettings& settings, std::strin
       record_(participant_, topic::kPlantRecord, "record_reader"),
       results_(participant_, topic::kRunResult, "state_reader"),
       events_(participant_, topic::kStabilizerEvent, "state_reader"),
-      liveliness_(participant_) {}
+      liveliness_(participant_) {
+    // On Fast DDS's thread, at every chunk: dropped unless a run records.
+    record_.setHandler([this] {
+        std::unique_lock<std::mutex> idle(recording_, std::try_to_lock);
+        if (!idle.owns_lock()) return;
+        cosim::PlantRecord notOurs;
+        while (record_.take(notOurs)) {
+        }
+    });
+}
 
 bool ServiceClaims::claim(const std::vector<std::string>& ids) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -142,13 +151,13 @@ std::vector<std::string> RunController::stabilizerEvents(const std::string& runI
 }
 
 std::string RunController::describeServices() const {
-    if (known_.empty()) return "no stabnet service answered on this domain and partition";
+    if (known_.empty()) return "no stabnet service answered on this domain and partition" + participant_.unfinishedHandshakes();
     static const char* states[] = {"idle", "ready", "busy", "offline"};
     std::string text;
     for (const auto& [id, s] : known_)
         text += (text.empty() ? "" : ", ") + id + " (" + s.role().to_string() + ", kind " + s.kind().to_string() + ", " +
                 states[std::min<unsigned>(s.state(), 3)] + ")";
-    return text;
+    return text + participant_.unfinishedHandshakes();
 }
 
 void RunController::send(const config::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
@@ -238,6 +247,9 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
         }
     } release{claimed ? claims_ : nullptr, {*plantId, *stabilizerId}};
 
+    // From here to the end of the run this controller takes the record
+    // itself (the reader's handler drops chunks only between runs).
+    const std::lock_guard<std::mutex> recordingThisRun(recording_);
     // Leftover records of earlier runs are not this run's.
     cosim::PlantRecord leftover;
     while (record_.take(leftover)) {

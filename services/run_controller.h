@@ -101,6 +101,12 @@ public:
     // for the caller (release it with claims()->release).
     std::string idleStabilizer(const std::string& kind, std::chrono::seconds timeout);
 
+    // With DDS Security: the remote participants this controller discovered
+    // whose authentication handshake has not completed after 3 s, as
+    // "; with DDS Security, discovered but never authenticated ...: 'id', ...";
+    // "" if none (or no security).
+    std::string unfinishedHandshakes() const { return participant_.unfinishedHandshakes(); }
+
     // Share the claims of the other controllers of this process (nullptr:
     // none; a controller alone needs none).
     void shareClaims(std::shared_ptr<ServiceClaims> claims) { claims_ = std::move(claims); }
@@ -118,6 +124,14 @@ private:
     void send(const config::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
               const std::string& plantId, const std::string& stabilizerId);
 
+    // Held by execute() for the whole run. Between runs the record reader's
+    // handler holds it and drops every chunk that comes: the record topic
+    // carries all runs of the partition, and a reliable KEEP_ALL reader
+    // that is never taken from fills (256 chunks), stops acknowledging and
+    // blocks the plant's writer, so a controller idle beside another's long
+    // run (a worker of the orchestrator between its runs) aborted that run.
+    // Declared before the readers: their handlers use it until they go.
+    std::mutex recording_;
     dds::Participant participant_;
     dds::Reader<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> statuses_;
     dds::Writer<cosim::RunControl, cosim::RunControlPubSubType> control_;

@@ -118,7 +118,11 @@ Participant::Participant(const ConnectionSettings& settings, const std::string& 
     if (!sharedMemory().usable) withoutSharedMemory(pq);
     if (!settings.securityDir.empty()) applySecurity(settings.securityDir, pq);
     if (settings.adjustParticipantQos) settings.adjustParticipantQos(pq);
-    participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domainId), pq);
+    discoveryLog_ = std::make_unique<DiscoveryLog>(name);
+    // The discovery callbacks do not depend on the mask; none of the
+    // entities' statuses falls through to this listener.
+    participant_ = factory->create_participant(static_cast<DomainId_t>(settings.domainId), pq, discoveryLog_.get(),
+                                               StatusMask::none());
     if (!participant_) {
         if (!settings.securityDir.empty())  // Fast DDS logged why (a certificate or a document refused)
             throw DdsError("create_participant failed on domain " + std::to_string(settings.domainId) +
@@ -138,6 +142,17 @@ Participant::Participant(const ConnectionSettings& settings, const std::string& 
         factory->delete_participant(participant_);
         throw DdsError("create_publisher/create_subscriber failed");
     }
+}
+
+std::string Participant::unfinishedHandshakes() const {
+    if (settings_.securityDir.empty()) return "";
+    // A handshake takes milliseconds, or a resend of 1 s when the first
+    // message came before the other side knew us: 3 s is beyond both.
+    const auto names = discoveryLog_->unauthenticated(std::chrono::seconds(3));
+    if (names.empty()) return "";
+    std::string text;
+    for (const auto& n : names) text += (text.empty() ? "'" : ", '") + n + "'";
+    return "; with DDS Security, discovered but never authenticated (the handshake did not complete): " + text;
 }
 
 Participant::~Participant() {

@@ -16,6 +16,8 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "services/dds/discovery_log.h"
+
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -87,10 +89,17 @@ public:
     // (Fast DDS holds the reader's lock around its listener calls).
     void deleteReader(eprosima::fastdds::dds::DataReader* r);
     const ConnectionSettings& settings() const { return settings_; }
+    // With DDS Security: "; with DDS Security, discovered but never
+    // authenticated ...: 'name', ..." for the remote participants whose
+    // handshake has not completed 3 s after their discovery; else "". For
+    // the errors that list the services seen.
+    std::string unfinishedHandshakes() const;
 
 private:
     static eprosima::fastrtps::types::ReturnCode_t ReturnOk();
     ConnectionSettings settings_;
+    // Outlives the participant (declared first, destroyed last).
+    std::unique_ptr<DiscoveryLog> discoveryLog_;
     eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
     eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
     eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

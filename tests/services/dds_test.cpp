@@ -30,6 +30,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <random>
 #include <set>
 
@@ -366,6 +370,89 @@ TEST(Lockstep, ASilentStabilizerEndsTheRunWithAReason) {
     EXPECT_NE(r.reason.find("stabilizer silent"), std::string::npos) << r.reason;
     ASSERT_FALSE(states.empty());
     EXPECT_TRUE(states.back().finalStep);
+}
+
+// Every controller in a partition reads every run's record (the plant's
+// record topic is one for all runs). A controller that sits idle while
+// another runs (a worker of the orchestrator between its runs) must not hold
+// those chunks: its reader is reliable and KEEP_ALL, and once it is full
+// (256 chunks of 256 states) it stops acknowledging, the plant's writer
+// blocks and the other controller's run aborts after 10 s ("a recorder on
+// stabnet/plant_record stopped acknowledging"; seen across namespace hosts
+// with DDS Security, where runs overlap longer). The plant's writer holds 64
+// more: 100,000 steps are 391 chunks.
+TEST(Lockstep, AnIdleControllerDoesNotHoldUpAnotherControllersRunWithTheRecordsItDoesNotRead) {
+    const config::Scenario longRun = shortScenario(1000.0);
+    // As between processes: within one, Fast DDS hands a sample to a reader
+    // directly, and a full reader then holds nobody up.
+    const services::testing::NoIntraprocessDelivery overTheWire;
+    const auto s = local("t-idle-recorder");
+    RunController idle(s, "controller-idle");
+    std::uint64_t recorded = 0, nextStep = 0;
+    bool contiguous = true;
+    RunReport r;
+    {
+        PlantService plantService(s, "plant-long");
+        StabilizerService stabilizerService(s, "stabilizer-long", longRun.cosim.stabilizer.kind);
+        TestThreads services;
+        services.start("plant-long", [&] { plantService.serve(true); });
+        services.start("stabilizer-long", [&] { stabilizerService.serve(true); });
+        RunController busy(s, "controller-busy-recorder");
+        r = busy.execute(longRun, "run-long", [&](const StepState& st) {
+            contiguous = contiguous && (st.step == nextStep || (st.finalStep && st.step + 1 == nextStep));
+            nextStep = st.step + 1;
+            ++recorded;
+        });
+        services.join(kServiceEnds);
+    }
+    EXPECT_EQ(r.outcome, "stable") << r.reason;
+    EXPECT_EQ(r.steps, 100000u);
+    EXPECT_TRUE(contiguous);
+    EXPECT_GE(recorded, 100000u);
+    // The idle controller's own next run is whole and has nothing of the other one's.
+    const config::Scenario sc = shortScenario();
+    PlantService plantService(s, "plant-after");
+    StabilizerService stabilizerService(s, "stabilizer-after", sc.cosim.stabilizer.kind);
+    TestThreads services;
+    services.start("plant-after", [&] { plantService.serve(true); });
+    services.start("stabilizer-after", [&] { stabilizerService.serve(true); });
+    std::vector<StepState> states;
+    const RunReport own = idle.execute(sc, "run-after", [&](const StepState& st) { states.push_back(st); });
+    services.join(kServiceEnds);
+    EXPECT_EQ(own.outcome, "stable");
+    expectIdentical(states, direct(sc));
+}
+
+// STABNET_DDS_DISCOVERY_LOG: a line per participant discovered and gone,
+// naming it, from the participant that saw it (docs/DEPLOY.md); without DDS
+// Security no handshake is ever reported unfinished.
+TEST(DiscoveryLog, EachParticipantLogsThePeersItDiscoversAndThoseThatLeave) {
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              ("stabnet_discovery_" + std::to_string(::getpid()) + ".log")).string();
+    std::filesystem::remove(path);
+    auto contents = [&] {
+        std::ifstream in(path);
+        std::stringstream text;
+        text << in.rdbuf();
+        return text.str();
+    };
+    auto waitFor = [&](const std::string& what) {
+        for (int i = 0; i < 200 && contents().find(what) == std::string::npos; ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        return contents().find(what) != std::string::npos;
+    };
+    ASSERT_EQ(::setenv("STABNET_DDS_DISCOVERY_LOG", path.c_str(), 1), 0);
+    auto a = std::make_unique<services::dds::Participant>(local("t-discovery"), "discovery-a");
+    auto b = std::make_unique<services::dds::Participant>(local("t-discovery"), "discovery-b");
+    ::unsetenv("STABNET_DDS_DISCOVERY_LOG");
+    EXPECT_TRUE(waitFor("discovery-a: participant discovered")) << contents();
+    EXPECT_TRUE(waitFor("'discovery-b'")) << contents();
+    EXPECT_TRUE(waitFor("discovery-b: participant discovered")) << contents();
+    EXPECT_EQ(a->unfinishedHandshakes(), "");
+    b.reset();
+    EXPECT_TRUE(waitFor("discovery-a: participant removed (it left)")) << contents();
+    a.reset();
+    std::filesystem::remove(path);
 }
 
 TEST(Lockstep, AKindThatNoServiceOffersFailsFastListingWhatIsThere) {

@@ -1,0 +1,66 @@
+// What a participant learns about the others on its domain, as it learns
+// it: participants discovered, authenticated or refused (DDS Security),
+// lost; and their readers and writers.
+//  - Always: which remote participants were discovered and, with DDS
+//    Security, have not completed their authentication handshake, for the
+//    errors that list the services seen ("why does the orchestrator not see
+//    my service?"). Fast DDS 2.9.1 leaves a handshake unfinished now and
+//    then when many secure participants start at once (docs/DEPLOY.md).
+//  - With STABNET_DDS_DISCOVERY_LOG set ("1" or "stderr": to stderr;
+//    anything else: a file to append to), a line per event: seconds since
+//    the process started, this participant's name, the event, the remote
+//    GUID and name or topic.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+#include <chrono>
+#include <map>
+#include <vector>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <string>
+
+namespace stabnet::services::dds {
+
+class DiscoveryLog : public eprosima::fastdds::dds::DomainParticipantListener {
+public:
+    // Logs if STABNET_DDS_DISCOVERY_LOG says so (throws if its file cannot
+    // be opened).
+    explicit DiscoveryLog(const std::string& participantName);
+    ~DiscoveryLog() override;
+    DiscoveryLog(const DiscoveryLog&) = delete;
+    DiscoveryLog& operator=(const DiscoveryLog&) = delete;
+
+    // Names of remote participants discovered at least `olderThan` ago, not
+    // gone since, and neither authenticated nor refused: their handshake is
+    // unfinished (meaningful with DDS Security only).
+    std::vector<std::string> unauthenticated(std::chrono::steady_clock::duration olderThan) const;
+
+    void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+#if HAVE_SECURITY
+    void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
+                                     eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+#endif
+    void on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                 eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override;
+    void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+
+private:
+    struct Peer {
+        std::string name;
+        std::chrono::steady_clock::time_point discovered;
+        bool answered = false;  // authenticated, or refused
+    };
+    void line(const std::string& text);
+    std::FILE* out_ = nullptr;  // null: no log lines
+    bool ownsFile_ = false;
+    std::string name_;
+    mutable std::mutex mutex_;
+    std::map<std::string, Peer> peers_;  // by GUID prefix
+};
+
+}  // namespace stabnet::services::dds
