@@ -142,6 +142,13 @@ set_tests_properties(discovery_server PROPERTIES TIMEOUT 200 RUN_SERIAL TRUE SKI
 add_test(NAME multi_host_namespaces
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multi_host_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
 set_tests_properties(multi_host_namespaces PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# The same across the four namespace hosts in the secure mode (DDS Security,
+# an identity per process from scripts/make-security.sh): records, models
+# and traces byte-identical to the embedded run.
+add_test(NAME secure_experiment_across_namespace_hosts
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multi_host_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}
+                 --security)
+set_tests_properties(secure_experiment_across_namespace_hosts PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # Scale-out: three namespace hosts each with a plant and the none, cpss and
 # ann stabilizers, the orchestrator (--mode external --jobs 3) on a fourth:
 # runs spread over all three plants, traces identical to the embedded run;

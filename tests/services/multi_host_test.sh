@@ -16,15 +16,35 @@
 # (unshare): the bridge, the veths, the hosts' namespaces and their /dev/shm
 # go when the test ends, however it ends. Needs root: exit 77 (skipped)
 # otherwise.
+# With a third argument --security, every process runs in the secure mode
+# (DDS Security, docs/DEPLOY.md) with an identity of its own, made by
+# scripts/make-security.sh: the shipped experiment, shortened, across hosts
+# for the legitimate services.
 set -euo pipefail
 STABNET=$1
 SRC=$2
+SECURE=${3:-}
 # shellcheck source=namespace_hosts.sh
 source "$(dirname "$0")/namespace_hosts.sh"  # re-runs this script in a namespace of its own; make_hosts, on
 make_hosts plant cpss ann orch
 
 DOMAIN=61
 PARTITION="mh-$$-$RANDOM"
+# identity NAME: the --security option of the process NAME (none without --security)
+identity() { :; }
+if [ "$SECURE" = --security ]; then
+  DOMAIN=72
+  PARTITION="mhs-$$-$RANDOM"
+  "$SRC/scripts/make-security.sh" "$WORK/pki" plant:plant cpss:stabilizer none:stabilizer ann:stabilizer \
+    orch:orchestrator > "$WORK/make-security.log"
+  identity() { echo "--security $WORK/pki/$1"; }
+  # Every participant's discovery and authentication events, in one file
+  # (shown on failure): a handshake that never completes is seen there.
+  export STABNET_DDS_DISCOVERY_LOG="$WORK/dds-discovery.log"
+elif [ -n "$SECURE" ]; then
+  echo "unknown option $SECURE (--security or nothing)"
+  exit 2
+fi
 DDS=(--domain $DOMAIN --partition "$PARTITION")
 S="$SRC/scenarios"
 cat > "$WORK/short.yaml" <<YAML
@@ -59,13 +79,13 @@ YAML
 timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode embedded --domain $DOMAIN --partition "$PARTITION-ref" \
   --out "$WORK/embedded" --no-figures > "$WORK/embedded.log" 2>&1
 
-on_bg plant "$WORK/plant.log" timeout 400 "$STABNET" plant "${DDS[@]}" --id mh-plant
-on_bg cpss "$WORK/stabilizer-cpss.log" timeout 400 "$STABNET" stabilizer --kind cpss "${DDS[@]}" --id mh-cpss
+on_bg plant "$WORK/plant.log" timeout 400 "$STABNET" plant "${DDS[@]}" $(identity plant) --id mh-plant
+on_bg cpss "$WORK/stabilizer-cpss.log" timeout 400 "$STABNET" stabilizer --kind cpss "${DDS[@]}" $(identity cpss) --id mh-cpss
 # The horizon phase's sensitivity run has no PSS: the none stabilizer, on the CPSS's host.
-on_bg cpss "$WORK/stabilizer-none.log" timeout 400 "$STABNET" stabilizer --kind none "${DDS[@]}" --id mh-none
-on_bg ann "$WORK/stabilizer-ann.log" timeout 400 "$STABNET" stabilizer --kind ann "${DDS[@]}" --id mh-ann
+on_bg cpss "$WORK/stabilizer-none.log" timeout 400 "$STABNET" stabilizer --kind none "${DDS[@]}" $(identity none) --id mh-none
+on_bg ann "$WORK/stabilizer-ann.log" timeout 400 "$STABNET" stabilizer --kind ann "${DDS[@]}" $(identity ann) --id mh-ann
 start=$(date +%s%N)
-on orch timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/hosts" --no-figures \
+on orch timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" $(identity orch) --out "$WORK/hosts" --no-figures \
   > "$WORK/orchestrate.log" 2>&1
 wall_ms=$((($(date +%s%N) - start) / 1000000))
 grep -q "report .*report.html" "$WORK/orchestrate.log"
@@ -110,4 +130,5 @@ for f in "$WORK"/embedded/traces/*.csv; do
   t=$((t + 1))
 done
 [ $t -eq 12 ] || { echo "expected 12 traces (3 scenarios x none, cpss, n1, nh), got $t"; exit 1; }
+[ "$SECURE" = --security ] && echo -n "DDS Security, an identity per process: "
 echo "four namespace hosts (plant, cpss, ann, orchestrator; own /dev/shm, multicast discovery): $n records and models and $t traces byte-identical to the embedded run; orchestrate took ${wall_ms} ms; the plant host received $((plant_rx / 1000000)) MB on its interface"
