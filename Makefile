@@ -38,7 +38,7 @@ build-app: deps
 # Not a unity build: here every file is compiled on its own as well.
 build-asan: deps
 	$(call configure,$(ASAN_BUILD),-DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTABNET_SANITIZE=ON -DSTABNET_UNITY=OFF)
-	cmake --build $(ASAN_BUILD) -j$(JOBS) --target stabnet_unit_tests
+	cmake --build $(ASAN_BUILD) -j$(JOBS) --target stabnet_unit_tests stabnet
 
 # The loaders' libFuzzer targets (fuzz/): clang, coverage, ASan + UBSan.
 build-fuzz: deps
@@ -58,6 +58,8 @@ test: build build-asan build-fuzz
 	@echo "== unit tests under AddressSanitizer + UndefinedBehaviorSanitizer =="
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ./$(ASAN_BUILD)/tests/stabnet_unit_tests --gtest_brief=1
+	@echo "== a 1,000,000-step lockstep over DDS under ASan + LSan: no report, no growth of resident memory =="
+	tests/services/soak_asan_test.sh ./$(ASAN_BUILD)/stabnet
 	@echo "== the loaders under libFuzzer ($(FUZZ_SECONDS) s each) =="
 	tests/fuzz/run_fuzzers.sh $(FUZZ_BUILD) ./$(BUILD)/stabnet . $(FUZZ_SECONDS)
 

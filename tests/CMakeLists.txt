@@ -142,6 +142,12 @@ set_tests_properties(discovery_server PROPERTIES TIMEOUT 200 RUN_SERIAL TRUE SKI
 add_test(NAME multi_host_namespaces
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multi_host_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
 set_tests_properties(multi_host_namespaces PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# Three namespace hosts (plant, CPSS, controller): `stabnet run --mode
+# external` equals --mode direct; the CPSS killed mid-run is detected through
+# its heartbeat within the lease (the figure is printed, checked against 1 s).
+add_test(NAME stabilizer_killed_across_namespace_hosts
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/kill_across_hosts_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(stabilizer_killed_across_namespace_hosts PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # The same across the four namespace hosts in the secure mode (DDS Security,
 # an identity per process from scripts/make-security.sh): records, models
 # and traces byte-identical to the embedded run.

@@ -15,8 +15,11 @@
 #include <set>
 #include <sstream>
 
+#include "orchestrator/direct_transport.h"
 #include "orchestrator/orchestrator.h"
 #include "orchestrator/phases.h"
+#include "orchestrator/pipeline.h"
+#include "services/service_lost.h"
 #include "stabilizers/ann/dataset_csv.h"
 #include "stabilizers/ann/model_file.h"
 
@@ -286,6 +289,98 @@ TEST(Orchestrator, SeedsTrainOnEveryWorkerAndGiveTheModelsOfASequentialRun) {
     }
     EXPECT_EQ(trainedBy, (std::set<std::string>{"orch-ann-w0", "orch-ann-w1"}));
     fs::remove_all(dir);
+}
+
+namespace {
+// The runs in this process, but the first `losses` starts of every run whose
+// name contains `victim` lose their stabilizer a few hundred states in (as
+// DdsTransport reports a service whose heartbeat lease ran out).
+class LosingTransport : public DirectTransport {
+public:
+    LosingTransport(std::string victim, int losses) : victim_(std::move(victim)), losses_(losses) {}
+    RunOutcome run(const config::Scenario& scenario, const std::string& runName, const StateSink& sink,
+                   int worker = 0) override {
+        if (runName.find(victim_) != std::string::npos && starts_[runName]++ < losses_) {
+            int states = 0;
+            DirectTransport::run(scenario, runName, [&](const services::StepState& s) {
+                sink(s);
+                if (++states == 300) throw services::ServiceLost("stabilizer lost-1 lost at step 299", "lost-1");
+            }, worker);
+        }
+        return DirectTransport::run(scenario, runName, sink, worker);
+    }
+    std::map<std::string, int> starts_;
+
+private:
+    std::string victim_;
+    int losses_;
+};
+
+struct ValidationWith {
+    std::vector<RunRecord> records;
+    std::map<std::string, int> starts;
+};
+ValidationWith validateWith(const fs::path& dir, const std::string& extra, LosingTransport& transport) {
+    fs::remove_all(dir);
+    const Experiment x = loadExperiment(writeExperiment(dir, extra));
+    fs::create_directories(dir / "run" / "traces");
+    OrchestratorResult result;
+    const PipelineContext ctx{x, transport, dir / "run", {}, result};
+    const std::vector<SeedArtifacts> noSeeds;  // the none and cpss entries only
+    ValidationPhase phase(ctx, noSeeds);
+    phase.run();
+    return {phase.records(), transport.starts_};
+}
+}  // namespace
+
+// A validation run whose service is lost is started again from scratch, up
+// to validation.run_attempts starts: its record says why, and its trace is
+// the whole run, nothing of the lost start in it; with run_attempts 1 the
+// loss fails the validation.
+TEST(Validation, ARunWhoseServiceIsLostRunsAgainUpToRunAttemptsAndItsTraceIsWhole) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_requeue_" + std::to_string(::getpid()));
+    LosingTransport lossy("kharrazi2015_a__cpss", 2);
+    const ValidationWith v = validateWith(dir, "", lossy);
+    EXPECT_EQ(v.starts.at("kharrazi2015_a__cpss"), 3);
+    const RunRecord* lost = nullptr;
+    for (const auto& r : v.records)
+        if (r.name == "kharrazi2015_a__cpss") lost = &r;
+        else EXPECT_TRUE(r.requeued.empty()) << r.name;
+    ASSERT_NE(lost, nullptr);
+    EXPECT_EQ(lost->outcome, "stable");
+    ASSERT_EQ(lost->requeued.size(), 2u);
+    EXPECT_NE(lost->requeued[0].find("lost at step 299"), std::string::npos) << lost->requeued[0];
+    // The same trace as a run that lost nothing.
+    LosingTransport none("no run has this name", 0);
+    const fs::path clean = fs::temp_directory_path() / ("stabnet_requeue_clean_" + std::to_string(::getpid()));
+    const ValidationWith c = validateWith(clean, "", none);
+    for (const auto& r : c.records)
+        if (r.name == lost->name) {
+            EXPECT_EQ(r.metrics.itae, lost->metrics.itae);  // the metrics too are of the whole run alone
+            EXPECT_EQ(r.metrics.peakAbsDwPu, lost->metrics.peakAbsDwPu);
+        }
+    const std::string want = readBytes(clean / "run" / "traces" / "kharrazi2015_a__cpss.csv");
+    EXPECT_FALSE(want.empty());
+    EXPECT_EQ(readBytes(dir / "run" / "traces" / "kharrazi2015_a__cpss.csv"), want);
+
+    // Three losses are one too many for the default 3 starts, and one for run_attempts 1.
+    LosingTransport lossier("kharrazi2015_a__cpss", 3);
+    EXPECT_THROW(validateWith(dir, "", lossier), services::ServiceLost);
+    LosingTransport once("kharrazi2015_a__cpss", 1);
+    std::string text = readBytes(writeExperiment(dir));
+    text.replace(text.find("validation:\n"), 12, "validation:\n  run_attempts: 1\n");
+    std::ofstream(dir / "short.yaml") << text;
+    {
+        const Experiment x = loadExperiment((dir / "short.yaml").string());
+        OrchestratorResult result;
+        const PipelineContext ctx{x, once, dir / "run", {}, result};
+        const std::vector<SeedArtifacts> noSeeds;
+        ValidationPhase phase(ctx, noSeeds);
+        EXPECT_THROW(phase.run(), services::ServiceLost);
+        EXPECT_EQ(once.starts_.at("kharrazi2015_a__cpss"), 1);
+    }
+    fs::remove_all(dir);
+    fs::remove_all(clean);
 }
 
 TEST(Experiment, AnUnknownStabilizerKindFailsFastListingWhatIsAvailable) {

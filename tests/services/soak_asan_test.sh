@@ -5,16 +5,18 @@
 # steps (default 1,000,000: scenarios/cosim_cpss_a.yaml lengthened to
 # STEPS x 10 ms). Prints each process's resident memory (VmRSS) a few
 # seconds in and at the end of the run, and fails if LeakSanitizer or
-# AddressSanitizer reports anything, a process fails, or the trace has not
-# STEPS + 1 rows. Not a ctest (it takes minutes): docs/PERFORMANCE.md has the
-# figures.
-#   bench/soak_asan.sh ASAN_STABNET [STEPS]
-# (make build-asan builds only the unit tests; the binary:
-#  cmake --build build-asan --target stabnet)
+# AddressSanitizer reports anything, a process fails, the trace has not
+# STEPS + 1 rows, or a process's VmRSS grew by more than 8 MB from 5 s in to
+# the end (measured: 1.8 MB for the plant, 0.4 MB for the controller, 0 for
+# the CPSS over a million steps; 8 MB is 8 bytes a step). `make test` runs
+# it after the unit tests under ASan (88 s here); docs/PERFORMANCE.md has
+# the figures.
+#   tests/services/soak_asan_test.sh ASAN_STABNET [STEPS]
+# (the binary of `make build-asan`: build-asan/stabnet)
 set -euo pipefail
 STABNET=$1
 STEPS=${2:-1000000}
-SRC=$(cd "$(dirname "$0")/.." && pwd)
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
 if ! ldd "$STABNET" | grep -q libasan; then
   echo "$STABNET is not an AddressSanitizer build (no libasan): cmake --build build-asan --target stabnet"
   exit 2
@@ -27,7 +29,14 @@ source "$SRC/tests/processes.sh"  # WORK, pids, the exit trap
 # StatisticsReaderImpl::StatisticsReaderImpl; every frame inside
 # libfastrtps.so.2.9). It is the library's, at the end of every DDS process;
 # every other report still fails the soak.
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=23:new_delete_type_mismatch=0${SOAK_ASAN_EXTRA:+:$SOAK_ASAN_EXTRA}
+# quarantine_size_mb=0: ASan holds freed blocks back (256 MB by default) to
+# catch a use of them, and with it each service's VmRSS grew 150 -> 580 MB
+# over the million steps, which says nothing of stabnet's memory; the unit
+# tests under ASan keep the quarantine. SOAK_ASAN_EXTRA adds options (a later
+# one wins: quarantine_size_mb=256 turns it back on, and the RSS check off).
+QUARANTINE=quarantine_size_mb=0
+case ${SOAK_ASAN_EXTRA:-} in *quarantine_size_mb=*) QUARANTINE_SET_BY_USER=1 ;; esac
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=23:new_delete_type_mismatch=0:$QUARANTINE${SOAK_ASAN_EXTRA:+:$SOAK_ASAN_EXTRA}
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 DOMAIN=71
 PARTITION="soak-$$-$RANDOM"
@@ -79,6 +88,15 @@ done
 rows=$(($(wc -l < "$WORK/out/soak.csv") - 1))
 [ "$rows" -eq $((STEPS + 1)) ] || { echo "the trace has $rows rows, not $((STEPS + 1))"; exit 1; }
 echo "soak: $STEPS lockstep steps under ASan+LSan+UBSan in $wall s, no sanitizer report, $rows trace rows"
+grew=0
 for name in plant stab run; do
   echo "  $name: VmRSS ${first[$name]:-?} kB 5 s in, ${last[$name]:-?} kB at the end"
+  if [ -z "${first[$name]:-}" ] || [ -z "${last[$name]:-}" ] || [ "${first[$name]}" = 0 ]; then
+    echo "  $name: its VmRSS was not read"
+    grew=1
+  elif [ -z "${QUARANTINE_SET_BY_USER:-}" ] && [ $((last[$name] - first[$name])) -gt 8192 ]; then
+    echo "  $name: grew by $((last[$name] - first[$name])) kB, more than 8192"
+    grew=1
+  fi
 done
+[ $grew -eq 0 ]
