@@ -8,7 +8,10 @@
 # (`numgen random mod 100 < N drop`). Prints, per loss, the plant's lockstep
 # wall time (lockstep_wall_s of the run summary), its ratio to the loss-free
 # run of the same invocation, the states sent again, and whether the trace
-# is byte-identical to --mode direct. Needs root.
+# is byte-identical to --mode direct, and exits 1 after the last loss if a
+# trace differed (ctest packet_loss_between_namespace_hosts runs it so; the
+# speed is not asserted there, docs/PERFORMANCE.md has the figures). Needs
+# root: 77 (skipped) otherwise.
 #   bench/namespace_loss.sh STABNET [SOURCE_DIR] [LOSSES...]
 set -euo pipefail
 # Re-runs this script, with its arguments, in a namespace of its own.
@@ -19,6 +22,7 @@ SRC=$(realpath "${2:-$(dirname "$0")/..}")
 shift $(($# >= 2 ? 2 : $#))
 LOSSES=("$@")
 [ ${#LOSSES[@]} -gt 0 ] || LOSSES=(0 1 10 30)
+command -v nft > /dev/null || { echo "needs nft (nftables): skipped"; exit 77; }
 make_hosts plant cpss orch
 DOMAIN=67
 SCENARIO="$SRC/scenarios/cosim_cpss_a.yaml"
@@ -36,6 +40,7 @@ set_loss() {  # percent, on every host's interface
   done
 }
 base=""
+differed=()
 for loss in "${LOSSES[@]}"; do
   set_loss "$loss"
   partition="nsloss-$loss-$$"
@@ -46,7 +51,7 @@ for loss in "${LOSSES[@]}"; do
   cpss_pid=$BG_PID
   on orch timeout 120 "$STABNET" run "$SCENARIO" --mode external "${DDS[@]}" --out "$WORK/loss$loss" > "$WORK/run-$loss.log" 2>&1
   same=identical
-  cmp -s "$WORK/loss$loss/$name.csv" "$WORK/direct/$name.csv" || same=DIFFERENT
+  cmp -s "$WORK/loss$loss/$name.csv" "$WORK/direct/$name.csv" || { same=DIFFERENT; differed+=("$loss %"); }
   summary="$WORK/loss$loss/${name}_summary.json"
   wall=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["lockstep_wall_s"])' "$summary")
   resent=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["samples"]["retransmitted_states"])' "$summary")
@@ -56,3 +61,4 @@ for loss in "${LOSSES[@]}"; do
   for p in $plant_pid $cpss_pid; do timeout 20 tail --pid="$p" -f /dev/null || true; done
 done
 set_loss 0
+[ ${#differed[@]} -eq 0 ] || { echo "traces different from --mode direct at loss ${differed[*]}"; exit 1; }

@@ -148,6 +148,13 @@ set_tests_properties(multi_host_namespaces PROPERTIES TIMEOUT 600 RUN_SERIAL TRU
 add_test(NAME stabilizer_killed_across_namespace_hosts
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/kill_across_hosts_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
 set_tests_properties(stabilizer_killed_across_namespace_hosts PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# Packet loss between three namespace hosts, made by nftables in each (0, 1,
+# 10, 30 % of the packets entering its interface): every trace byte-identical
+# to --mode direct; the lockstep's wall time against the loss-free run is
+# printed, not asserted (a benchmark's figure: docs/PERFORMANCE.md).
+add_test(NAME packet_loss_between_namespace_hosts
+         COMMAND ${PROJECT_SOURCE_DIR}/bench/namespace_loss.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR} 0 1 10 30)
+set_tests_properties(packet_loss_between_namespace_hosts PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # The same across the four namespace hosts in the secure mode (DDS Security,
 # an identity per process from scripts/make-security.sh): records, models
 # and traces byte-identical to the embedded run.
