@@ -6,6 +6,9 @@ show that a run's names and topics are on the wire in plain text without
 DDS Security and nowhere with it.
 
   capture.py IFACE OUT_JSON STOP_FILE SECONDS MARKER...
+
+A MARKER "hex:0011..." is the bytes it spells (e.g. a double as it goes on
+the wire), any other the text itself.
 """
 import json
 import os
@@ -14,16 +17,17 @@ import sys
 import time
 
 iface, out_json, stop_file, seconds = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4])
-markers = [m.encode() for m in sys.argv[5:]]
+names = sys.argv[5:]
+markers = [bytes.fromhex(m[4:]) if m.startswith("hex:") else m.encode() for m in names]
 sock = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(0x0003))  # every protocol
 sock.bind((iface, 0))
 sock.settimeout(0.2)
 frames = 0
 total = 0
 udp_frames = 0
-hits = {m.decode(): 0 for m in markers}
+hits = {n: 0 for n in names}
 # The first frames that held each marker, for whoever reads a failure.
-examples = {m.decode(): [] for m in markers}
+examples = {n: [] for n in names}
 # Ready: the caller waits for this file before it starts the services.
 open(out_json + ".ready", "w").close()
 deadline = time.monotonic() + seconds
@@ -37,11 +41,11 @@ while time.monotonic() < deadline and not os.path.exists(stop_file):
     # Ethernet + IPv4 (+ UDP, protocol 17): count the frames DDS uses.
     if len(frame) > 23 and frame[12:14] == b"\x08\x00" and frame[23] == 17:
         udp_frames += 1
-    for m in markers:
+    for n, m in zip(names, markers):
         if m in frame:
-            hits[m.decode()] += 1
-            if len(examples[m.decode()]) < 2:
-                examples[m.decode()].append(frame[:600].decode("latin-1"))
+            hits[n] += 1
+            if len(examples[n]) < 2:
+                examples[n].append(frame[:600].decode("latin-1"))
 json.dump({"interface": iface, "frames": frames, "bytes": total, "udp_frames": udp_frames, "hits": hits,
            "examples": examples},
           open(out_json, "w"), indent=1)

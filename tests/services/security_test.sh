@@ -59,7 +59,23 @@ timeout 60 "$STABNET" run "$SCENARIO" --mode direct --out "$WORK/direct" > /dev/
 # document, which lists them, travels in clear in the authentication
 # handshake, as DDS Security specifies (certificates and permissions are
 # public credentials; what they protect is the data).
-MARKERS=(secretrun private-lockstep)
+# What must not be readable on the wire: the run's name and partition, and
+# values of the run itself, as the plant's states and records and the
+# stabilizer's outputs carry them (8-byte little-endian doubles, taken from
+# the reference trace: the electrical power 1.5 s in, the speed deviation
+# and the stabilizer's output 2.5 s in). Without security each must be seen.
+mapfile -t VALUES < <(python3 - "$WORK/direct/$name.csv" <<'PY'
+import csv, struct, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for col, k in (("Pe_pu", 150), ("dw_pu", 250), ("upss_pu", 250)):
+    v = float(rows[k][col])
+    if v == 0.0:
+        sys.exit(f"{col} is 0 at row {k}: not a value to look for")
+    print("hex:" + struct.pack("<d", v).hex())
+PY
+)
+[ ${#VALUES[@]} -eq 3 ] || { echo "could not take three values from the reference trace"; exit 1; }
+MARKERS=(secretrun private-lockstep "${VALUES[@]}")
 capture_start() {  # tag
   rm -f "$WORK/stop-$1"
   timeout 200 python3 "$(dirname "$0")/capture.py" lo "$WORK/capture-$1.json" "$WORK/stop-$1" 180 "${MARKERS[@]}" &
