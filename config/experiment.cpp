@@ -226,6 +226,8 @@ HorizonVariant readHorizonVariant(MapReader& v) {
     const std::string choice = v.text("imitation_choice", "first_passing");
     if (choice != "first_passing" && choice != "lowest_itae") v.failAt("imitation_choice", "must be first_passing or lowest_itae, got '" + choice + "'");
     h.imitationLowestItae = choice == "lowest_itae";
+    h.imitationMaxUNrmse = v.number("imitation_max_u_nrmse", h.imitationMaxUNrmse);
+    if (!(h.imitationMaxUNrmse > 0.0)) v.failAt("imitation_max_u_nrmse", "must be > 0 (an NRMSE of the imitation's fit)");
     h.refitIdentifier = v.flag("identifier_refit", h.refitIdentifier);
     h.identifyWithTeacher = v.flag("identify_with_teacher", h.identifyWithTeacher);
     h.imitateOnTrainingRuns = v.flag("imitate_on_training_runs", h.imitateOnTrainingRuns);

@@ -4,6 +4,7 @@
 // composes one scenario per run from them.
 #pragma once
 
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -58,6 +59,10 @@ struct HorizonVariant {
     // passing one whose training runs have the lowest ITAE on the plant;
     // first_passing (false) stops at the first that passes.
     bool imitationLowestItae = false;
+    // An attempt whose fit of the CPSS's output on the imitation's held-out
+    // block has an NRMSE above this fails like an under-damped one
+    // (infinity: no bound).
+    double imitationMaxUNrmse = std::numeric_limits<double>::infinity();
     // Identify again in the imitated controller's loop (a multisine added to
     // its output) and fit the identifier on both loops' records.
     bool refitIdentifier = false;

@@ -1,4 +1,5 @@
 #include "orchestrator/horizon_phase.h"
+#include "orchestrator/imitation_choice.h"
 
 #include <algorithm>
 #include <chrono>
@@ -104,6 +105,7 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
         parts.insert(parts.end(), {"plant_trajectory", exact(h_.horizon.trajectoryDamping), exact(h_.horizon.itaeFloorPu),
                                    h_.horizon.backtrackByDamping ? "damp" : "halve"});
     if (h_.horizon.trajectoryWindow > 0) parts.push_back("window=" + std::to_string(h_.horizon.trajectoryWindow));
+    if (std::isfinite(h_.imitationMaxUNrmse)) parts.push_back("imitation_max_u_nrmse=" + exact(h_.imitationMaxUNrmse));
     for (const auto& f : x.trainingScenarios) parts.push_back(readTextFile(f));
     for (const auto& p : x.trainingPoints)
         for (const auto& [k, v] : p.set) parts.push_back(k + "=" + exact(v));
@@ -441,35 +443,41 @@ void HorizonControllerPhase::run() {
     PlantCost current;
     json imitationAttempts = json::array();
     int chosenAttempt = -1;
+    const ImitationRule rule{h_.minDampingRatio, h_.imitationMaxUNrmse, h_.imitationLowestItae};
+    ImitationAttempt chosen;
     {
         for (int attempt = 0; attempt <= h_.imitationRestarts; ++attempt) {
             ann::NeuralController c = nc;
             c.network().initialise(art_.seed + 7919ULL * static_cast<std::uint64_t>(attempt));
             const ann::ImitationReport rep = ann::imitateLeadLag(c, imitationRecords, teacher, imitationLm);
             PlantCost pc = evaluate(c, "imitation" + std::to_string(attempt), false);
-            const bool passes = pc.feasible && pc.minDamping >= h_.minDampingRatio;
+            const ImitationAttempt a{pc.feasible, pc.minDamping, pc.itae, rep.heldOutNrmse};
+            const bool ok = passes(a, rule);
             imitationAttempts.push_back({{"attempt", attempt},
                                          {"held_out_u_nrmse", rep.heldOutNrmse},
                                          {"min_damping", std::isfinite(pc.minDamping) ? json(pc.minDamping) : json(nullptr)},
                                          {"plant_itae", std::isfinite(pc.itae) ? json(pc.itae) : json(nullptr)},
-                                         {"passes", passes}});
+                                         {"passes", ok}});
+            std::string why;
+            if (!dampedAndStable(a, rule))
+                why = " (below min_damping " + exact(h_.minDampingRatio) + " or unstable)";
+            else if (!ok)
+                why = " (fit above imitation_max_u_nrmse " + exact(h_.imitationMaxUNrmse) + ")";
             ctx_.say("controller", what + ": imitation of the CPSS " + (h_.imitate.empty() ? "of the identification run" : h_.imitate) +
                                        " (attempt " + std::to_string(attempt + 1) + "): held-out u NRMSE " + exact(rep.heldOutNrmse) +
-                                       ", least damping " + exact(pc.minDamping) + ", training-set ITAE " + exact(pc.itae) +
-                                       (passes ? "" : " (below min_damping " + exact(h_.minDampingRatio) + " or unstable)"));
+                                       ", least damping " + exact(pc.minDamping) + ", training-set ITAE " + exact(pc.itae) + why);
             // The first that passes (imitation_choice: first_passing) or the
             // passing one of the lowest training-set ITAE on the plant
-            // (lowest_itae: every attempt is made); until one passes, the best
-            // damped so far.
-            const bool currentPasses = chosenAttempt >= 0 && current.feasible && current.minDamping >= h_.minDampingRatio;
-            const bool better = passes ? (!currentPasses || pc.itae < current.itae) : (!currentPasses && (chosenAttempt < 0 || pc.minDamping > current.minDamping));
-            if (better) {
+            // (lowest_itae: every attempt is made); until one passes, the
+            // nearest to passing (orchestrator/imitation_choice.h).
+            if (betterStart(a, chosenAttempt >= 0 ? &chosen : nullptr, rule)) {
                 nc = c;
                 imitation = rep;
                 current = std::move(pc);
                 chosenAttempt = attempt;
+                chosen = a;
             }
-            if (passes && !h_.imitationLowestItae) break;
+            if (stopAfter(a, rule)) break;
         }
     }
 
@@ -614,6 +622,7 @@ void HorizonControllerPhase::run() {
                                    {"held_out_u_nrmse", imitation.heldOutNrmse}, {"samples", imitation.samples}, {"lm", lmJson(imitation.lm)},
                                    {"attempts", imitationAttempts}, {"chosen_attempt", chosenAttempt},
                                    {"choice", h_.imitationLowestItae ? "lowest_itae" : "first_passing"},
+                                   {"max_u_nrmse", std::isfinite(h_.imitationMaxUNrmse) ? json(h_.imitationMaxUNrmse) : json(nullptr)},
                                    {"records", {{"identification", fitRecords.size()},
                                                 {"teacher_training_runs", plantImitationRecords - fitRecords.size()},
                                                 {"synthetic_swings", h_.imitationSwings},

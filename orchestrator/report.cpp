@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <set>
 #include <tuple>
 
 namespace stabnet::orchestrator {
@@ -507,6 +508,7 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
     std::vector<std::vector<std::string>> ident = {{"variant", "seed", "fitted on", "records", "dw/du sign as the plant's",
                                                     "dw/du size / plant's", "closed-loop free-run NRMSE, test (worst point)",
                                                     "closed-loop free-run NRMSE, validation"}};
+    std::set<std::string> fitBounds;  // imitation_max_u_nrmse of the variants that set one
     std::vector<std::vector<std::string>> ctrl = {{"variant", "seed", "speed input", "update from", "imitation records", "imitation attempts", "imitation held-out u NRMSE",
                                                    "training-set ITAE, start", "training-set ITAE, final", "updates kept / refused",
                                                    "least damping deployed (required)", "untrusted starts before / after refit"}};
@@ -527,6 +529,7 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
                                  check.contains("closed_loop_free_run") ? number(check["closed_loop_free_run"], "nrmse") : "—"});
             }
             const json im = t.value("imitation", json::object());
+            if (im.contains("max_u_nrmse") && im["max_u_nrmse"].is_number()) fitBounds.insert(number(im, "max_u_nrmse"));
             std::string attempts = "—";
             if (im.contains("attempts") && im["attempts"].is_array() && !im["attempts"].empty()) {
                 int passed = 0;
@@ -574,8 +577,12 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
          "state, on each training point's test block and on " + (validationName.empty() ? std::string("the first validation scenario") : validationName) +
          " (never trained on).");
     table(ident);
+    std::string fitBound;
+    for (const auto& b : fitBounds) fitBound += (fitBound.empty() ? "" : ", ") + b;
     para("Controller: imitation of a CPSS, tried again from other initial weights while the loop linearised at rest has a mode "
-         "damped below the required ratio or a training run is unstable; then rounds of training, each update (from the "
+         "damped below the required ratio or a training run is unstable" +
+         (fitBound.empty() ? std::string() : " or the fit's held-out u NRMSE is above " + fitBound) +
+         "; then rounds of training, each update (from the "
          "identifier run free with the controller, or from the plant's own closed-loop records with the identifier's "
          "derivatives: column 'update from') kept only if the training-set ITAE measured on the plant falls (pu s², the sum over the training "
          "disturbances and operating points). Least damping: of every oscillatory mode of the deployed controller's loop "

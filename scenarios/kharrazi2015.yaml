@@ -35,11 +35,16 @@ controller:
     # identifier giving the derivatives (gradient: plant_trajectory) over
     # windows of 0.5 s (trajectory_window: 25 samples), each update kept only
     # if the plant's training-set ITAE falls and the loop keeps every mode
-    # damped >= 0.1 (min_damping, the tuned CPSS's own constraint).
+    # damped >= 0.1 (min_damping, the tuned CPSS's own constraint). An
+    # imitation is tried again (up to 8 attempts) while its loop is damped
+    # less, or its fit of the tuned CPSS on the imitation records' own
+    # held-out block has an NRMSE above 0.1 (docs/ANN.md "A bound on the
+    # imitation's fit": over nine seeds the three worst had started from
+    # fits of 0.29-0.32).
     - {name: neural_horizon, method: horizon, sample_time: 0.02, horizon: 60, discount: 0.985, effort_weight: 0.01,
        imitate: cpss_tuned, epochs_per_round: 2, rounds: 6, backtracks: 3, max_epochs: 60, free_run_epochs: 20,
        speed_washout: 1.4, imitate_on_training_runs: true, gradient: plant_trajectory, trajectory_damping: 1,
-       trajectory_window: 25, min_damping: 0.1}
+       trajectory_window: 25, min_damping: 0.1, imitation_restarts: 7, imitation_max_u_nrmse: 0.1}
 
 validation:
   scenarios: [kharrazi2015_a.yaml, kharrazi2015_b.yaml, kharrazi2015_c.yaml]   # the study's (a), (b), (c)

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -939,6 +940,13 @@ TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
     const std::string choice = experimentError("    - {name: a, method: horizon, imitation_choice: best}\n");
     EXPECT_NE(choice.find("controller.variants[1].imitation_choice: must be first_passing or lowest_itae, got 'best'"), std::string::npos)
         << choice;
+    EXPECT_FALSE(std::isfinite(x.variants[0].horizonMethod->imitationMaxUNrmse));  // no bound unless asked
+    EXPECT_EQ(loadExperiment(experimentWith("    - {name: a, method: horizon, imitation_max_u_nrmse: 0.1}\n"))
+                  .variants[0]
+                  .horizonMethod->imitationMaxUNrmse,
+              0.1);
+    const std::string bound = experimentError("    - {name: a, method: horizon, imitation_max_u_nrmse: 0}\n");
+    EXPECT_NE(bound.find("controller.variants[1].imitation_max_u_nrmse: must be > 0"), std::string::npos) << bound;
     // Where the updates come from: the identifier's free runs unless asked.
     using Gradient = ann::HorizonSettings::Gradient;
     EXPECT_EQ(x.variants[0].horizonMethod->horizon.gradient, Gradient::IdentifierRollout);
