@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cstdio>
 #include <condition_variable>
+#include <deque>
+#include <functional>
 #include <mutex>
 #include <vector>
 #include <thread>
@@ -36,6 +38,102 @@ Clock::duration clockDuration(double seconds) {
     return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
+// The plant's record goes out from a thread of its own. A recorder that
+// stopped acknowledging (a controller killed) makes the reliable record
+// writer block once its history is full (64 chunks), until the dead
+// participant is dropped or max_blocking_time (10 s) passes. Blocked in the
+// lockstep's thread, often Fast DDS's receive thread, it stopped everything
+// that thread delivers: measured, a session started on the same plant within
+// 10 s of a killed orchestrator lost a chunk of its identification record
+// ("the plant's record jumps from step 16384 to 16640") or had its
+// stabilizer declared lost, and the dead participant was dropped only after
+// the write gave up (12.8 s after the kill, against its 3 s lease). Here the
+// lockstep only queues a chunk; a write that times out is tried again, so a
+// live recorder loses nothing while a dead one is dropped.
+class RecordSender {
+public:
+    using RecordWriter = dds::Writer<cosim::PlantRecord, cosim::PlantRecordPubSubType>;
+    // Chunks queued at most (256 steps each): beyond, the lockstep waits.
+    static constexpr std::size_t kMaxQueued = 1024;
+    // A chunk not delivered within this, in attempts of the writer's own
+    // max_blocking_time, ends the run ("the record could not be delivered").
+    static constexpr Clock::duration kGiveUpAfter = std::chrono::seconds(20);
+
+    explicit RecordSender(RecordWriter& writer) : writer_(writer), thread_([this] { loop(); }) {}
+    ~RecordSender() {
+        {
+            std::lock_guard<std::mutex> lock(m_);
+            stop_ = true;
+        }
+        cv_.notify_all();
+        thread_.join();
+    }
+    RecordSender(const RecordSender&) = delete;
+    RecordSender& operator=(const RecordSender&) = delete;
+
+    // From the lockstep. False (with the reason in failure()) when the
+    // record can no longer be delivered.
+    bool send(cosim::PlantRecord chunk) {
+        std::unique_lock<std::mutex> lock(m_);
+        if (!cv_.wait_for(lock, kGiveUpAfter, [this] { return queue_.size() < kMaxQueued || !failure_.empty(); }))
+            failure_ = "no recorder took " + std::to_string(kMaxQueued) + " chunks in " + std::to_string(kGiveUpAfter.count() / 1000000000) + " s";
+        if (!failure_.empty()) return false;
+        queue_.push_back(std::move(chunk));
+        cv_.notify_all();
+        return true;
+    }
+    // Waits until every queued chunk is written (or the sender gave up).
+    bool drain() {
+        std::unique_lock<std::mutex> lock(m_);
+        cv_.wait(lock, [this] { return (queue_.empty() && !writing_) || !failure_.empty(); });
+        return failure_.empty();
+    }
+    std::string failure() const {
+        std::lock_guard<std::mutex> lock(m_);
+        return failure_;
+    }
+
+private:
+    void loop() {
+        std::unique_lock<std::mutex> lock(m_);
+        for (;;) {
+            cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+            if (queue_.empty()) return;  // stopped, nothing left
+            cosim::PlantRecord chunk = std::move(queue_.front());
+            queue_.pop_front();
+            writing_ = true;
+            lock.unlock();
+            std::string error;
+            const auto giveUp = Clock::now() + kGiveUpAfter;
+            for (;;) {
+                try {
+                    writer_.write(chunk);
+                    error.clear();
+                    break;
+                } catch (const std::exception& e) {
+                    error = e.what();
+                }
+                if (Clock::now() >= giveUp) break;
+                std::lock_guard<std::mutex> stopping(m_);
+                if (stop_) break;
+            }
+            lock.lock();
+            writing_ = false;
+            if (!error.empty() && failure_.empty()) failure_ = error;
+            cv_.notify_all();
+            if (!failure_.empty()) queue_.clear();
+        }
+    }
+
+    RecordWriter& writer_;
+    mutable std::mutex m_;
+    std::condition_variable cv_;
+    std::deque<cosim::PlantRecord> queue_;
+    bool writing_ = false, stop_ = false;
+    std::string failure_;
+    std::thread thread_;  // last: it uses the members above
+};
+
 class LockstepDriver {
 public:
     using StateWriter = dds::Writer<cosim::PlantState, cosim::PlantStatePubSubType>;
@@ -47,9 +145,12 @@ public:
 
     using LostPolicy = config::CosimSettings::LostStabilizerPolicy;
 
+    // controllerGone: whether the run's controller has left the domain
+    // (checked at every record chunk).
     LockstepDriver(const std::string& runId, LockstepPlant& plant, OutputGate& gate, StateWriter& states,
-                   OutputReader& outputs, RecordWriter& record)
+                   OutputReader& outputs, RecordWriter& record, std::function<bool()> controllerGone)
         : runId_(runId), plant_(plant), gate_(gate), states_(states), outputs_(outputs), record_(record),
+          controllerGone_(std::move(controllerGone)),
           timeout_(clockDuration(plant.scenario().cosim.stabilizerTimeoutS)),
           retransmitAfter_(clockDuration(plant.scenario().cosim.retransmitAfterS)),
           answerDeadlineS_(plant.scenario().cosim.effectiveAnswerDeadlineS()),
@@ -135,6 +236,8 @@ public:
         }
         lock.unlock();
         outputs_.setHandler({});  // waits for a handler still running
+        // The whole record is written before the run's result can go out.
+        if (!record_.drain()) recordFailed();
     }
 
 private:
@@ -389,20 +492,22 @@ private:
         chunk_.rows().push_back(row);
         if (s.finalStep || chunk_.rows().size() >= kRecordRows || stepStarted_ - chunkStarted_ >= kRecordMaxAge) {
             chunk_.final_chunk(s.finalStep);
-            try {
-                record_.write(chunk_);
-            } catch (const std::exception& e) {
-                // A recorder that stopped acknowledging (a controller killed)
-                // blocks the reliable writer until its participant's lease
-                // runs out; beyond max_blocking_time the run cannot be
-                // recorded: it ends, and nothing leaves this (possibly Fast
-                // DDS's) thread.
-                if (plant_.abortReason().empty())
-                    plant_.abort(std::string("the record could not be delivered: ") + e.what() +
-                                 " (a recorder on " + topic::kPlantRecord + " stopped acknowledging)");
-            }
+            // A run whose controller was killed has nobody to record it:
+            // it ends (within the controller's participant lease, 3 s).
+            if (!s.finalStep && controllerGone_ && plant_.abortReason().empty() && controllerGone_())
+                plant_.abort("its controller left during the run (its DDS participant was removed or its lease ran out)");
+            // Queued, never blocking this (possibly Fast DDS's) thread: see
+            // RecordSender. A record that cannot be delivered ends the run.
+            cosim::PlantRecord full = chunk_;
+            if (!record_.send(std::move(full))) recordFailed();
             chunk_.rows().clear();
         }
+    }
+
+    void recordFailed() {
+        if (plant_.abortReason().empty())
+            plant_.abort("the record could not be delivered: " + record_.failure() + " (a recorder on " +
+                         topic::kPlantRecord + " stopped acknowledging)");
     }
 
     const std::string runId_;
@@ -410,7 +515,8 @@ private:
     OutputGate& gate_;
     StateWriter& states_;
     OutputReader& outputs_;
-    RecordWriter& record_;
+    RecordSender record_;
+    const std::function<bool()> controllerGone_;
     const Clock::duration timeout_;
     // An answer missing this long after the state was sent: send it again.
     // Loopback answers take tens of microseconds; a lost sample is rare.
@@ -512,6 +618,11 @@ void PlantService::serveRun(const cosim::RunControl& command) {
     const auto startDeadline = Clock::now() + std::chrono::seconds(30);
     bool started = false;
     while (!started && Clock::now() < startDeadline && !stopRequested()) {
+        if (controllerGone()) {
+            setResult(runId, "aborted", "its controller left before START (its DDS participant was removed or its lease ran out)",
+                      plant_.get(), none);
+            return;
+        }
         if (!nextCommand(next, std::chrono::milliseconds(50))) continue;
         if (next.run_id().to_string() != runId) continue;
         if (next.command() == cosim::RUN_STOP) break;
@@ -534,7 +645,7 @@ void PlantService::serveRun(const cosim::RunControl& command) {
     }
 
     OutputGate gate(runId, stabilizerIds_, plant_->scenario().cosim);
-    LockstepDriver driver(runId, *plant_, gate, state_, outputs_, record_);
+    LockstepDriver driver(runId, *plant_, gate, state_, outputs_, record_, [this] { return controllerGone(); });
     liveliness_.setHandler([&driver](const std::string& id, bool alive) { driver.onPeerLiveliness(id, alive); });
     for (const auto& id : stabilizerIds_)
         if (liveliness_.lost(id)) driver.onPeerLiveliness(id, false);  // gone before the handler was set

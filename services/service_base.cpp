@@ -84,6 +84,7 @@ void ServiceBase::serve(bool once) {
         const bool join = command.command() == cosim::RUN_START && runInProgress() == runId;
         if (command.command() != cosim::RUN_PREPARE && !join) continue;
         finishedRuns_.insert(runId);
+        runController_ = lastCommandWriter_;
         // prepare: a bad scenario is an answer (IDLE with the reason), never a crash.
         std::string why = beyondBounds(command);
         try {
@@ -109,9 +110,9 @@ void ServiceBase::serve(bool once) {
 }
 
 bool ServiceBase::nextCommand(cosim::RunControl& command, std::chrono::milliseconds timeout) {
-    if (control_.take(command)) return true;
+    if (control_.take(command, lastCommandWriter_)) return true;
     if (!control_.wait(timeout)) return false;
-    return control_.take(command);
+    return control_.take(command, lastCommandWriter_);
 }
 
 bool ServiceBase::addressedToMe(const cosim::RunControl& c) const {

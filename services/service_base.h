@@ -76,6 +76,11 @@ protected:
     // Next run-control sample addressed to this service, waiting up to timeout.
     bool nextCommand(cosim::RunControl& command, std::chrono::milliseconds timeout);
     bool addressedToMe(const cosim::RunControl& c) const;
+    // Whether the controller whose PREPARE (or START, joining) began the
+    // current run has left the domain: its participant was removed or its
+    // lease ran out (a controller killed between PREPARE and START would
+    // otherwise leave the service READY for nobody).
+    bool controllerGone() const { return participant_.writerParticipantGone(runController_); }
     static std::string scenarioText(const cosim::RunControl& c) {
         return std::string(c.scenario_yaml().begin(), c.scenario_yaml().end());
     }
@@ -98,6 +103,8 @@ private:
     bool stopHeartbeat_ = false;
     std::thread heartbeatThread_;
     dds::Reader<cosim::RunControl, cosim::RunControlPubSubType> control_;
+    eprosima::fastdds::dds::InstanceHandle_t lastCommandWriter_;  // of the last command taken
+    eprosima::fastdds::dds::InstanceHandle_t runController_;      // of the current run's PREPARE
 };
 
 }  // namespace stabnet::services

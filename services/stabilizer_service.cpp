@@ -323,6 +323,12 @@ void StabilizerService::serveRun(const cosim::RunControl& command) {
             // its heartbeat lease (100 ms), or a minute without a state from
             // a plant without a heartbeat.
             if (Clock::now() - run.lastActivity > std::chrono::seconds(60)) break;
+            // Prepared for a controller that left before its plant sent a
+            // state (killed between PREPARE and START): nobody will.
+            if (run.expected == 0 && controllerGone()) {
+                run.serviceEvents.push_back("the run's controller left before the first state: the run ended here");
+                break;
+            }
             if (Clock::now() - run.lastActivity > std::chrono::milliseconds(100) && liveliness_.lost(plantId)) {
                 run.serviceEvents.push_back("plant " + plantId + " lost (its DDS heartbeat lease ran out) after step " +
                                             std::to_string(run.expected == 0 ? 0 : run.expected - 1) + ": the run ended here");

@@ -47,6 +47,11 @@ std::vector<std::string> DiscoveryLog::unauthenticated(std::chrono::steady_clock
     return names;
 }
 
+bool DiscoveryLog::gone(const std::string& guidPrefix) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return gone_.count(guidPrefix) > 0;
+}
+
 void DiscoveryLog::line(const std::string& text) {
     if (!out_) return;
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - kProcessStart).count();
@@ -69,8 +74,10 @@ void DiscoveryLog::on_participant_discovery(eprosima::fastdds::dds::DomainPartic
         std::lock_guard<std::mutex> lock(mutex_);
         if (info.status == ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT)
             peers_.emplace(prefix, Peer{info.info.m_participantName.to_string(), std::chrono::steady_clock::now()});
-        else if (info.status != ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT)
+        else if (info.status != ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
             peers_.erase(prefix);
+            gone_.insert(prefix);
+        }
     }
     line(std::string(what) + " " + str(info.info.m_guid) + " '" + info.info.m_participantName.to_string() + "'");
 }

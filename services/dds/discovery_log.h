@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 
 namespace stabnet::services::dds {
@@ -37,6 +38,10 @@ public:
     // gone since, and neither authenticated nor refused: their handshake is
     // unfinished (meaningful with DDS Security only).
     std::vector<std::string> unauthenticated(std::chrono::steady_clock::duration olderThan) const;
+    // Whether the remote participant with this GUID prefix was discovered
+    // and has since left or been dropped (its lease ran out). A GUID is
+    // never reused, so once gone it stays gone; an unknown one is not gone.
+    bool gone(const std::string& guidPrefix) const;
 
     void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                   eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
@@ -61,6 +66,7 @@ private:
     std::string name_;
     mutable std::mutex mutex_;
     std::map<std::string, Peer> peers_;  // by GUID prefix
+    std::set<std::string> gone_;         // GUID prefixes removed or dropped
 };
 
 }  // namespace stabnet::services::dds

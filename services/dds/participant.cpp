@@ -3,6 +3,7 @@
 #include "services/dds/security.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fcntl.h>
@@ -17,6 +18,7 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <sstream>
 
 namespace stabnet::services::dds {
 
@@ -153,6 +155,13 @@ std::string Participant::unfinishedHandshakes() const {
     std::string text;
     for (const auto& n : names) text += (text.empty() ? "'" : ", '") + n + "'";
     return "; with DDS Security, discovered but never authenticated (the handshake did not complete): " + text;
+}
+
+bool Participant::writerParticipantGone(const eprosima::fastdds::dds::InstanceHandle_t& writer) const {
+    if (!writer.isDefined()) return false;
+    std::ostringstream prefix;
+    prefix << eprosima::fastrtps::rtps::iHandle2GUID(writer).guidPrefix;
+    return discoveryLog_->gone(prefix.str());
 }
 
 Participant::~Participant() {

@@ -94,6 +94,11 @@ public:
     // handshake has not completed 3 s after their discovery; else "". For
     // the errors that list the services seen.
     std::string unfinishedHandshakes() const;
+    // Whether the participant of the writer with this handle (a sample's
+    // publication_handle) has left the domain or been dropped: its lease
+    // (3 s, the participant profiles) ran out, as when its process was
+    // killed. False while it is there, and for a writer never discovered.
+    bool writerParticipantGone(const eprosima::fastdds::dds::InstanceHandle_t& writer) const;
 
 private:
     static eprosima::fastrtps::types::ReturnCode_t ReturnOk();

@@ -5,6 +5,8 @@
 # `stabnet orchestrate --mode external` runs a shortened study through them.
 # Its traces must equal the in-process (direct) run byte for byte, and a
 # second session on the same services must give the same again.
+# Then the orchestrator is killed in each of its phases, and the services
+# must serve the next session with the same results.
 # Shared memory and 127.0.0.1 only (--local); every process is bounded by
 # `timeout` and killed on exit.
 set -euo pipefail
@@ -78,6 +80,41 @@ timeout 200 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}
 for f in identification.csv n1/controller.json n10/controller.json; do cmp "$WORK/ext/seed_5/$f" "$WORK/ext2/seed_5/$f"; done
 for f in "$WORK"/ext/traces/*.csv; do cmp "$f" "$WORK/ext2/traces/$(basename "$f")"; done
 echo "a second session on the same services: same dataset, models and traces"
+
+# The orchestrator killed (SIGKILL) in the middle of a phase: in the
+# identification run, in the identifier's training job on ext-ann, in a
+# controller training episode, in the validation. Each time the services must
+# end or finish what they were doing for it on their own and serve the next
+# session, whose dataset, models and traces are those of the first session.
+kill_orchestrator_at() {  # PATTERN LABEL: kill as soon as the log has PATTERN
+  local log="$WORK/killed-$2.log" orch i
+  "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/killed-$2" --no-figures > "$log" 2>&1 &
+  orch=$!
+  pids+=($orch)
+  for i in $(seq 1 3000); do  # at most 60 s
+    grep -q -- "$1" "$log" && break
+    kill -0 $orch 2> /dev/null || break
+    sleep 0.02
+  done
+  kill -KILL $orch 2> /dev/null || true
+  wait $orch 2> /dev/null || true
+  grep -q -- "$1" "$log" || { echo "orchestrator killed: '$1' never came"; cat "$log"; exit 1; }
+  if grep -q "^done" "$log"; then echo "orchestrator killed: the session ended before the kill ($2): the test proves nothing"; exit 1; fi
+  local start=$SECONDS
+  timeout 200 "$STABNET" orchestrate "$WORK/short.yaml" --mode external "${DDS[@]}" --out "$WORK/after-$2" --no-figures \
+    > "$WORK/after-$2.log" 2>&1 || { echo "orchestrator killed ($2): the next session failed"; cat "$WORK/after-$2.log"; exit 1; }
+  # The models' training records hold their wall time: everything else must be equal.
+  for f in identification.csv identifier.json n1/controller.json n10/controller.json; do
+    cmp <(grep -v '"wall_s"' "$WORK/ext/seed_5/$f") <(grep -v '"wall_s"' "$WORK/after-$2/seed_5/$f") ||
+      { diff "$WORK/ext/seed_5/$f" "$WORK/after-$2/seed_5/$f" | head -20; echo "orchestrator killed ($2): $f differs"; exit 1; }
+  done
+  for f in "$WORK"/ext/traces/*.csv; do cmp "$f" "$WORK/after-$2/traces/$(basename "$f")"; done
+  echo "orchestrator killed in $2 (last line before the kill: $(tail -1 "$log" | cut -c1-90)); the next session, $((SECONDS - start)) s, gave the same dataset, models and traces"
+}
+kill_orchestrator_at "identification seed 5: .* over DDS" identification
+kill_orchestrator_at "training on service ext-ann over DDS" identifier-training
+kill_orchestrator_at "n1 seed 5 episode 1 " controller-training  # after n1's episode, in n10's or just before
+kill_orchestrator_at "validation .* 1/8 runs" validation
 
 # Without an ann stabilizer service the experiment fails fast, saying what is missing and what is there.
 kill -TERM "${pids[3]}"

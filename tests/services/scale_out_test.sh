@@ -4,9 +4,11 @@
 # namespace hosts each run a plant and the none, cpss and ann stabilizers;
 # the orchestrator is on a fourth (namespace_hosts.sh: own /dev/shm, a
 # bridge, 198.18.0.0/24, multicast discovery, no --local).
-#  1. With 3 workers on 3 worker hosts: the validation runs are spread over
-#     all three plants (the run records say where each ran), and every
-#     record, model and trace is byte-identical to the embedded run.
+#  1. With 3 workers on 3 worker hosts: two seeds train at once on the
+#     services their workers claim (each identifier's record names the ann
+#     service that trained it), the validation runs are spread over all
+#     three plants (the run records say where each ran), and every record,
+#     model and trace is byte-identical to the embedded run.
 #  2. Validation again from the same trained models on 1, 2 and 3 worker
 #     hosts (the others' services stopped): the wall times, printed.
 #  3. A plant killed (SIGKILL) in the middle of the validation: its run is
@@ -40,9 +42,9 @@ validation:
     - {name: none, kind: none}
     - {name: cpss, kind: cpss, K: 9.5, Tw: 1.4, T1: 0.154, T2: 0.033, VSmax: 0.1, VSmin: -0.1}
     - {name: n1, kind: ann, variant: n1}
-seeds: [3]
+seeds: [3, 4]
 YAML
-RUNS=18  # 6 scenarios x 3 stabilizers
+RUNS=24  # 6 scenarios x (none, cpss, n1 of each seed)
 
 timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode embedded --domain $DOMAIN --partition "$PARTITION-ref" \
   --out "$WORK/embedded" --no-figures > "$WORK/embedded.log" 2>&1
@@ -86,13 +88,21 @@ for h in w1 w2 w3; do start_host $h; done
 # 1. Everything, 3 workers over 3 hosts.
 on orch timeout 300 "$STABNET" orchestrate "$WORK/short.yaml" --mode external --jobs 3 "${DDS[@]}" --out "$WORK/three" \
   --no-figures > "$WORK/three.log" 2>&1
-for f in identification.csv n1/controller.json n1/controller_training.csv; do
-  cmp "$WORK/three/seed_3/$f" "$WORK/embedded/seed_3/$f"
+# The two seeds train at once, each on the services its worker claims.
+for seed in 3 4; do
+  for f in identification.csv n1/controller.json n1/controller_training.csv; do
+    cmp "$WORK/three/seed_$seed/$f" "$WORK/embedded/seed_$seed/$f"
+  done
+done
+trainers=$(python3 -c 'import json, sys
+print(" ".join(json.load(open(f"{sys.argv[1]}/seed_{s}/identifier.json"))["training"]["trained_by"] for s in (3, 4)))' "$WORK/three")
+for t in $trainers; do
+  case $t in w[123]-ann) ;; *) echo "an identifier was trained by '$t', not by a worker host's ann service"; exit 1 ;; esac
 done
 same_traces "$WORK/three"
 used=$(plants_used "$WORK/three")
 [ "$used" = "w1-plant w2-plant w3-plant" ] || { echo "the runs went to '$used', not to all three plants"; exit 1; }
-echo "3 workers, 3 hosts: $RUNS runs on $used, traces byte-identical to the embedded run"
+echo "3 workers, 3 hosts: $RUNS runs on $used, traces byte-identical to the embedded run; seeds 3 and 4's identifiers trained by $trainers"
 
 # 2. Validation only (the phases reused), on 3, 2, then 1 worker hosts.
 validate() {  # TAG JOBS: validation from the trained models; prints its wall time in ms

@@ -16,8 +16,9 @@
 #   the plant     the controller fails the run within a second, naming the
 #                 plant (its heartbeat), and the stabilizer returns to idle:
 #                 a new plant serves the next run with it
-#   the controller  the plant ends the run it can no longer record, and
-#                 both services serve the next run
+#   the controller  the plant ends the run once the controller's
+#                 participant is dropped (its 3 s lease), and both services
+#                 serve the next run
 # Every process is bounded by `timeout`, every wait by a count.
 set -euo pipefail
 STABNET=$1
@@ -181,6 +182,7 @@ timeout 60 "$STABNET" run "$SCENARIO" --mode external --local --domain $DOMAIN -
   > "$WORK/ctlkill-run2.log" 2>&1
 grep -q "^outcome    stable" "$WORK/ctlkill-run2.log" || { echo "controller: the next run did not complete"; exit 1; }
 cmp "$WORK/ctlkill2/cosim_cpss_a.csv" <(timeout 60 "$STABNET" run "$SCENARIO" --mode direct --out "$WORK/ctlkill-direct" > /dev/null && cat "$WORK/ctlkill-direct/cosim_cpss_a.csv")
-grep -q "^run .*: aborted: the record could not be delivered" "$WORK/ctlkill-plant.log" ||
+why="aborted: its controller left during the run (its DDS participant was removed or its lease ran out)"
+grep -q "^run .*: $why" "$WORK/ctlkill-plant.log" ||
   { echo "controller: the plant's log does not say why the orphaned run ended"; cat "$WORK/ctlkill-plant.log"; exit 1; }
-echo "controller killed: the plant ended the orphaned run ($(grep -m1 -o 'aborted: the record could not be delivered' "$WORK/ctlkill-plant.log")); the next run, $(( $(date +%s) - start )) s later, identical to the reference"
+echo "controller killed: the plant ended the orphaned run ($why); the next run, $(( $(date +%s) - start )) s later, identical to the reference"
