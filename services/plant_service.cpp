@@ -76,7 +76,8 @@ public:
     bool send(cosim::PlantRecord chunk) {
         std::unique_lock<std::mutex> lock(m_);
         if (!cv_.wait_for(lock, kGiveUpAfter, [this] { return queue_.size() < kMaxQueued || !failure_.empty(); }))
-            failure_ = "no recorder took " + std::to_string(kMaxQueued) + " chunks in " + std::to_string(kGiveUpAfter.count() / 1000000000) + " s";
+            failure_ = "no recorder took " + std::to_string(kMaxQueued) + " chunks in " +
+                       std::to_string(std::chrono::duration_cast<std::chrono::seconds>(kGiveUpAfter).count()) + " s";
         if (!failure_.empty()) return false;
         queue_.push_back(std::move(chunk));
         cv_.notify_all();
@@ -114,8 +115,13 @@ private:
                     error = e.what();
                 }
                 if (Clock::now() >= giveUp) break;
-                std::lock_guard<std::mutex> stopping(m_);
-                if (stop_) break;
+                {
+                    std::lock_guard<std::mutex> stopping(m_);
+                    if (stop_) break;
+                }
+                // A write that failed at once (not by blocking) is not tried
+                // again in a hot loop.
+                std::this_thread::sleep_for(std::chrono::milliseconds(10));
             }
             lock.lock();
             writing_ = false;
