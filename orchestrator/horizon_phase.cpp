@@ -434,11 +434,12 @@ void HorizonControllerPhase::run() {
 
     // The imitation, tried again from other initial weights while its loop,
     // linearised at rest at a training point, has a mode damped below
-    // min_damping or a training run loses synchronism: the fit is teacher
-    // forced (u(k) on the CPSS's own past outputs), so nothing in it sees the
-    // network's recursion on its own outputs (seed 2 of the shipped run
-    // deployed a 25 Hz mode damped 0.03 before this check). Where no attempt
-    // passes, the best damped one is the start.
+    // min_damping, a training run loses synchronism, or (imitation_max_u_nrmse)
+    // its fit is poor: the fit is teacher forced (u(k) on the CPSS's own past
+    // outputs), so nothing in it sees the network's recursion on its own
+    // outputs (seed 2 of the shipped run deployed a 25 Hz mode damped 0.03
+    // before this check). Where no attempt passes, the nearest to passing is
+    // the start (orchestrator/imitation_choice.h).
     ann::ImitationReport imitation;
     PlantCost current;
     json imitationAttempts = json::array();
