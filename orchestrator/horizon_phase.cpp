@@ -14,6 +14,7 @@
 #include "config/sampled_modal.h"
 #include "orchestrator/metrics.h"
 #include "orchestrator/phases.h"
+#include "orchestrator/run_attempts.h"
 #include "stabilizers/ann/dataset_csv.h"
 #include "stabilizers/ann/free_run_training.h"
 #include "stabilizers/ann/horizon_training.h"
@@ -414,7 +415,19 @@ void HorizonControllerPhase::run() {
             for (const auto& f : files) {
                 const config::Scenario sc = config::composeScenario(f, point, runName(tag), &learner, cdir.string(), id);
                 std::vector<services::StepState> states;
-                const RunOutcome r = transport.run(sc, sc.name, [&](const services::StepState& s) { states.push_back(s); });
+                // Aborted (the co-simulation failed, not the loop) or lost:
+                // run again, so that no decision rests on half a run.
+                const RunOutcome r = runWithAttempts(
+                    x.runAttempts,
+                    [&](int) {
+                        states.clear();
+                        return transport.run(sc, sc.name, [&](const services::StepState& s) { states.push_back(s); });
+                    },
+                    [&](const std::string& why, int next) {
+                        ctx_.say("controller", sc.name + ": " + why + "; run again (attempt " + std::to_string(next) + " of " +
+                                                   std::to_string(x.runAttempts) + ")");
+                    },
+                    nullptr);
                 // The ITAE as validation and the CPSS tuning measure it.
                 const RunMetrics m = computeMetrics(traceOf(states), metricsSettingsFor(sc, x.upssLimitPu));
                 const bool ok = r.outcome == "stable";

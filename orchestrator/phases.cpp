@@ -92,7 +92,13 @@ ann::NeuralController trainController(Transport& transport, const ann::NarxIdent
                                                   [&](const services::StepState& s) {
                                                       if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
                                                   });
-                    break;
+                    // An aborted episode is run again while attempts are left:
+                    // its weights learnt on half a run
+                    // (orchestrator/run_attempts.h).
+                    if (e.run.outcome != "aborted" || attempt >= plan.runAttempts) break;
+                    const std::string why = "run aborted (" + e.run.reason + ")";
+                    r.requeued.push_back(why);
+                    if (plan.onRequeue) plan.onRequeue(why, attempt + 1);
                 } catch (const services::ServiceLost& lost) {
                     if (attempt >= plan.runAttempts) throw;
                     r.requeued.push_back(lost.what());

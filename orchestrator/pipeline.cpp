@@ -11,6 +11,7 @@
 #include "common/text_file.h"
 #include "config/stabilizer_file.h"
 #include "orchestrator/phases.h"
+#include "orchestrator/run_attempts.h"
 #include "plant/trace_csv.h"
 #include "services/service_lost.h"
 #include "stabilizers/ann/dataset_csv.h"
@@ -338,30 +339,30 @@ void ValidationPhase::run() {
                 RunTrace tr;
                 const std::string csvPath = (ctx_.runDir / "traces" / (job.record.name + ".csv")).string();
                 RunOutcome r;
-                // A run whose plant or stabilizer process went away is run
-                // again from the start, on whatever services are idle then
-                // (a work queue over the services found); its trace starts
-                // afresh, and the record says why.
-                for (int attempt = 1;; ++attempt) {
-                    tr = RunTrace{};
-                    try {
+                // A run whose plant or stabilizer process went away, or that
+                // aborted, is run again from the start, on whatever services
+                // are idle then (a work queue over the services found); its
+                // trace starts afresh, and the record says why
+                // (orchestrator/run_attempts.h).
+                r = runWithAttempts(
+                    ctx_.experiment.runAttempts,
+                    [&](int) {
+                        tr = RunTrace{};
                         plant::TraceCsv csv(csvPath);
-                        r = ctx_.transport.run(job.scenario, job.record.name, [&](const services::StepState& s) {
+                        return ctx_.transport.run(job.scenario, job.record.name, [&](const services::StepState& s) {
                             csv.write(s.outputs);
                             tr.tS.push_back(s.outputs.tS);
                             tr.dwPu.push_back(s.outputs.dwPu);
                             tr.deltaDeg.push_back(s.outputs.deltaRad * 180.0 / M_PI);
                             tr.upssPu.push_back(s.outputs.upssPu);
                         }, w);
-                        break;
-                    } catch (const services::ServiceLost& e) {
-                        if (attempt >= ctx_.experiment.runAttempts) throw;
-                        job.record.requeued.push_back(e.what());
+                    },
+                    [&](const std::string& why, int nextAttempt) {
                         std::lock_guard<std::mutex> lock(mu);
-                        ctx_.say("validation", job.record.name + ": " + e.what() + "; run again (attempt " +
-                                                   std::to_string(attempt + 1) + " of " + std::to_string(ctx_.experiment.runAttempts) + ")");
-                    }
-                }
+                        ctx_.say("validation", job.record.name + ": " + why + "; run again (attempt " + std::to_string(nextAttempt) +
+                                                   " of " + std::to_string(ctx_.experiment.runAttempts) + ")");
+                    },
+                    &job.record.requeued);
                 job.record.outcome = r.outcome;
                 job.record.reason = r.reason;
                 job.record.counters = r.counters;

@@ -148,21 +148,25 @@ std::string whereTheRunsRan(const std::vector<RunRecord>& runs) {
         s += (s.empty() ? "" : "; ") + std::to_string(n) + " " + meaning(mode) + " (" + mode + ")";
     if (s.empty()) return "No closed-loop run is recorded.";
     // External services: how many runs each plant service ran, and the runs
-    // started again after a service was lost.
+    // started again after a service was lost or the run aborted (the
+    // reasons' own words: orchestrator/run_attempts.h).
     std::map<std::string, int> perPlant;
-    std::size_t requeued = 0;
+    std::size_t afterLost = 0, afterAbort = 0;
     for (const auto& r : runs) {
         if (r.via.rfind("dds-external ", 0) == 0) {
             const std::string rest = r.via.substr(13);
             ++perPlant[rest.substr(0, rest.find(" + "))];
         }
-        requeued += r.requeued.empty() ? 0 : 1;
+        for (const auto& why : r.requeued) (why.rfind("run aborted (", 0) == 0 ? afterAbort : afterLost) += 1;
     }
     std::string plants;
     for (const auto& [id, n] : perPlant) plants += (plants.empty() ? "" : ", ") + id + " " + std::to_string(n);
+    std::string again;
+    if (afterLost) again += std::to_string(afterLost) + " after a service was lost";
+    if (afterAbort) again += (again.empty() ? "" : ", ") + std::to_string(afterAbort) + " after the run aborted";
     return "Where the closed-loop runs ran, from their records: " + s + "." +
            (perPlant.size() > 1 ? " Runs per plant service: " + plants + "." : "") +
-           (requeued ? " " + std::to_string(requeued) + " run(s) started again after a service was lost (metrics.json, \"requeued\")." : "");
+           (again.empty() ? "" : " Runs started again: " + again + " (metrics.json, \"requeued\", gives each reason).");
 }
 
 

@@ -16,6 +16,19 @@ namespace stabnet::services {
 
 using Clock = std::chrono::steady_clock;
 
+namespace {
+// How long a run waits without a state from a plant whose heartbeat lease ran
+// out before it ends. The lease (100 ms) says a plant may be gone, not that it
+// is: on a loaded machine a live plant's heartbeat lapsed for 0.9 s (ctest
+// scale_out_work_queue under -j2), and a stabilizer that ended its run then
+// left the plant waiting for an answer that never came (aborted after
+// cosim.timeout). A live plant repeats an unanswered state within
+// cosim.retransmit_after, so 3 s of silence (Fast DDS's participant lease in
+// services/dds/stabnet_qos.xml: the time after which DDS itself takes a
+// participant for dead) means it is gone.
+constexpr std::chrono::seconds kPlantSilentLimit{3};
+}  // namespace
+
 StabilizerService::StabilizerService(const dds::ConnectionSettings& settings, const std::string& serviceId,
                                      const std::string& kind,
                                      std::shared_ptr<const stabilizers::ann::AnnModel> annModel)
@@ -138,6 +151,17 @@ void StabilizerService::finish(const std::string& runId) {
                          "was not their step's");
     cosim::StabilizerEvents e = eventsSample(runId, id_, events);
     events_.write(e);
+    // Transient-local, so a controller that matches later still gets it,
+    // but only while this process lives: at 1 % loss between namespace
+    // hosts the controller's events reader had not matched this writer when
+    // a --once service wrote them and left, and the controller waited 15 s
+    // for events that were gone (ctest packet_loss_between_namespace_hosts,
+    // 2026-12-18). So wait (bounded) for a reader before the
+    // acknowledgements. A matched reader may be another controller's; the
+    // case seen was none at all.
+    const auto matchDeadline = Clock::now() + std::chrono::seconds(10);
+    while (events_.matchedReaders() == 0 && Clock::now() < matchDeadline && !controllerGone() && !stopRequested())
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
     events_.waitForAcknowledgments(std::chrono::seconds(5));
     if (runLog_) *runLog_ << "run " << runId << ": finished" << std::endl;
     run_.reset();
@@ -280,6 +304,7 @@ void StabilizerService::answer(ActiveRun& run) {
                     "same type name (a plant of another stabnet version?)");
             continue;
         }
+        run.lastActivity = Clock::now();  // any state of the run: its plant is there
         if (run.expected > 0 && state.step() + 1 == run.expected && !state.final_step()) {
             // The plant sent step k again: our answer was lost. The same
             // answer again; the model has already seen this step.
@@ -287,7 +312,6 @@ void StabilizerService::answer(ActiveRun& run) {
             continue;
         }
         if (state.step() < run.expected) continue;  // old
-        run.lastActivity = Clock::now();
         if (!run.busy) {
             announce(cosim::SERVICE_BUSY, run.runId);
             run.busy = true;
@@ -320,8 +344,9 @@ void StabilizerService::serveRun(const cosim::RunControl& command) {
             std::unique_lock<std::mutex> lock(run.m);
             if (run.cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return run.finished; })) break;
             // A plant that vanished must not keep this service busy forever:
-            // its heartbeat lease (100 ms), or a minute without a state from
-            // a plant without a heartbeat.
+            // its heartbeat lease ran out and no state came for
+            // kPlantSilentLimit, or a minute without a state from a plant
+            // without a heartbeat.
             if (Clock::now() - run.lastActivity > std::chrono::seconds(60)) break;
             // Prepared for a controller that left before its plant sent a
             // state (killed between PREPARE and START): nobody will.
@@ -329,7 +354,7 @@ void StabilizerService::serveRun(const cosim::RunControl& command) {
                 run.serviceEvents.push_back("the run's controller left before the first state: the run ended here");
                 break;
             }
-            if (Clock::now() - run.lastActivity > std::chrono::milliseconds(100) && liveliness_.lost(plantId)) {
+            if (Clock::now() - run.lastActivity > kPlantSilentLimit && liveliness_.lost(plantId)) {
                 run.serviceEvents.push_back("plant " + plantId + " lost (its DDS heartbeat lease ran out) after step " +
                                             std::to_string(run.expected == 0 ? 0 : run.expected - 1) + ": the run ended here");
                 break;

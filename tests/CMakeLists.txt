@@ -197,7 +197,7 @@ set_tests_properties(ann_pipeline PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 # The orchestrator: metrics on known signals, experiments, a shortened study end to end.
 # The command line's tests (tests/app/cli_test.cpp, Cli.*) run the stabnet
 # executable; they are the cli_* entries here, not discovered one by one.
-add_executable(stabnet_orchestrator_tests orchestrator/metrics_test.cpp orchestrator/imitation_choice_test.cpp orchestrator/orchestrator_test.cpp orchestrator/report_test.cpp
+add_executable(stabnet_orchestrator_tests orchestrator/metrics_test.cpp orchestrator/imitation_choice_test.cpp orchestrator/run_attempts_test.cpp orchestrator/orchestrator_test.cpp orchestrator/report_test.cpp
                orchestrator/cpss_tuning_test.cpp
                orchestrator/comparison_test.cpp app/cli_test.cpp)
 target_include_directories(stabnet_orchestrator_tests PRIVATE ${PROJECT_SOURCE_DIR})

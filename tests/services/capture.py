@@ -13,6 +13,7 @@ the wire), any other the text itself.
 import json
 import os
 import socket
+import struct
 import sys
 import time
 
@@ -21,6 +22,18 @@ names = sys.argv[5:]
 markers = [bytes.fromhex(m[4:]) if m.startswith("hex:") else m.encode() for m in names]
 sock = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(0x0003))  # every protocol
 sock.bind((iface, 0))
+# A receive buffer large enough for a whole run: with the default (about
+# 200 kB, a few hundred frames) a capture that lost the CPU for a moment on
+# a loaded machine dropped frames, and once all that held a marker (ctest
+# -j2, 2026-12-18). SO_RCVBUFFORCE (33) passes rmem_max as root; the kernel's
+# own count of dropped frames is reported (PACKET_STATISTICS).
+SO_RCVBUFFORCE, SOL_PACKET, PACKET_STATISTICS = 33, 263, 6
+try:
+    sock.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, 256 << 20)
+except OSError:
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 256 << 20)
+rcvbuf = sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+sock.getsockopt(SOL_PACKET, PACKET_STATISTICS, 8)  # read (and so reset) the counters before the run
 sock.settimeout(0.2)
 frames = 0
 total = 0
@@ -46,6 +59,8 @@ while time.monotonic() < deadline and not os.path.exists(stop_file):
             hits[n] += 1
             if len(examples[n]) < 2:
                 examples[n].append(frame[:600].decode("latin-1"))
+# struct tpacket_stats: packets delivered, packets dropped (buffer full).
+_, dropped = struct.unpack("II", sock.getsockopt(SOL_PACKET, PACKET_STATISTICS, 8))
 json.dump({"interface": iface, "frames": frames, "bytes": total, "udp_frames": udp_frames, "hits": hits,
-           "examples": examples},
+           "kernel_drops": dropped, "receive_buffer_bytes": rcvbuf, "examples": examples},
           open(out_json, "w"), indent=1)

@@ -156,5 +156,5 @@ runs = json.load(open(sys.argv[1] + "/metrics.json"))["runs"]
 sys.exit(0 if any(r["requeued"] and r["via"].split(" ")[1] == "w2-plant" for r in runs) else 1)' "$WORK/kill"; then
   echo "a re-queued run is recorded on the killed plant"; exit 1
 fi
-grep -q "started again after a service was lost" "$WORK/kill/report.md"
+grep -Eq "Runs started again: [0-9]+ after a service was lost" "$WORK/kill/report.md"
 echo "w2's plant killed mid-validation: $requeued run(s) started again elsewhere ($(grep -m1 -o 'plant w2-plant lost[^;]*' "$WORK/kill.log" || true)); traces byte-identical to the embedded run"

@@ -128,6 +128,10 @@ plain, secure, summary = (json.load(open(p)) for p in sys.argv[1:4])
 for c in (plain, secure):
     if c["udp_frames"] < 1000:
         sys.exit(f"the capture saw only {c['udp_frames']} UDP frames on lo")
+for tag, c in (("without", plain), ("with", secure)):
+    if c["kernel_drops"]:
+        sys.exit(f"the capture of the run {tag} security dropped {c['kernel_drops']} frames "
+                 f"(receive buffer {c['receive_buffer_bytes']} bytes): it cannot show what crossed lo")
 missing = [m for m, n in plain["hits"].items() if not n]
 if missing:
     sys.exit("without security the capture should find every marker in plain text; not found: " + ", ".join(missing))
@@ -140,7 +144,8 @@ bad = {k: v for k, v in summary["samples"].items() if k.startswith("dropped") an
 if bad:
     sys.exit(f"the plant rejected samples in the secure run (someone else was heard): {bad}")
 print("without security: " + ", ".join(f"'{m}' in {n} of {plain['udp_frames']} UDP frames" for m, n in plain["hits"].items()))
-print(f"with security: none of them in {secure['udp_frames']} UDP frames; trace byte-identical; no sample rejected")
+print(f"with security: none of them in {secure['udp_frames']} UDP frames; trace byte-identical; no sample rejected; "
+      f"no frame dropped by either capture")
 PY
 if grep -q "run secretrun" "$WORK/intruder.log"; then echo "the intruder stabilizer took part in the run"; exit 1; fi
 kill $intruder_pid 2>/dev/null || true

@@ -19,6 +19,8 @@
 #   the controller  the plant ends the run once the controller's
 #                 participant is dropped (its 3 s lease), and both services
 #                 serve the next run
+# And the plant paused (SIGSTOP 0.5 s, its heartbeat lapses while it lives):
+# the stabilizer keeps the run, which ends stable with the reference trace.
 # Every process is bounded by `timeout`, every wait by a count.
 set -euo pipefail
 STABNET=$1
@@ -186,3 +188,38 @@ why="aborted: its controller left during the run (its DDS participant was remove
 grep -q "^run .*: $why" "$WORK/ctlkill-plant.log" ||
   { echo "controller: the plant's log does not say why the orphaned run ended"; cat "$WORK/ctlkill-plant.log"; exit 1; }
 echo "controller killed: the plant ended the orphaned run ($why); the next run, $(( $(date +%s) - start )) s later, identical to the reference"
+
+# --- the plant paused, not dead ------------------------------------------------
+# SIGSTOP for 0.5 s: its heartbeat lease (100 ms) runs out while it is alive,
+# as on a starved machine. The stabilizer must keep the run (it used to end
+# it at once, and the plant, resumed, aborted it 10 s later: "stabilizer
+# silent for 10 s"); the run ends stable with the reference's trace.
+partition="paused-plant-$$"
+timeout 120 "$STABNET" plant --once --local --domain $DOMAIN --partition "$partition" --id paused-plant > "$WORK/pause-plant.log" 2>&1 &
+paused=$!
+pids+=($paused)
+timeout 120 "$STABNET" stabilizer --kind cpss --once --local --domain $DOMAIN --partition "$partition" --id paused-cpss \
+  > "$WORK/pause-stabilizer.log" 2>&1 &
+pids+=($!)
+set +e
+timeout 120 "$STABNET" run "$WORK/lost_wait.yaml" --mode external --local --domain $DOMAIN --partition "$partition" \
+  --out "$WORK/pause" > "$WORK/pause-run.log" 2>&1 &
+run=$!
+set -e
+sleep 3
+kill -0 $run 2>/dev/null || { echo "pause: the run ended before the pause"; exit 1; }
+# The plant itself, not the timeout around it.
+plant_pid=$(pgrep -P $paused)
+kill -STOP "$plant_pid"
+sleep 0.5
+kill -CONT "$plant_pid"
+set +e
+wait $run
+rc=$?
+set -e
+[ "$rc" -eq 0 ] || { echo "pause: the run should end stable after the pause, got exit code $rc"; cat "$WORK/pause-run.log"; exit 1; }
+if grep -q "the run ended here" "$WORK/pause-stabilizer.log" "$WORK/pause-run.log"; then
+  echo "pause: the stabilizer ended the run of a plant that was only paused"; cat "$WORK/pause-stabilizer.log"; exit 1
+fi
+cmp "$WORK/pause/cosim_cpss_a.csv" "$reference"
+echo "plant paused 0.5 s: the run went on, trace byte-identical to the in-process reference ($(reason_of pause))"
