@@ -5,10 +5,12 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -169,12 +171,38 @@ int runCommand(const RunOptions& o) {
     return outcome == "aborted" ? 2 : 0;
 }
 
+namespace {
+
+// Serves with the service make() gives until it ends. One that returned to
+// join the domain again (a DDS Security handshake stalled for good:
+// services::ServiceBase) is made anew, with a new participant, up to
+// kRejoins times; then the last one serves without that check.
+template <class Make>
+void serveRejoining(const Make& make, const std::string& what, bool once) {
+    constexpr int kRejoins = 4;
+    for (int rejoin = 1;; ++rejoin) {
+        auto service = make();
+        service->rejoinWhenStalled(rejoin <= kRejoins);
+        service->serve(once);
+        const std::string why = service->rejoinReason();
+        if (why.empty()) return;
+        std::fprintf(stderr, "warning: %s: %s; joining the domain again with a new participant (%d of %d)\n",
+                     what.c_str(), why.c_str(), rejoin, kRejoins);
+    }
+}
+
+}  // namespace
+
 int plantCommand(const services::dds::ConnectionSettings& dds, const std::string& id, bool once) {
-    services::PlantService service(dds, id);
-    service.logRunsTo(&std::cout);
     std::cout << "plant service " << id << " on domain " << dds.domainId << ", partition " << dds.partition
               << " (QoS " << services::dds::qosFileInUse(dds) << ")" << std::endl;
-    service.serve(once);
+    serveRejoining(
+        [&] {
+            auto service = std::make_unique<services::PlantService>(dds, id);
+            service->logRunsTo(&std::cout);
+            return service;
+        },
+        "plant service " + id, once);
     return 0;
 }
 
@@ -183,15 +211,19 @@ int stabilizerCommand(const services::dds::ConnectionSettings& dds, const std::s
     std::shared_ptr<const stabilizers::ann::AnnModel> annModel;
     if (!modelDir.empty())
         annModel = std::make_shared<const stabilizers::ann::AnnModel>(stabilizers::ann::loadModelDirectory(modelDir));
-    services::StabilizerService service(dds, id, kind, annModel);
-    service.logRunsTo(&std::cout);
     std::cout << "stabilizer service " << id << " (" << kind << ") on domain " << dds.domainId << ", partition "
               << dds.partition << std::endl;
-    if (answerDelayMs > 0.0) {
-        service.slowAnswers(std::chrono::microseconds(std::llround(answerDelayMs * 1e3)), slowEvery);
+    if (answerDelayMs > 0.0)
         std::cout << "fault injection: every " << slowEvery << ". step answered " << answerDelayMs << " ms late" << std::endl;
-    }
-    service.serve(once);
+    serveRejoining(
+        [&] {
+            auto service = std::make_unique<services::StabilizerService>(dds, id, kind, annModel);
+            service->logRunsTo(&std::cout);
+            if (answerDelayMs > 0.0)
+                service->slowAnswers(std::chrono::microseconds(std::llround(answerDelayMs * 1e3)), slowEvery);
+            return service;
+        },
+        "stabilizer service " + id, once);
     return 0;
 }
 

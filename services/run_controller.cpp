@@ -150,13 +150,16 @@ std::vector<std::string> RunController::stabilizerEvents(const std::string& runI
     }
 }
 
-std::string RunController::describeServices() const {
+std::string RunController::describeServices() {
     if (known_.empty()) return "no stabnet service answered on this domain and partition" + participant_.unfinishedHandshakes();
     static const char* states[] = {"idle", "ready", "busy", "offline"};
     std::string text;
+    // Also why an idle one was not taken (findIdle): held by another worker
+    // of this process, or its heartbeat lease has run out.
     for (const auto& [id, s] : known_)
         text += (text.empty() ? "" : ", ") + id + " (" + s.role().to_string() + ", kind " + s.kind().to_string() + ", " +
-                states[std::min<unsigned>(s.state(), 3)] + ")";
+                states[std::min<unsigned>(s.state(), 3)] + (claims_ && claims_->held(id) ? ", held by another worker" : "") +
+                (liveliness_.lost(id) ? ", heartbeat lost" : "") + ")";
     return text + participant_.unfinishedHandshakes();
 }
 
@@ -235,6 +238,9 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
         throw std::runtime_error("no idle " + std::string(!plantId ? "plant" : "stabilizer of kind '" + kind + "'") +
                                  " found within " + std::to_string(discoveryTimeout.count()) +
                                  " s; services seen: " + describeServices() +
+                                 (record_.matchedWriters() < 1 ? "; this controller's reader of " + topic::kPlantRecord +
+                                                                     " matched no writer (a plant is taken only then)"
+                                                               : "") +
                                  (!plantId ? otherVersions("plant", "") : otherVersions("stabilizer", kind)));
     report.plantId = *plantId;
     report.stabilizerId = *stabilizerId;

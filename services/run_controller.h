@@ -120,7 +120,7 @@ private:
     std::optional<std::string> findIdle(const std::string& role, const std::string& kind);
     // "; service X runs stabnet A, this controller B: ..." for each such service of the role and kind, or "".
     std::string otherVersions(const std::string& role, const std::string& kind) const;
-    std::string describeServices() const;
+    std::string describeServices();
     void send(const config::Scenario& scenario, const std::string& runId, cosim::RunCommand command,
               const std::string& plantId, const std::string& stabilizerId);
 

@@ -14,6 +14,10 @@ public:
     // Serves runs until stopRequested() or, with once, after the first run
     // addressed to it (run or refused).
     virtual void serve(bool once) = 0;
+    // Why serve() returned early, idle, so that its process makes the
+    // service anew with a new DDS participant (a DDS Security handshake that
+    // stalled for good: ServiceBase); "" when it did not.
+    virtual std::string rejoinReason() const { return ""; }
 };
 
 }  // namespace stabnet::services

@@ -73,8 +73,26 @@ void ServiceBase::announce(cosim::ServiceState state, const std::string& runId, 
 void ServiceBase::serve(bool once) {
     announce(cosim::SERVICE_IDLE);
     cosim::RunControl command;
+    auto handshakesCheckedAt = std::chrono::steady_clock::now();
     while (!stopRequested()) {
         idle();
+        // Fast DDS 2.9.1 leaves a DDS Security handshake unfinished for good
+        // now and then when secure participants start at once: measured
+        // across namespace hosts, a plant and a neural PSS service that never
+        // authenticated each other, and the experiment's first training run
+        // failed ("no plant matched on the step topics within 25 s";
+        // docs/DEPLOY.md). A participant of a new GUID handshakes anew with
+        // everyone, as the orchestrator's controllers already do. Only idle,
+        // and checked once a second.
+        if (rejoinWhenStalled_ && std::chrono::steady_clock::now() - handshakesCheckedAt >= std::chrono::seconds(1)) {
+            handshakesCheckedAt = std::chrono::steady_clock::now();
+            const std::string stalled = participant_.stalledHandshakes();
+            if (!stalled.empty()) {
+                rejoinReason_ = "with DDS Security, discovered but never authenticated (the handshake did not complete): " +
+                                stalled;
+                return;
+            }
+        }
         if (!nextCommand(command, std::chrono::milliseconds(100))) continue;
         if (!addressedToMe(command)) continue;
         const std::string runId = command.run_id().to_string();

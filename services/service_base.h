@@ -49,6 +49,11 @@ public:
     const std::string& id() const final { return id_; }
     // The lifecycle above, run after run.
     void serve(bool once) final;
+    std::string rejoinReason() const final { return rejoinReason_; }
+    // Whether serve() returns, idle, when a DDS Security handshake stalled
+    // (rejoinReason): for a process that then makes the service anew. Off
+    // by default (services in the orchestrator's threads).
+    void rejoinWhenStalled(bool on) { rejoinWhenStalled_ = on; }
 
 protected:
     // Between runs, every 100 ms at most.
@@ -92,6 +97,8 @@ protected:
     // Announced in the status: what a controller may expect of this service.
     std::vector<std::string> capabilities_{"lockstep", "computation_delay"};
     std::set<std::string> finishedRuns_;  // transient-local commands of finished runs stay visible: ignore them
+    std::string rejoinReason_;
+    bool rejoinWhenStalled_ = false;
 
 private:
     dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> status_;

@@ -155,6 +155,13 @@ set_tests_properties(stabilizer_killed_across_namespace_hosts PROPERTIES TIMEOUT
 add_test(NAME packet_loss_between_namespace_hosts
          COMMAND ${PROJECT_SOURCE_DIR}/bench/namespace_loss.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR} 0 1 10 30)
 set_tests_properties(packet_loss_between_namespace_hosts PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# A secure service whose handshake cannot complete (nftables drops unicast
+# into its namespace host; the announcements, multicast, pass) joins the
+# domain again with a new participant, and then serves a run whose trace is
+# --mode direct's.
+add_test(NAME handshake_rejoin_across_namespace_hosts
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/handshake_rejoin_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(handshake_rejoin_across_namespace_hosts PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # The same in the secure mode (tests/services/multi_host_test.sh STABNET SRC
 # --security) is not a ctest: Fast DDS 2.9.1 leaves a DDS Security handshake
 # between two services unfinished in some starts, and the run that needs the

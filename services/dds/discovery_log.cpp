@@ -39,12 +39,18 @@ DiscoveryLog::~DiscoveryLog() {
 }
 
 std::vector<std::string> DiscoveryLog::unauthenticated(std::chrono::steady_clock::duration olderThan) const {
-    const auto now = std::chrono::steady_clock::now();
     std::vector<std::string> names;
+    for (const auto& p : unauthenticatedPeers(olderThan)) names.push_back(p.name);
+    return names;
+}
+
+std::vector<DiscoveryLog::PendingPeer> DiscoveryLog::unauthenticatedPeers(std::chrono::steady_clock::duration olderThan) const {
+    const auto now = std::chrono::steady_clock::now();
+    std::vector<PendingPeer> peers;
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [guid, peer] : peers_)
-        if (!peer.answered && now - peer.discovered >= olderThan) names.push_back(peer.name);
-    return names;
+        if (!peer.answered && now - peer.discovered >= olderThan) peers.push_back({guid, peer.name, now - peer.discovered});
+    return peers;
 }
 
 bool DiscoveryLog::gone(const std::string& guidPrefix) const {

@@ -22,8 +22,22 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <utility>
 
 namespace stabnet::services::dds {
+
+// Whether a participant gives up on a handshake with `peerPrefix` that has
+// been pending for `pendingFor`, to join the domain again with a new GUID.
+// Of a stalled pair only one side should start again, or both would come
+// back at once as they started: the side of the smaller GUID prefix gives
+// up after kHandshakeGiveUpSmaller, the other after kHandshakeGiveUpAny
+// (should the first not: a participant that is no stabnet service).
+// Prefixes are compared as Fast DDS prints them (fixed-width hex octets).
+inline constexpr std::chrono::seconds kHandshakeGiveUpSmaller{5}, kHandshakeGiveUpAny{12};
+inline bool givesUpOnHandshake(const std::string& ownPrefix, const std::string& peerPrefix,
+                               std::chrono::steady_clock::duration pendingFor) {
+    return pendingFor >= kHandshakeGiveUpAny || (ownPrefix < peerPrefix && pendingFor >= kHandshakeGiveUpSmaller);
+}
 
 class DiscoveryLog : public eprosima::fastdds::dds::DomainParticipantListener {
 public:
@@ -38,6 +52,12 @@ public:
     // gone since, and neither authenticated nor refused: their handshake is
     // unfinished (meaningful with DDS Security only).
     std::vector<std::string> unauthenticated(std::chrono::steady_clock::duration olderThan) const;
+    // The same, with their GUID prefixes and how long ago they were discovered.
+    struct PendingPeer {
+        std::string guidPrefix, name;
+        std::chrono::steady_clock::duration pendingFor;
+    };
+    std::vector<PendingPeer> unauthenticatedPeers(std::chrono::steady_clock::duration olderThan) const;
     // Whether the remote participant with this GUID prefix was discovered
     // and has since left or been dropped (its lease ran out). A GUID is
     // never reused, so once gone it stays gone; an unknown one is not gone.

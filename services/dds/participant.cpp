@@ -157,6 +157,16 @@ std::string Participant::unfinishedHandshakes() const {
     return "; with DDS Security, discovered but never authenticated (the handshake did not complete): " + text;
 }
 
+std::string Participant::stalledHandshakes() const {
+    if (settings_.securityDir.empty()) return "";
+    std::ostringstream own;
+    own << participant_->guid().guidPrefix;
+    std::string text;
+    for (const auto& p : discoveryLog_->unauthenticatedPeers(kHandshakeGiveUpSmaller))
+        if (givesUpOnHandshake(own.str(), p.guidPrefix, p.pendingFor)) text += (text.empty() ? "'" : ", '") + p.name + "'";
+    return text;
+}
+
 bool Participant::writerParticipantGone(const eprosima::fastdds::dds::InstanceHandle_t& writer) const {
     if (!writer.isDefined()) return false;
     std::ostringstream prefix;

@@ -82,3 +82,20 @@ TEST(SecurityFiles, TheEmbeddedModeRefusesASecurityDirectoryNamingTheOption) {
             << e.what();
     }
 }
+
+// A stalled DDS Security handshake (services/dds/discovery_log.h): of the two
+// participants, the one of the smaller GUID prefix gives up first and joins
+// again; the other only much later, so that both do not come back at once.
+TEST(HandshakeGiveUp, TheSmallerSideGivesUpFirstTheOtherOnlyMuchLater) {
+    using stabnet::services::dds::givesUpOnHandshake;
+    using std::chrono::milliseconds;
+    const std::string small = "01.0f.25.3c.00.00.00.00.01.00.00.00", large = "01.0f.25.3c.00.00.00.00.02.00.00.00";
+    EXPECT_FALSE(givesUpOnHandshake(small, large, milliseconds(4900)));  // a slow handshake is not a stall
+    EXPECT_TRUE(givesUpOnHandshake(small, large, milliseconds(5000)));
+    EXPECT_FALSE(givesUpOnHandshake(large, small, milliseconds(5000)));
+    EXPECT_FALSE(givesUpOnHandshake(large, small, milliseconds(11900)));
+    EXPECT_TRUE(givesUpOnHandshake(large, small, milliseconds(12000)));  // its peer did not start again
+    // The octets are fixed-width hex, so the text order is the numbers' order.
+    EXPECT_TRUE(givesUpOnHandshake("01.0f.25.3c.00.00.00.00.0a.00.00.00", "01.0f.25.3c.00.00.00.00.10.00.00.00",
+                                   milliseconds(5000)));
+}
