@@ -233,15 +233,23 @@ RunReport RunController::execute(const config::Scenario& scenario, const std::st
             discoveryDeadline = std::max(discoveryDeadline, Clock::now() + discoveryTimeout);
         statuses_.wait(std::chrono::milliseconds(50));
     }
+    // Which one was missing at the end: the error used to say "no idle
+    // plant" whenever a pair could not be claimed, also when the plant was
+    // idle and the stabilizer was not.
+    const bool plantSeen = plantId.has_value(), stabilizerSeen = stabilizerId.has_value();
     if (claims_ && !claimed) plantId.reset();  // the time ran out before a pair could be claimed: not found
     if (!plantId || !stabilizerId)
-        throw std::runtime_error("no idle " + std::string(!plantId ? "plant" : "stabilizer of kind '" + kind + "'") +
+        throw std::runtime_error("no idle " +
+                                 std::string(!plantSeen        ? "plant"
+                                             : !stabilizerSeen ? "stabilizer of kind '" + kind + "'"
+                                                               : "plant and stabilizer of kind '" + kind +
+                                                                     "' that no other worker holds") +
                                  " found within " + std::to_string(discoveryTimeout.count()) +
                                  " s; services seen: " + describeServices() +
                                  (record_.matchedWriters() < 1 ? "; this controller's reader of " + topic::kPlantRecord +
                                                                      " matched no writer (a plant is taken only then)"
                                                                : "") +
-                                 (!plantId ? otherVersions("plant", "") : otherVersions("stabilizer", kind)));
+                                 (!plantSeen ? otherVersions("plant", "") : otherVersions("stabilizer", kind)));
     report.plantId = *plantId;
     report.stabilizerId = *stabilizerId;
     // Given back on every way out of the run.

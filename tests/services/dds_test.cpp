@@ -19,6 +19,7 @@
 #include <mutex>
 #include <thread>
 
+#include "services/liveliness.h"
 #include "services/plant_service.h"
 #include "services/run_controller.h"
 #include "services/stabilizer_service.h"
@@ -233,6 +234,45 @@ TEST(ServiceClaims, ClaimAllOrNoneAndReleaseFreesThem) {
     EXPECT_FALSE(claims.held("w1-cpss"));
     EXPECT_TRUE(claims.held("w2-cpss"));
     EXPECT_TRUE(claims.claim({"w1-plant", "w1-cpss"}));
+}
+
+// A heartbeat that lapses (a starved or paused process) and then comes
+// again: the watch must say "lost" while it is out, and "alive" once it is
+// back. A watch that kept it lost would make the orchestrator find no idle
+// service beside one that its statuses call idle, as a secure run across
+// namespace hosts once did (2026-12-18: "no idle plant found within 15 s",
+// which, as that error was worded then, may have meant the stabilizer).
+TEST(ServiceLiveliness, AHeartbeatThatLapsesIsLostAndWhenItComesAgainItIsAliveAgain) {
+    const auto settings = local("liveliness-regain");
+    services::dds::Participant watcherParticipant(settings, "watcher");
+    ServiceLiveliness watch(watcherParticipant);
+    services::dds::Participant serviceParticipant(settings, "paused-service");
+    services::dds::Writer<cosim::ServiceStatus, cosim::ServiceStatusPubSubType> heartbeat(
+        serviceParticipant, topic::kServiceHeartbeat, "heartbeat_writer");
+    cosim::ServiceStatus status;
+    status.service_id("paused-1");
+    heartbeat.write(status);
+    const auto lease = heartbeat.livelinessLease();
+    ASSERT_LT(lease, std::chrono::seconds(1));
+    // The service's heartbeat thread, as ServiceBase runs it: an assertion
+    // every tenth of the lease, for `d`.
+    auto assertFor = [&](std::chrono::milliseconds d) {
+        const auto end = std::chrono::steady_clock::now() + d;
+        while (std::chrono::steady_clock::now() < end) {
+            heartbeat.assertLiveliness();
+            std::this_thread::sleep_for(lease / 10);
+        }
+    };
+    assertFor(std::chrono::milliseconds(1500));  // discovered, matched, its sample taken
+    EXPECT_FALSE(watch.lost("paused-1"));
+    std::this_thread::sleep_for(4 * lease);  // paused: no assertion
+    EXPECT_TRUE(watch.lost("paused-1")) << "a lease run out for " << 4 * lease.count() / 1000000 << " ms is not seen";
+    bool back = false;
+    for (int i = 0; i < 30 && !back; ++i) {  // at most 3 s
+        assertFor(std::chrono::milliseconds(100));
+        back = !watch.lost("paused-1");
+    }
+    EXPECT_TRUE(back) << "a heartbeat asserted again for 3 s is still lost";
 }
 
 TEST(Lockstep, OverDdsIsBitIdenticalToTheInProcessReference) {
@@ -468,6 +508,18 @@ TEST(Lockstep, AKindThatNoServiceOffersFailsFastListingWhatIsThere) {
         const std::string what = e.what();
         EXPECT_NE(what.find("stabilizer of kind 'cpss'"), std::string::npos) << what;
         EXPECT_NE(what.find("plant-lonely (plant"), std::string::npos) << what;
+    }
+    // With claims shared between workers (the orchestrator's), a missing
+    // stabilizer was reported as "no idle plant" (the plant found, the pair
+    // not claimed): it must still name the stabilizer.
+    RunController withClaims(s, "controller-missing-claims");
+    withClaims.shareClaims(std::make_shared<ServiceClaims>());
+    try {
+        withClaims.execute(shortScenario(), "run-missing-claims", nullptr, std::chrono::seconds(2));
+        ADD_FAILURE() << "no error";
+    } catch (const std::runtime_error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("no idle stabilizer of kind 'cpss' found"), std::string::npos) << what;
     }
     services.stop();
 }
