@@ -162,11 +162,16 @@ set_tests_properties(packet_loss_between_namespace_hosts PROPERTIES TIMEOUT 300 
 add_test(NAME handshake_rejoin_across_namespace_hosts
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/handshake_rejoin_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR})
 set_tests_properties(handshake_rejoin_across_namespace_hosts PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
-# The same in the secure mode (tests/services/multi_host_test.sh STABNET SRC
-# --security) is not a ctest: Fast DDS 2.9.1 leaves a DDS Security handshake
-# between two services unfinished in some starts, and the run that needs the
-# pair then fails (1 of 5 attempts on 2026-12-18; docs/DEPLOY.md). A test
-# that fails by chance is not kept in make test.
+# The same in the secure mode: every process with an identity of its own
+# (scripts/make-security.sh), the shortened shipped experiment across the four
+# hosts for the legitimate services, its records, models and traces those of
+# the embedded run. Fast DDS 2.9.1 leaves a DDS Security handshake unfinished
+# now and then; the orchestrator's controllers and (since 2026-12-18) the
+# services join the domain again then (docs/DEPLOY.md, which has the measured
+# pass rates).
+add_test(NAME secure_experiment_across_namespace_hosts
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/multi_host_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR} --security)
+set_tests_properties(secure_experiment_across_namespace_hosts PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # Scale-out: three namespace hosts each with a plant and the none, cpss and
 # ann stabilizers, the orchestrator (--mode external --jobs 3) on a fourth:
 # runs spread over all three plants, traces identical to the embedded run;

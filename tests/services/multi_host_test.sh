@@ -130,5 +130,10 @@ for f in "$WORK"/embedded/traces/*.csv; do
   t=$((t + 1))
 done
 [ $t -eq 12 ] || { echo "expected 12 traces (3 scenarios x none, cpss, n1, nh), got $t"; exit 1; }
-[ "$SECURE" = --security ] && echo -n "DDS Security, an identity per process: "
+if [ "$SECURE" = --security ]; then
+  # Which participants joined the domain again after a stalled handshake
+  # (services: their logs; the orchestrator: its own): counted, not failed.
+  rejoins=$(cat "$WORK"/*.log | grep -c "joining the domain again with a new participant" || true)
+  echo -n "DDS Security, an identity per process ($rejoins re-join(s) after a stalled handshake): "
+fi
 echo "four namespace hosts (plant, cpss, ann, orchestrator; own /dev/shm, multicast discovery): $n records and models and $t traces byte-identical to the embedded run; orchestrate took ${wall_ms} ms; the plant host received $((plant_rx / 1000000)) MB on its interface"
