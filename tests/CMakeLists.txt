@@ -64,7 +64,8 @@ set_tests_properties(two_test_suites_at_once PROPERTIES TIMEOUT 330 RUN_SERIAL T
 # A stabilizer killed (SIGKILL) mid-run, under each cosim.on_stabilizer_lost
 # policy: abort within the heartbeat lease, the plant's fallback (trace
 # identical to the reference), wait for a restarted stabilizer; then the
-# plant killed, then the controller: the survivors serve the next run.
+# plant killed, then the controller: the survivors serve the next run; last,
+# the plant paused 0.5 s (SIGSTOP): its run goes on, the trace unchanged.
 add_test(NAME services_killed_mid_run
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/services/services_killed_test.sh $<TARGET_FILE:stabnet> ${PROJECT_SOURCE_DIR}/scenarios/cosim_cpss_a.yaml)
 set_tests_properties(services_killed_mid_run PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
