@@ -134,6 +134,7 @@ if [ "$SECURE" = --security ]; then
   # Which participants joined the domain again after a stalled handshake
   # (services: their logs; the orchestrator: its own): counted, not failed.
   rejoins=$(cat "$WORK"/*.log | grep -c "joining the domain again with a new participant" || true)
+  grep -h "joining the domain again with a new participant" "$WORK"/*.log || true
   echo -n "DDS Security, an identity per process ($rejoins re-join(s) after a stalled handshake): "
 fi
 echo "four namespace hosts (plant, cpss, ann, orchestrator; own /dev/shm, multicast discovery): $n records and models and $t traces byte-identical to the embedded run; orchestrate took ${wall_ms} ms; the plant host received $((plant_rx / 1000000)) MB on its interface"
