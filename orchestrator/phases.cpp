@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "common/ids.h"
+#include "orchestrator/run_attempts.h"
 #include "services/service_lost.h"
 
 namespace stabnet::orchestrator {
@@ -80,31 +81,22 @@ ann::NeuralController trainController(Transport& transport, const ann::NarxIdent
             r.scenario = sc.name;
             const double h = sc.cosim.exchangeStepS;
             const std::string name = "train-" + std::to_string(plan.seed) + "-" + plan.name + "-" + std::to_string(++n);
-            EpisodeOutcome e;
-            for (int attempt = 1;; ++attempt) {
-                // Each attempt from the same weights (nc) and a fresh ITAE;
-                // a name of its own, so no late sample of the lost attempt's
-                // run or learnt model is taken for this one's.
-                r.itae = 0.0;
-                const std::string runName = attempt == 1 ? name : name + "-a" + std::to_string(attempt);
-                try {
-                    e = transport.trainingEpisode({identifier, nc}, sc, plan.training, boundedId(runName, 64),
-                                                  [&](const services::StepState& s) {
-                                                      if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
-                                                  });
-                    // An aborted episode is run again while attempts are left:
-                    // its weights learnt on half a run
-                    // (orchestrator/run_attempts.h).
-                    if (e.run.outcome != "aborted" || attempt >= plan.runAttempts) break;
-                    const std::string why = "run aborted (" + e.run.reason + ")";
-                    r.requeued.push_back(why);
-                    if (plan.onRequeue) plan.onRequeue(why, attempt + 1);
-                } catch (const services::ServiceLost& lost) {
-                    if (attempt >= plan.runAttempts) throw;
-                    r.requeued.push_back(lost.what());
-                    if (plan.onRequeue) plan.onRequeue(lost.what(), attempt + 1);
-                }
-            }
+            // Each attempt from the same weights (nc) and a fresh ITAE; a name
+            // of its own, so no late sample of a lost attempt's run or learnt
+            // model is taken for this one's. A lost or aborted episode (its
+            // weights learnt on half a run) is run again
+            // (orchestrator/run_attempts.h).
+            const EpisodeOutcome e = runWithAttempts(
+                plan.runAttempts,
+                [&](int attempt) {
+                    r.itae = 0.0;
+                    const std::string runName = attempt == 1 ? name : name + "-a" + std::to_string(attempt);
+                    return transport.trainingEpisode({identifier, nc}, sc, plan.training, boundedId(runName, 64),
+                                                     [&](const services::StepState& s) {
+                                                         if (!s.finalStep) r.itae += s.outputs.tS * std::abs(s.outputs.dwPu) * h;
+                                                     });
+                },
+                plan.onRequeue, &r.requeued);
             for (const auto& s : e.log) r.meanCost += s.cost;
             r.steps = e.log.size();
             if (r.steps) r.meanCost /= static_cast<double>(r.steps);

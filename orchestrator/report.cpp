@@ -2,6 +2,7 @@
 
 #include "orchestrator/comparison.h"
 #include "orchestrator/damping.h"
+#include "orchestrator/run_attempts.h"
 
 #include "formats/csv_table.h"
 #include "formats/simulator_record.h"
@@ -157,7 +158,7 @@ std::string whereTheRunsRan(const std::vector<RunRecord>& runs) {
             const std::string rest = r.via.substr(13);
             ++perPlant[rest.substr(0, rest.find(" + "))];
         }
-        for (const auto& why : r.requeued) (why.rfind("run aborted (", 0) == 0 ? afterAbort : afterLost) += 1;
+        for (const auto& why : r.requeued) (isAbortedAttemptReason(why) ? afterAbort : afterLost) += 1;
     }
     std::string plants;
     for (const auto& [id, n] : perPlant) plants += (plants.empty() ? "" : ", ") + id + " " + std::to_string(n);

@@ -24,19 +24,31 @@
 
 namespace stabnet::orchestrator {
 
-// attempt(n): one start of the run (n = 1, 2, ...), from a fresh trace.
-// onRetry(why, next): before start `next`, why the one before did not count.
-// Each reason is also appended to `requeued`. A ServiceLost at the last
-// attempt is thrown on; an aborted outcome at the last attempt is returned.
-inline RunOutcome runWithAttempts(int attempts, const std::function<RunOutcome(int attempt)>& attempt,
-                                  const std::function<void(const std::string& why, int next)>& onRetry,
-                                  std::vector<std::string>* requeued) {
+// The reason recorded for a start that aborted (metrics.json "requeued"; the
+// report tells these from lost services by it).
+inline std::string abortedAttemptReason(const RunOutcome& r) { return "run aborted (" + r.reason + ")"; }
+inline bool isAbortedAttemptReason(const std::string& why) { return why.rfind("run aborted (", 0) == 0; }
+
+// The run inside what an attempt gives: a closed-loop run, or a training
+// episode (its run and the controller it learnt).
+inline const RunOutcome& runOf(const RunOutcome& r) { return r; }
+inline const RunOutcome& runOf(const EpisodeOutcome& e) { return e.run; }
+
+// attempt(n): one start of the run (n = 1, 2, ...), from a fresh trace; it
+// returns a RunOutcome or an EpisodeOutcome. onRetry(why, next): before
+// start `next`, why the one before did not count. Each reason is also
+// appended to `requeued`. A ServiceLost at the last attempt is thrown on; an
+// aborted outcome at the last attempt is returned.
+template <class Attempt>
+auto runWithAttempts(int attempts, const Attempt& attempt,
+                     const std::function<void(const std::string& why, int next)>& onRetry,
+                     std::vector<std::string>* requeued) -> decltype(attempt(1)) {
     for (int n = 1;; ++n) {
         std::string why;
         try {
-            RunOutcome r = attempt(n);
-            if (r.outcome != "aborted" || n >= attempts) return r;
-            why = "run aborted (" + r.reason + ")";
+            auto r = attempt(n);
+            if (runOf(r).outcome != "aborted" || n >= attempts) return r;
+            why = abortedAttemptReason(runOf(r));
         } catch (const services::ServiceLost& e) {
             if (n >= attempts) throw;
             why = e.what();

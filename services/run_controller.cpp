@@ -154,11 +154,12 @@ std::string RunController::describeServices() {
     if (known_.empty()) return "no stabnet service answered on this domain and partition" + participant_.unfinishedHandshakes();
     static const char* states[] = {"idle", "ready", "busy", "offline"};
     std::string text;
-    // Also why an idle one was not taken (findIdle): held by another worker
-    // of this process, or its heartbeat lease has run out.
+    // Also why an idle one was not taken (findIdle): claimed by a worker of
+    // this process (this one, in a run under way), or its heartbeat lease has
+    // run out.
     for (const auto& [id, s] : known_)
         text += (text.empty() ? "" : ", ") + id + " (" + s.role().to_string() + ", kind " + s.kind().to_string() + ", " +
-                states[std::min<unsigned>(s.state(), 3)] + (claims_ && claims_->held(id) ? ", held by another worker" : "") +
+                states[std::min<unsigned>(s.state(), 3)] + (claims_ && claims_->held(id) ? ", claimed by a worker" : "") +
                 (liveliness_.lost(id) ? ", heartbeat lost" : "") + ")";
     return text + participant_.unfinishedHandshakes();
 }

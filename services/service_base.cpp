@@ -88,8 +88,7 @@ void ServiceBase::serve(bool once) {
             handshakesCheckedAt = std::chrono::steady_clock::now();
             const std::string stalled = participant_.stalledHandshakes();
             if (!stalled.empty()) {
-                rejoinReason_ = "with DDS Security, discovered but never authenticated (the handshake did not complete): " +
-                                stalled;
+                rejoinReason_ = stalled.substr(2);  // without its leading "; "
                 return;
             }
         }

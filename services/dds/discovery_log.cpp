@@ -38,12 +38,6 @@ DiscoveryLog::~DiscoveryLog() {
     if (ownsFile_) std::fclose(out_);
 }
 
-std::vector<std::string> DiscoveryLog::unauthenticated(std::chrono::steady_clock::duration olderThan) const {
-    std::vector<std::string> names;
-    for (const auto& p : unauthenticatedPeers(olderThan)) names.push_back(p.name);
-    return names;
-}
-
 std::vector<DiscoveryLog::PendingPeer> DiscoveryLog::unauthenticatedPeers(std::chrono::steady_clock::duration olderThan) const {
     const auto now = std::chrono::steady_clock::now();
     std::vector<PendingPeer> peers;

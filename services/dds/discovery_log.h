@@ -22,7 +22,6 @@
 #include <mutex>
 #include <set>
 #include <string>
-#include <utility>
 
 namespace stabnet::services::dds {
 
@@ -48,11 +47,10 @@ public:
     DiscoveryLog(const DiscoveryLog&) = delete;
     DiscoveryLog& operator=(const DiscoveryLog&) = delete;
 
-    // Names of remote participants discovered at least `olderThan` ago, not
-    // gone since, and neither authenticated nor refused: their handshake is
-    // unfinished (meaningful with DDS Security only).
-    std::vector<std::string> unauthenticated(std::chrono::steady_clock::duration olderThan) const;
-    // The same, with their GUID prefixes and how long ago they were discovered.
+    // Remote participants discovered at least `olderThan` ago, not gone
+    // since, and neither authenticated nor refused: their handshake is
+    // unfinished (meaningful with DDS Security only). With their GUID
+    // prefixes and how long ago they were discovered.
     struct PendingPeer {
         std::string guidPrefix, name;
         std::chrono::steady_clock::duration pendingFor;

@@ -146,25 +146,35 @@ Participant::Participant(const ConnectionSettings& settings, const std::string& 
     }
 }
 
+namespace {
+// "; with DDS Security, discovered but never authenticated ...: 'a', 'b'" for
+// the pending peers that `keep` keeps, or "".
+template <class Keep>
+std::string pendingHandshakesText(const std::vector<DiscoveryLog::PendingPeer>& peers, const Keep& keep) {
+    std::string text;
+    for (const auto& p : peers)
+        if (keep(p)) text += (text.empty() ? "'" : ", '") + p.name + "'";
+    if (text.empty()) return "";
+    return "; with DDS Security, discovered but never authenticated (the handshake did not complete): " + text;
+}
+}  // namespace
+
 std::string Participant::unfinishedHandshakes() const {
     if (settings_.securityDir.empty()) return "";
     // A handshake takes milliseconds, or a resend of 1 s when the first
     // message came before the other side knew us: 3 s is beyond both.
-    const auto names = discoveryLog_->unauthenticated(std::chrono::seconds(3));
-    if (names.empty()) return "";
-    std::string text;
-    for (const auto& n : names) text += (text.empty() ? "'" : ", '") + n + "'";
-    return "; with DDS Security, discovered but never authenticated (the handshake did not complete): " + text;
+    return pendingHandshakesText(discoveryLog_->unauthenticatedPeers(std::chrono::seconds(3)),
+                                 [](const DiscoveryLog::PendingPeer&) { return true; });
 }
 
 std::string Participant::stalledHandshakes() const {
     if (settings_.securityDir.empty()) return "";
     std::ostringstream own;
     own << participant_->guid().guidPrefix;
-    std::string text;
-    for (const auto& p : discoveryLog_->unauthenticatedPeers(kHandshakeGiveUpSmaller))
-        if (givesUpOnHandshake(own.str(), p.guidPrefix, p.pendingFor)) text += (text.empty() ? "'" : ", '") + p.name + "'";
-    return text;
+    return pendingHandshakesText(discoveryLog_->unauthenticatedPeers(kHandshakeGiveUpSmaller),
+                                 [&](const DiscoveryLog::PendingPeer& p) {
+                                     return givesUpOnHandshake(own.str(), p.guidPrefix, p.pendingFor);
+                                 });
 }
 
 bool Participant::writerParticipantGone(const eprosima::fastdds::dds::InstanceHandle_t& writer) const {

@@ -94,10 +94,10 @@ public:
     // handshake has not completed 3 s after their discovery; else "". For
     // the errors that list the services seen.
     std::string unfinishedHandshakes() const;
-    // With DDS Security: the names of the remote participants whose
-    // handshake with this one has stalled for good (givesUpOnHandshake), so
-    // that only a new participant of this process (a new GUID, a new
-    // handshake) can reach them; "" for none.
+    // With DDS Security: as unfinishedHandshakes, for the remote
+    // participants whose handshake with this one has stalled for good
+    // (givesUpOnHandshake), so that only a new participant of this process
+    // (a new GUID, a new handshake) can reach them; "" for none.
     std::string stalledHandshakes() const;
     // Whether the participant of the writer with this handle (a sample's
     // publication_handle) has left the domain or been dropped: its lease

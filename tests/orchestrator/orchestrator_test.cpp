@@ -294,18 +294,31 @@ TEST(Orchestrator, SeedsTrainOnEveryWorkerAndGiveTheModelsOfASequentialRun) {
 namespace {
 // The runs in this process, but the first `losses` starts of every run whose
 // name contains `victim` lose their stabilizer a few hundred states in (as
-// DdsTransport reports a service whose heartbeat lease ran out).
+// DdsTransport reports a service whose heartbeat lease ran out), or, with
+// abort, end there as a run the plant aborted (its record stops, its result
+// says "aborted").
 class LosingTransport : public DirectTransport {
 public:
-    LosingTransport(std::string victim, int losses) : victim_(std::move(victim)), losses_(losses) {}
+    LosingTransport(std::string victim, int losses, bool abort = false)
+        : victim_(std::move(victim)), losses_(losses), abort_(abort) {}
     RunOutcome run(const config::Scenario& scenario, const std::string& runName, const StateSink& sink,
                    int worker = 0) override {
         if (runName.find(victim_) != std::string::npos && starts_[runName]++ < losses_) {
+            struct Cut {};
             int states = 0;
-            DirectTransport::run(scenario, runName, [&](const services::StepState& s) {
-                sink(s);
-                if (++states == 300) throw services::ServiceLost("stabilizer lost-1 lost at step 299", "lost-1");
-            }, worker);
+            try {
+                DirectTransport::run(scenario, runName, [&](const services::StepState& s) {
+                    sink(s);
+                    if (++states < 300) return;
+                    if (!abort_) throw services::ServiceLost("stabilizer lost-1 lost at step 299", "lost-1");
+                    throw Cut{};
+                }, worker);
+            } catch (const Cut&) {
+                RunOutcome aborted;
+                aborted.outcome = "aborted";
+                aborted.reason = "stabilizer silent for 10 s at step 299";
+                return aborted;
+            }
         }
         return DirectTransport::run(scenario, runName, sink, worker);
     }
@@ -314,6 +327,7 @@ public:
 private:
     std::string victim_;
     int losses_;
+    bool abort_;
 };
 
 struct ValidationWith {
@@ -379,6 +393,41 @@ TEST(Validation, ARunWhoseServiceIsLostRunsAgainUpToRunAttemptsAndItsTraceIsWhol
         EXPECT_THROW(phase.run(), services::ServiceLost);
         EXPECT_EQ(once.starts_.at("kharrazi2015_a__cpss"), 1);
     }
+    fs::remove_all(dir);
+    fs::remove_all(clean);
+}
+
+// An aborted validation run (the co-simulation failed: it is no result) is
+// started again like a lost one: the kept record is the whole run's, its
+// `requeued` says why; aborted at every start, it is kept as aborted.
+TEST(Validation, AnAbortedRunRunsAgainAndItsTraceIsWhole) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_abort_" + std::to_string(::getpid()));
+    LosingTransport aborting("kharrazi2015_a__cpss", 1, true);
+    const ValidationWith v = validateWith(dir, "", aborting);
+    EXPECT_EQ(v.starts.at("kharrazi2015_a__cpss"), 2);
+    LosingTransport none("no run has this name", 0);
+    const fs::path clean = fs::temp_directory_path() / ("stabnet_abort_clean_" + std::to_string(::getpid()));
+    validateWith(clean, "", none);
+    bool found = false;
+    for (const auto& r : v.records)
+        if (r.name == "kharrazi2015_a__cpss") {
+            found = true;
+            EXPECT_EQ(r.outcome, "stable");
+            ASSERT_EQ(r.requeued.size(), 1u);
+            EXPECT_EQ(r.requeued[0], "run aborted (stabilizer silent for 10 s at step 299)");
+        }
+    EXPECT_TRUE(found);
+    const std::string want = readBytes(clean / "run" / "traces" / "kharrazi2015_a__cpss.csv");
+    EXPECT_FALSE(want.empty());
+    EXPECT_EQ(readBytes(dir / "run" / "traces" / "kharrazi2015_a__cpss.csv"), want);
+
+    LosingTransport always("kharrazi2015_a__cpss", 3, true);
+    const ValidationWith a = validateWith(dir, "", always);
+    for (const auto& r : a.records)
+        if (r.name == "kharrazi2015_a__cpss") {
+            EXPECT_EQ(r.outcome, "aborted");
+            EXPECT_EQ(r.requeued.size(), 2u);
+        }
     fs::remove_all(dir);
     fs::remove_all(clean);
 }
