@@ -33,8 +33,9 @@ std::vector<CpssTrainingRun> cpssTrainingRuns(const std::vector<std::string>& fi
     return runs;
 }
 
-CpssTransportEvaluator::CpssTransportEvaluator(Transport& transport, std::vector<CpssTrainingRun> runs, std::string runPrefix)
-    : transport_(transport), runs_(std::move(runs)), prefix_(std::move(runPrefix)) {
+CpssTransportEvaluator::CpssTransportEvaluator(Transport& transport, std::vector<CpssTrainingRun> runs, std::string runPrefix,
+                                               RunRetry retry)
+    : transport_(transport), runs_(std::move(runs)), prefix_(std::move(runPrefix)), retry_(std::move(retry)) {
     if (runs_.empty()) throw std::invalid_argument("CPSS tuning: no training runs");
     for (const auto& r : runs_) linearised_.push_back(config::lineariseScenarioPlant(r.scenario));
 }
@@ -73,12 +74,22 @@ analysis::CpssCandidate CpssTransportEvaluator::operator()(const control::LeadLa
                 RunTrace tr;
                 const std::string name =
                     boundedId(prefix_ + "__e" + std::to_string(call + 1) + "__" + run.scenario.name, 64);
-                const RunOutcome o = transport_.run(sc, name, [&](const services::StepState& s) {
-                    tr.tS.push_back(s.outputs.tS);
-                    tr.dwPu.push_back(s.outputs.dwPu);
-                    tr.deltaDeg.push_back(s.outputs.deltaRad * 180.0 / M_PI);
-                    tr.upssPu.push_back(s.outputs.upssPu);
-                }, w);
+                const RunOutcome o = runWithAttempts(
+                    retry_.attempts,
+                    [&](int) {
+                        tr = RunTrace{};  // nothing of a start that did not count
+                        return transport_.run(sc, name, [&](const services::StepState& s) {
+                            tr.tS.push_back(s.outputs.tS);
+                            tr.dwPu.push_back(s.outputs.dwPu);
+                            tr.deltaDeg.push_back(s.outputs.deltaRad * 180.0 / M_PI);
+                            tr.upssPu.push_back(s.outputs.upssPu);
+                        }, w);
+                    },
+                    [&](const std::string& why, int nextStart) {
+                        std::lock_guard<std::mutex> lock(mu);  // the workers share the progress
+                        if (retry_.onRetry) retry_.onRetry(name + ": " + why, nextStart);
+                    },
+                    nullptr);
                 if (o.outcome != "stable") {
                     failed[i] = run.scenario.name + ": " + o.outcome + (o.reason.empty() ? "" : " (" + o.reason + ")");
                     continue;
@@ -116,11 +127,12 @@ analysis::CpssCandidate CpssTransportEvaluator::operator()(const control::LeadLa
 CpssTuningOutcome tuneCpssOnTransport(Transport& transport, const config::StabilizerEntry& entry, const config::CpssTuning& tuning,
                                       const std::vector<std::string>& files, const std::vector<config::SweepPoint>& points,
                                       const std::string& runPrefix,
-                                      const std::function<void(const analysis::CpssEvaluation&, int)>& onEvaluation) {
+                                      const std::function<void(const analysis::CpssEvaluation&, int)>& onEvaluation,
+                                      const RunRetry& retry) {
     if (entry.kind != "cpss" || !entry.leadLag) throw std::invalid_argument("CPSS tuning: entry '" + entry.name + "' is not a cpss entry with parameters");
     const auto t0 = std::chrono::steady_clock::now();
     CpssTuningOutcome o;
-    CpssTransportEvaluator evaluator(transport, cpssTrainingRuns(files, points, *entry.leadLag), runPrefix);
+    CpssTransportEvaluator evaluator(transport, cpssTrainingRuns(files, points, *entry.leadLag), runPrefix, retry);
     for (const auto& r : evaluator.runs()) o.trainingRuns.push_back(r.file + " (" + r.point.label + ")");
     o.result = analysis::tuneCpss(*entry.leadLag, tuning.settings, std::ref(evaluator), onEvaluation);
     o.wallS = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

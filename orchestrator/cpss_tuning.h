@@ -19,6 +19,7 @@
 
 #include "analysis/cpss_tuning.h"
 #include "config/experiment.h"
+#include "orchestrator/run_attempts.h"
 #include "orchestrator/transport.h"
 #include "plant/sampled_modal.h"
 
@@ -40,11 +41,15 @@ std::vector<CpssTrainingRun> cpssTrainingRuns(const std::vector<std::string>& fi
 // transport's workers), the sum of their ITAE of dw (orchestrator/metrics.h,
 // the validation's definition and window), and the smallest damping ratio of
 // the electromechanical mode over the runs' operating points. A run that
-// loses synchronism (or aborts) makes the candidate infeasible. `runPrefix`
-// makes the runs' names unique within the experiment.
+// loses synchronism makes the candidate infeasible. A run whose service was
+// lost or that aborted (the co-simulation failed, not the candidate) starts
+// again, up to `retry.attempts` starts (orchestrator/run_attempts.h), so a
+// lapse of the transport never decides the tuning; aborted at the last start,
+// it makes the candidate infeasible. `runPrefix` makes the runs' names unique
+// within the experiment.
 class CpssTransportEvaluator {
 public:
-    CpssTransportEvaluator(Transport& transport, std::vector<CpssTrainingRun> runs, std::string runPrefix);
+    CpssTransportEvaluator(Transport& transport, std::vector<CpssTrainingRun> runs, std::string runPrefix, RunRetry retry = {});
     analysis::CpssCandidate operator()(const control::LeadLagPssParams& p);
     // The damping ratio alone (no plant run): smallest over the runs' points.
     double minDampingRatio(const control::LeadLagPssParams& p) const;
@@ -55,6 +60,7 @@ private:
     std::vector<CpssTrainingRun> runs_;
     std::vector<plant::LinearPlant> linearised_;  // per run: the plant does not change with the CPSS
     std::string prefix_;
+    RunRetry retry_;
     int calls_ = 0;
 };
 
@@ -69,7 +75,8 @@ struct CpssTuningOutcome {
 CpssTuningOutcome tuneCpssOnTransport(Transport& transport, const config::StabilizerEntry& entry, const config::CpssTuning& tuning,
                                       const std::vector<std::string>& files, const std::vector<config::SweepPoint>& points,
                                       const std::string& runPrefix,
-                                      const std::function<void(const analysis::CpssEvaluation&, int index)>& onEvaluation = {});
+                                      const std::function<void(const analysis::CpssEvaluation&, int index)>& onEvaluation = {},
+                                      const RunRetry& retry = {});
 
 // The stabilizer file's tuning record: training runs, settings, start and
 // best (cost, min damping), every evaluation. No wall time: the file is the

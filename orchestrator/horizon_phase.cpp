@@ -169,7 +169,8 @@ void HorizonControllerPhase::run() {
         st.excitation = signal;
         sc = config::withStabilizer(sc, st, "(CPSS held over " + exact(Ts) + " s)");
         RunOutcome outcome;
-        const ann::Dataset full = recordRun(transport, sc, runName(tag), tag + " run", &outcome);
+        const std::string name = runName(tag);
+        const ann::Dataset full = recordRun(transport, sc, name, tag + " run", &outcome, ctx_.runRetry("controller", name));
         const ann::Dataset d = full.decimated(factor);
         segments = recordSegments(sc, d);
         return d;
@@ -221,7 +222,8 @@ void HorizonControllerPhase::run() {
         step.events.push_back(e);
         step.simulation.tEndS = 1.0 + 8 * Ts + 2 * h;
         step = config::withStabilizer(step, stabilizers::StabilizerConfig{}, "(Vref step for the sensitivity check)");
-        return recordRun(transport, step, runName("sens"), "sensitivity run").decimated(factor);
+        const std::string name = runName("sens");
+        return recordRun(transport, step, name, "sensitivity run", nullptr, ctx_.runRetry("controller", name)).decimated(factor);
     }();
     auto fitIdentifier = [&](const std::vector<ann::Dataset>& records, const std::vector<std::vector<ann::Segment>>& recordSegs,
                              std::size_t cpssRecords, const std::string& stage) {
@@ -528,7 +530,10 @@ void HorizonControllerPhase::run() {
             st.excitation = refitSignal;
             const config::Scenario sc = config::withStabilizer(config::composeScenario(x.identificationScenario, point, "refit", &none),
                                                                st, "(imitated controller and multisine)");
-            const ann::Dataset d = recordRun(transport, sc, runName("refit"), "identification run in the controller's loop").decimated(factor);
+            const std::string name = runName("refit");
+            const ann::Dataset d = recordRun(transport, sc, name, "identification run in the controller's loop", nullptr,
+                                             ctx_.runRetry("controller", name))
+                                       .decimated(factor);
             segs.push_back(recordSegments(sc, d));
             records.push_back(d);
             ann::writeDatasetCsv(

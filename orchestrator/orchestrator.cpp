@@ -142,8 +142,14 @@ CpssTuningOutcome tuneCpss(const config::Experiment& x, const config::Stabilizer
     std::unique_ptr<Transport> transport;
     if (o.mode == OrchestratorOptions::Mode::Direct) transport = std::make_unique<DirectTransport>(o.jobs);
     else transport = std::make_unique<DdsTransport>(o, std::vector<std::string>{"cpss"}, progress);
+    const int attempts = x.runAttempts;
+    const RunRetry retry{attempts, [&progress, attempts](const std::string& why, int next) {
+                             if (progress)
+                                 progress("cpss tuning", why + "; run again (attempt " + std::to_string(next) + " of " +
+                                                             std::to_string(attempts) + ")", -1.0);
+                         }};
     CpssTuningOutcome out = tuneCpssOnTransport(*transport, entry, tuning, x.trainingScenarios, x.trainingPoints,
-                                                boundedId(x.name + "__" + entry.name, 40), onEvaluation);
+                                                boundedId(x.name + "__" + entry.name, 40), onEvaluation, retry);
     transport->finish();
     return out;
 }

@@ -44,17 +44,24 @@ std::vector<double> excitationLinesHz(const config::Scenario& scenario, const Id
 }
 
 ann::Dataset recordRun(Transport& transport, const config::Scenario& scenario, const std::string& runName,
-                       const std::string& what, RunOutcome* outcome) {
+                       const std::string& what, RunOutcome* outcome, const RunRetry& retry) {
     std::vector<services::StepState> states;
-    const RunOutcome r = transport.run(scenario, runName, [&](const services::StepState& s) { states.push_back(s); });
+    const RunOutcome r = runWithAttempts(
+        retry.attempts,
+        [&](int) {
+            states.clear();  // nothing of a start that did not count
+            return transport.run(scenario, runName, [&](const services::StepState& s) { states.push_back(s); });
+        },
+        retry.onRetry, nullptr);
     if (outcome) *outcome = r;
     if (r.outcome == "aborted") throw std::runtime_error(scenario.sourceFile + ": " + what + " aborted: " + r.reason);
     return datasetFromTrace(states, scenario.cosim.exchangeStepS);
 }
 
 ann::Dataset runIdentification(Transport& transport, const config::Scenario& scenario, const IdentificationSignal& signal,
-                               const std::string& runName, std::vector<double>* linesHz, RunOutcome* outcome) {
-    const ann::Dataset d = recordRun(transport, withExcitation(scenario, signal), runName, "the identification run", outcome);
+                               const std::string& runName, std::vector<double>* linesHz, RunOutcome* outcome,
+                               const RunRetry& retry) {
+    const ann::Dataset d = recordRun(transport, withExcitation(scenario, signal), runName, "the identification run", outcome, retry);
     if (linesHz) *linesHz = excitationLinesHz(scenario, signal);
     return d;
 }

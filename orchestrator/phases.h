@@ -13,6 +13,7 @@
 
 #include "config/experiment.h"
 #include "config/scenario.h"
+#include "orchestrator/run_attempts.h"
 #include "orchestrator/transport.h"
 #include "services/lockstep.h"
 #include "stabilizers/ann/excitation.h"
@@ -42,15 +43,21 @@ config::Scenario withExcitation(const config::Scenario& scenario, const Identifi
 std::vector<double> excitationLinesHz(const config::Scenario& scenario, const IdentificationSignal& signal);
 
 // The plant's record (time, applied UPSS, speed) of one run of `scenario`
-// under its cosim.stabilizer; an aborted run throws, naming `what`.
+// under its cosim.stabilizer, each start recorded afresh (a start whose
+// service was lost or that aborted is no record: a 200 s identification run
+// on a loaded machine meets the same lapses as a validation run); a run aborted at
+// its last start throws, naming `what` (an abort of the plant model itself
+// repeats at every start); a service lost at its last start throws
+// ServiceLost.
 stabilizers::ann::Dataset recordRun(Transport& transport, const config::Scenario& scenario, const std::string& runName,
-                                    const std::string& what, RunOutcome* outcome = nullptr);
+                                    const std::string& what, RunOutcome* outcome = nullptr, const RunRetry& retry = {});
 
 // The identification run: withExcitation(scenario, signal) on `transport`,
 // its record; the signal's lines (Hz) in *linesHz.
 stabilizers::ann::Dataset runIdentification(Transport& transport, const config::Scenario& scenario,
                                             const IdentificationSignal& signal, const std::string& runName,
-                                            std::vector<double>* linesHz = nullptr, RunOutcome* outcome = nullptr);
+                                            std::vector<double>* linesHz = nullptr, RunOutcome* outcome = nullptr,
+                                            const RunRetry& retry = {});
 
 struct ControllerTrainingPlan {
     std::vector<config::Scenario> disturbances;  // one episode = each of these once (no stabilizer of their own)

@@ -83,8 +83,9 @@ void IdentificationPhase::run() {
     ctx_.say("identification", "seed " + seedText(art_.seed) + ": " + fs::path(file).filename().string() + " " + ctx_.transport.where());
     // The plant service runs it, the stabilizer plays the signal (it travels
     // in the scenario); the record streams back.
-    const ann::Dataset d = runIdentification(ctx_.transport, config::loadScenario(file), signal_,
-                                             "identification-seed" + seedText(art_.seed), &art_.linesHz);
+    const std::string name = "identification-seed" + seedText(art_.seed);
+    const ann::Dataset d = runIdentification(ctx_.transport, config::loadScenario(file), signal_, name, &art_.linesHz, nullptr,
+                                             ctx_.runRetry("identification", name));
     ann::writeDatasetCsv(art_.identificationCsv, d);
 }
 
@@ -128,7 +129,9 @@ void IdentifierPhase::run() {
     for (const auto& e : x.stabilizers)
         if (e.kind == "cpss") driver = e;
     const config::Scenario vsc = config::composeScenario(x.validationScenarios.front(), config::SweepPoint{}, "ni_validation", &driver);
-    const ann::Dataset v = recordRun(ctx_.transport, vsc, "ni-validation-seed" + seed, "the identifier's validation run");
+    const std::string vName = "ni-validation-seed" + seed;
+    const ann::Dataset v = recordRun(ctx_.transport, vsc, vName, "the identifier's validation run", nullptr,
+                                     ctx_.runRetry("identifier", vName));
     std::vector<double> freeRun;
     const auto oneStep = identifier_.oneStepError(v);
     const auto free = identifier_.freeRunError(v, &freeRun);
@@ -256,7 +259,8 @@ void CpssTuningPhase::run() {
                           entry_.name.c_str(), i + 1, e.params.gain, e.params.t1S, e.params.t2S, e.candidate.cost,
                           e.candidate.minDampingRatio, e.feasible ? "" : " (infeasible)");
             ctx_.say("cpss tuning", line, static_cast<double>(i + 1) / budget);
-        });
+        },
+        ctx_.runRetry("cpss tuning", entry_.name));
     tuned_ = o.result.best.params;
     std::ofstream(filePath()) << config::cpssStabilizerFileText(tuned_, tuningRecord(o, tuning_));
     char line[240];

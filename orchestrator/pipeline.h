@@ -24,6 +24,7 @@
 #include "config/experiment.h"
 #include "orchestrator/cpss_tuning.h"
 #include "orchestrator/orchestrator.h"
+#include "orchestrator/run_attempts.h"
 #include "orchestrator/report.h"
 #include "orchestrator/transport.h"
 #include "stabilizers/ann/narx_identifier.h"
@@ -40,6 +41,14 @@ struct PipelineContext {
 
     void say(const std::string& phase, const std::string& detail, double fraction = -1.0) const {
         if (progress) progress(phase, detail, fraction);
+    }
+    // A recorded run's starts (validation.run_attempts), each start again told under `phase`.
+    RunRetry runRetry(const std::string& phase, const std::string& runName) const {
+        const int attempts = experiment.runAttempts;
+        return {attempts, [this, phase, runName, attempts](const std::string& why, int next) {
+                    say(phase, runName + ": " + why + "; run again (attempt " + std::to_string(next) + " of " +
+                                   std::to_string(attempts) + ")");
+                }};
     }
 };
 

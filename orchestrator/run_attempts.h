@@ -39,6 +39,12 @@ inline const RunOutcome& runOf(const EpisodeOutcome& e) { return e.run; }
 // start `next`, why the one before did not count. Each reason is also
 // appended to `requeued`. A ServiceLost at the last attempt is thrown on; an
 // aborted outcome at the last attempt is returned.
+// How often a run may start, and whom to tell before each new start.
+struct RunRetry {
+    int attempts = 1;
+    std::function<void(const std::string& why, int next)> onRetry;
+};
+
 template <class Attempt>
 auto runWithAttempts(int attempts, const Attempt& attempt,
                      const std::function<void(const std::string& why, int next)>& onRetry,

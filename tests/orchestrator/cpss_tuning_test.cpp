@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <regex>
 #include <sstream>
 
@@ -21,6 +22,8 @@
 #include "orchestrator/direct_transport.h"
 #include "orchestrator/orchestrator.h"
 #include "orchestrator/pipeline.h"
+#include "services/service_lost.h"
+#include "tests/orchestrator/losing_transport.h"
 
 using namespace stabnet;
 using namespace stabnet::orchestrator;
@@ -155,6 +158,52 @@ TEST(CpssTuningOnThePlant, TheDampingIsTheSampledModalOnesAndTheConstraintHolds)
     for (const auto& ev : constrained.result.evaluations)
         refused = refused || (ev.candidate.synchronism && !ev.feasible && ev.candidate.cost < constrained.result.best.candidate.cost);
     EXPECT_TRUE(refused);
+}
+
+// A tuning run that aborted or lost its service is no measurement of the
+// candidate: it starts again (validation.run_attempts), and the candidate's
+// cost is the one of runs that lost nothing; with a single start the abort
+// makes the candidate infeasible and the loss stops the tuning.
+TEST(CpssTuningOnThePlant, ARunThatAbortsOrLosesItsServiceRunsAgainAndTheCostIsUnchanged) {
+    const fs::path dir = testDir("again");
+    const std::string training = shortTraining(dir, 3.0);
+    const Experiment x = loadExperiment(writeTuningExperiment(
+        dir, training, "    - {name: cpss_tuned, kind: cpss, tune: {from: cpss, min_damping: 0, max_evaluations: 5}}\n"));
+    const StabilizerEntry e = tunedEntry(x);
+    const std::vector<SweepPoint> points{SweepPoint{}, SweepPoint{"P0.8", {{"operating_point.P", 0.8}}}};
+    DirectTransport clean(2);
+    const auto want = CpssTransportEvaluator(clean, cpssTrainingRuns(x.trainingScenarios, points, *e.leadLag), "again")(*e.leadLag);
+    ASSERT_TRUE(want.synchronism) << want.why;
+    for (const bool lose : {false, true}) {
+        test_support::LosingTransport flaky("", 1, !lose, 100, 2);  // every run's first start, 100 states in
+        std::vector<std::string> told;
+        std::mutex toldMu;
+        RunRetry retry{3, [&](const std::string& why, int next) {
+                           std::lock_guard<std::mutex> lock(toldMu);
+                           told.push_back(why + " (start " + std::to_string(next) + ")");
+                       }};
+        CpssTransportEvaluator evaluate(flaky, cpssTrainingRuns(x.trainingScenarios, points, *e.leadLag), "again", retry);
+        const auto got = evaluate(*e.leadLag);
+        EXPECT_TRUE(got.synchronism) << got.why;
+        EXPECT_EQ(got.cost, want.cost);  // bit for bit: the sum of the whole runs' ITAE
+        ASSERT_EQ(told.size(), 2u);      // one restart per training run
+        EXPECT_NE(told[0].find(lose ? "lost at step 99" : "run aborted (stabilizer silent for 10 s at step 99)"), std::string::npos)
+            << told[0];
+        const auto starts = flaky.starts();
+        EXPECT_EQ(starts.size(), 2u);
+        for (const auto& [name, n] : starts) EXPECT_EQ(n, 2) << name;
+
+        test_support::LosingTransport once("", 1, !lose, 100, 2);
+        CpssTransportEvaluator single(once, cpssTrainingRuns(x.trainingScenarios, points, *e.leadLag), "again");
+        if (lose) {
+            EXPECT_THROW(single(*e.leadLag), services::ServiceLost);
+        } else {
+            const auto c = single(*e.leadLag);
+            EXPECT_FALSE(c.synchronism);
+            EXPECT_NE(c.why.find("aborted"), std::string::npos) << c.why;
+        }
+    }
+    fs::remove_all(dir);
 }
 
 TEST(CpssTuningOnThePlant, GivesTheSameEvaluationsInProcessAndOverDds) {

@@ -19,6 +19,7 @@
 #include "orchestrator/orchestrator.h"
 #include "orchestrator/phases.h"
 #include "orchestrator/pipeline.h"
+#include "tests/orchestrator/losing_transport.h"
 #include "services/service_lost.h"
 #include "stabilizers/ann/dataset_csv.h"
 #include "stabilizers/ann/model_file.h"
@@ -292,43 +293,7 @@ TEST(Orchestrator, SeedsTrainOnEveryWorkerAndGiveTheModelsOfASequentialRun) {
 }
 
 namespace {
-// The runs in this process, but the first `losses` starts of every run whose
-// name contains `victim` lose their stabilizer a few hundred states in (as
-// DdsTransport reports a service whose heartbeat lease ran out), or, with
-// abort, end there as a run the plant aborted (its record stops, its result
-// says "aborted").
-class LosingTransport : public DirectTransport {
-public:
-    LosingTransport(std::string victim, int losses, bool abort = false)
-        : victim_(std::move(victim)), losses_(losses), abort_(abort) {}
-    RunOutcome run(const config::Scenario& scenario, const std::string& runName, const StateSink& sink,
-                   int worker = 0) override {
-        if (runName.find(victim_) != std::string::npos && starts_[runName]++ < losses_) {
-            struct Cut {};
-            int states = 0;
-            try {
-                DirectTransport::run(scenario, runName, [&](const services::StepState& s) {
-                    sink(s);
-                    if (++states < 300) return;
-                    if (!abort_) throw services::ServiceLost("stabilizer lost-1 lost at step 299", "lost-1");
-                    throw Cut{};
-                }, worker);
-            } catch (const Cut&) {
-                RunOutcome aborted;
-                aborted.outcome = "aborted";
-                aborted.reason = "stabilizer silent for 10 s at step 299";
-                return aborted;
-            }
-        }
-        return DirectTransport::run(scenario, runName, sink, worker);
-    }
-    std::map<std::string, int> starts_;
-
-private:
-    std::string victim_;
-    int losses_;
-    bool abort_;
-};
+using test_support::LosingTransport;
 
 struct ValidationWith {
     std::vector<RunRecord> records;
@@ -343,7 +308,7 @@ ValidationWith validateWith(const fs::path& dir, const std::string& extra, Losin
     const std::vector<SeedArtifacts> noSeeds;  // the none and cpss entries only
     ValidationPhase phase(ctx, noSeeds);
     phase.run();
-    return {phase.records(), transport.starts_};
+    return {phase.records(), transport.starts()};
 }
 }  // namespace
 
@@ -391,7 +356,7 @@ TEST(Validation, ARunWhoseServiceIsLostRunsAgainUpToRunAttemptsAndItsTraceIsWhol
         const std::vector<SeedArtifacts> noSeeds;
         ValidationPhase phase(ctx, noSeeds);
         EXPECT_THROW(phase.run(), services::ServiceLost);
-        EXPECT_EQ(once.starts_.at("kharrazi2015_a__cpss"), 1);
+        EXPECT_EQ(once.starts("kharrazi2015_a__cpss"), 1);
     }
     fs::remove_all(dir);
     fs::remove_all(clean);
@@ -430,6 +395,59 @@ TEST(Validation, AnAbortedRunRunsAgainAndItsTraceIsWhole) {
         }
     fs::remove_all(dir);
     fs::remove_all(clean);
+}
+
+// The identification run (200 s, the longest run of an experiment) is
+// started again, like a validation run, when its stabilizer is lost or it
+// aborts: the record kept is the whole run's, byte for byte the record of a
+// run that lost nothing, and the progress says why each start did not count;
+// with one start too few the loss or the abort fails the phase.
+TEST(Identification, ARunThatIsLostOrAbortsRunsAgainAndItsRecordIsWhole) {
+    const fs::path dir = fs::temp_directory_path() / ("stabnet_ident_again_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    const Experiment x = loadExperiment(writeExperiment(dir));
+    auto identify = [&](Transport& transport, const std::string& sub, std::vector<std::string>* told) {
+        fs::create_directories(dir / sub);
+        OrchestratorResult result;
+        const PipelineContext ctx{x, transport, dir / sub,
+                                  [told](const std::string& phase, const std::string& detail, double) {
+                                      if (told && detail.find("run again") != std::string::npos) told->push_back(phase + ": " + detail);
+                                  },
+                                  result};
+        SeedArtifacts seed;
+        seed.seed = 7;
+        seed.dir = (dir / sub).string();
+        IdentificationPhase phase(ctx, seed);
+        phase.run();
+        return readBytes(seed.identificationCsv);
+    };
+    LosingTransport clean("no run has this name", 0);
+    const std::string want = identify(clean, "clean", nullptr);
+    ASSERT_GT(want.size(), 100000u);
+    for (const bool abort : {false, true}) {
+        LosingTransport cut("identification-seed7", 2, abort);  // the default run_attempts: 3 starts
+        std::vector<std::string> told;
+        EXPECT_EQ(identify(cut, abort ? "aborted" : "lost", &told), want) << (abort ? "aborted" : "lost");
+        EXPECT_EQ(cut.starts("identification-seed7"), 3);
+        ASSERT_EQ(told.size(), 2u);
+        EXPECT_NE(told[0].find(abort ? "run aborted (stabilizer silent for 10 s at step 299)" : "lost at step 299"), std::string::npos)
+            << told[0];
+        EXPECT_NE(told[1].find("attempt 3 of 3"), std::string::npos) << told[1];
+        LosingTransport worse("identification-seed7", 3, abort);
+        if (abort) {
+            try {
+                identify(worse, "worse", nullptr);
+                ADD_FAILURE() << "an identification run aborted at every start was taken";
+            } catch (const services::ServiceLost&) {
+                ADD_FAILURE() << "an abort reported as a lost service";
+            } catch (const std::runtime_error& e) {
+                EXPECT_NE(std::string(e.what()).find("the identification run aborted"), std::string::npos) << e.what();
+            }
+        } else {
+            EXPECT_THROW(identify(worse, "worse", nullptr), services::ServiceLost);
+        }
+    }
+    fs::remove_all(dir);
 }
 
 TEST(Experiment, AnUnknownStabilizerKindFailsFastListingWhatIsAvailable) {
