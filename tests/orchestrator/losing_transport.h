@@ -3,7 +3,8 @@
 // contains `victim` ("" names every run) end `cutAfter` states in, either
 // losing their stabilizer (as DdsTransport reports a service whose heartbeat
 // lease ran out) or, with abort, as a run the plant aborted (its record
-// stops, its result says "aborted"). Safe for several workers at once.
+// stops, its result says "aborted"); training episodes the same. Safe for
+// several workers at once.
 #pragma once
 
 #include <map>
@@ -17,8 +18,17 @@ namespace stabnet::orchestrator::test_support {
 
 class LosingTransport : public DirectTransport {
 public:
-    LosingTransport(std::string victim, int losses, bool abort = false, int cutAfter = 300, int workers = 1)
-        : DirectTransport(workers), victim_(std::move(victim)), losses_(losses), abort_(abort), cutAfter_(cutAfter) {}
+    // acrossNames: the first `losses` starts of all runs named with victim
+    // together (a training episode's attempts have names of their own), not
+    // of each run.
+    LosingTransport(std::string victim, int losses, bool abort = false, int cutAfter = 300, int workers = 1,
+                    bool acrossNames = false)
+        : DirectTransport(workers),
+          victim_(std::move(victim)),
+          losses_(losses),
+          abort_(abort),
+          cutAfter_(cutAfter),
+          acrossNames_(acrossNames) {}
 
     RunOutcome run(const config::Scenario& scenario, const std::string& runName, const StateSink& sink,
                    int worker = 0) override {
@@ -41,7 +51,34 @@ public:
         return aborted;
     }
 
-    // Starts so far, per run name.
+    // A training episode (named by episodeName) is cut the same way; its
+    // aborted outcome carries weights unlike the start's (as half an episode
+    // would have learnt), so a caller that kept them would be seen to.
+    EpisodeOutcome trainingEpisode(const stabilizers::ann::AnnModel& start, const config::Scenario& scenario,
+                                   const stabilizers::ann::ControllerTrainingSettings& training, const std::string& episodeName,
+                                   const StateSink& sink, int worker = 0) override {
+        if (!cutThisStart(episodeName)) return DirectTransport::trainingEpisode(start, scenario, training, episodeName, sink, worker);
+        const std::string step = std::to_string(cutAfter_ - 1);
+        struct Cut {};
+        int states = 0;
+        try {
+            DirectTransport::trainingEpisode(start, scenario, training, episodeName, [&](const services::StepState& s) {
+                sink(s);
+                if (++states < cutAfter_) return;
+                if (!abort_) throw services::ServiceLost("stabilizer lost-1 lost at step " + step, "lost-1");
+                throw Cut{};
+            }, worker);
+        } catch (const Cut&) {
+        }
+        EpisodeOutcome aborted;
+        aborted.run.outcome = "aborted";
+        aborted.run.reason = "stabilizer silent for 10 s at step " + step;
+        aborted.controller = start.controller;
+        aborted.controller.network().setWeights(1.5 * start.controller.network().weights());
+        return aborted;
+    }
+
+    // Starts so far, per run (or episode) name.
     std::map<std::string, int> starts() const {
         std::lock_guard<std::mutex> lock(mu_);
         return starts_;
@@ -56,13 +93,16 @@ private:
     bool cutThisStart(const std::string& runName) {
         std::lock_guard<std::mutex> lock(mu_);
         const int start = starts_[runName]++;
-        return runName.find(victim_) != std::string::npos && start < losses_;
+        if (runName.find(victim_) == std::string::npos) return false;
+        return (acrossNames_ ? victimStarts_++ : start) < losses_;
     }
 
     std::string victim_;
     int losses_;
     bool abort_;
     int cutAfter_;
+    bool acrossNames_;
+    int victimStarts_ = 0;
     mutable std::mutex mu_;
     std::map<std::string, int> starts_;
 };

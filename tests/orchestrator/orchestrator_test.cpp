@@ -450,6 +450,56 @@ TEST(Identification, ARunThatIsLostOrAbortsRunsAgainAndItsRecordIsWhole) {
     fs::remove_all(dir);
 }
 
+// A training episode of the 1-step controller that aborted or lost its
+// service learnt on half a run: it is run again from the weights it started
+// from (controller.training run_attempts), and the controller at the end is,
+// weight for weight, the one of a training that lost nothing; the episode's
+// record says why. With one start, the abort is kept and the loss thrown.
+TEST(ControllerTraining, AnEpisodeThatAbortsOrIsLostRunsAgainFromItsStartingWeights) {
+    namespace ann = stabilizers::ann;
+    ann::NarxIdentifier identifier(ann::NarxStructure{}, 0.01, ann::MinMax{0.99, 1.01}, ann::MinMax{-0.1, 0.1});
+    identifier.network().initialise(3);
+    const StabilizerEntry none{"none", "none", std::nullopt, "", {}};
+    ControllerTrainingPlan plan;
+    plan.disturbances.push_back(composeScenario(kScenarios + "kharrazi2015_training.yaml", SweepPoint{}, "train", &none));
+    plan.episodes = 2;
+    plan.seed = 5;
+    plan.name = "again";
+    plan.runAttempts = 3;
+    std::vector<std::string> told;
+    plan.onRequeue = [&](const std::string& why, int attempt) { told.push_back(why + " (attempt " + std::to_string(attempt) + ")"); };
+    test_support::LosingTransport clean("no run has this name", 0);
+    std::vector<EpisodeResult> cleanEpisodes;
+    const ann::NeuralController want = trainController(clean, identifier, plan, cleanEpisodes);
+    ASSERT_EQ(cleanEpisodes.size(), 2u);
+    for (const bool abort : {true, false}) {
+        told.clear();
+        test_support::LosingTransport cut("again-2", 2, abort, 300, 1, true);  // the second episode's first two starts
+        std::vector<EpisodeResult> episodes;
+        const ann::NeuralController got = trainController(cut, identifier, plan, episodes);
+        EXPECT_EQ(got.network().weights(), want.network().weights()) << (abort ? "aborted" : "lost");
+        ASSERT_EQ(episodes.size(), 2u);
+        EXPECT_TRUE(episodes[0].requeued.empty());
+        ASSERT_EQ(episodes[1].requeued.size(), 2u);
+        EXPECT_EQ(episodes[1].requeued[0],
+                  abort ? "run aborted (stabilizer silent for 10 s at step 299)" : "stabilizer lost-1 lost at step 299");
+        EXPECT_EQ(episodes[1].outcome, cleanEpisodes[1].outcome);
+        EXPECT_EQ(episodes[1].itae, cleanEpisodes[1].itae);  // of the whole episode alone
+        EXPECT_EQ(told.size(), 2u);
+        EXPECT_EQ(cut.starts("train-5-again-2"), 1);  // a name per attempt: no late sample of one is taken for another's
+        EXPECT_EQ(cut.starts("train-5-again-2-a3"), 1);
+    }
+    plan.runAttempts = 1;
+    test_support::LosingTransport abortOnce("again-1", 1, true);
+    std::vector<EpisodeResult> kept;
+    trainController(abortOnce, identifier, plan, kept);
+    ASSERT_FALSE(kept.empty());
+    EXPECT_EQ(kept[0].outcome, "aborted");
+    test_support::LosingTransport loseOnce("again-1", 1, false);
+    std::vector<EpisodeResult> lost;
+    EXPECT_THROW(trainController(loseOnce, identifier, plan, lost), services::ServiceLost);
+}
+
 TEST(Experiment, AnUnknownStabilizerKindFailsFastListingWhatIsAvailable) {
     const fs::path dir = fs::temp_directory_path() / ("stabnet_exp_" + std::to_string(::getpid()));
     const std::string f = writeExperiment(dir, "", "    - {name: fuzzy, kind: fuzzy_logic}\n");
