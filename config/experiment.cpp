@@ -243,6 +243,23 @@ HorizonVariant readHorizonVariant(MapReader& v) {
     if (h.controllerOutputDelays < 0 || h.controllerOutputDelays > 50) v.failAt("controller_output_delays", "must be in 0..50");
     h.speedWashoutS = v.number("speed_washout", h.speedWashoutS);
     if (!(h.speedWashoutS >= 0.0) || !std::isfinite(h.speedWashoutS)) v.failAt("speed_washout", "must be a time >= 0 s (0: none)");
+    const double powerDelays = v.number("power_delays", h.powerDelays);
+    if (!(powerDelays >= -1.0 && powerDelays <= 50.0) || powerDelays != std::floor(powerDelays))
+        v.failAt("power_delays", "must be a whole number in 0..50 (the washed power's samples xp(k..k-q)), or -1: no power input");
+    h.powerDelays = static_cast<int>(powerDelays);
+    h.powerWashoutS = v.number("power_washout", h.powerWashoutS);
+    if (!(h.powerWashoutS > 0.0) || !std::isfinite(h.powerWashoutS))
+        v.failAt("power_washout", "must be a finite time > 0 s (the electrical power's operating value is washed out)");
+    h.powerScalePu = v.number("power_scale", h.powerScalePu);
+    if (!(h.powerScalePu > 0.0) || !std::isfinite(h.powerScalePu)) v.failAt("power_scale", "must be > 0 pu");
+    if (h.powerDelays >= 0) {
+        if (hz.gradient != ann::HorizonSettings::Gradient::PlantTrajectory)
+            v.failAt("power_delays", "a power input is trained along the plant's trajectories: set gradient: plant_trajectory");
+        if (h.imitationSwings > 0)
+            v.failAt("power_delays", "the synthetic swings of imitation_swings have no electrical power: set imitation_swings: 0");
+        if (std::find(id.structure.channels.begin(), id.structure.channels.end(), ann::Channel::Pe) == id.structure.channels.end())
+            v.failAt("power_delays", "a power input needs the identifier's pe channel (channels) for its derivatives");
+    }
     return h;
 }
 

@@ -45,6 +45,11 @@ struct HorizonVariant {
     // The controller's inputs: speed samples x(k..k-m) and its own past
     // outputs u(k-1..k-p); 0 output delays: no feedback of its own output.
     int controllerSpeedDelays = 2, controllerOutputDelays = 2;
+    // The controller's power input, the electrical power washed out
+    // xp(k..k-q) (as PSS2B's second input): q = powerDelays, -1: none.
+    int powerDelays = -1;
+    double powerWashoutS = 2.0;  // PSS2B's Tw3 in IEEE 421.5's sample data
+    double powerScalePu = 0.1;
     // A candidate whose loop, linearised at rest at a training point, has an
     // oscillatory mode damped less than this is refused like a worse one.
     double minDampingRatio = 0.05;

@@ -1,5 +1,8 @@
 // A linear discrete-time single-input single-output system
 //   xc(k+1) = A xc(k) + B u(k),   y(k) = C xc(k) + D u(k)
+// or, for a dual-input stabilizer, with a second input p(k), the electrical
+// power deviation (pu):
+//   xc(k+1) = A xc(k) + B u(k) + Bp p(k),   y(k) = C xc(k) + D u(k) + Dp p(k),
 // as sampled stabilizers present themselves to small-signal analysis
 // (plant/sampled_modal.h): the sampled CPSS exactly (its bilinear stages,
 // stabilizers/lead_lag_pss.h), a neural PSS through its input Jacobian at
@@ -25,6 +28,11 @@ struct DiscreteStateSpace {
     // Its own sample time (a stabilizer that holds its output over several
     // exchange steps); 0: the caller's step.
     double sampleTimeS = 0.0;
+    // The power input's Bp and Dp; bPower empty: a speed-input stabilizer.
+    Eigen::VectorXd bPower;
+    double dPower = 0.0;
+
+    bool hasPowerInput() const { return bPower.size() > 0; }
 
     Eigen::Index numStates() const { return a.rows(); }
 
@@ -37,6 +45,10 @@ struct DiscreteStateSpace {
                                         std::to_string(c.size()) + ", " + std::to_string(stateNames.size()) + " names)");
         if (!a.allFinite() || !b.allFinite() || !c.allFinite() || !std::isfinite(d))
             throw std::invalid_argument(name + ": a state-space entry is not finite");
+        if (hasPowerInput() && bPower.size() != n)
+            throw std::invalid_argument(name + ": the power input's B has " + std::to_string(bPower.size()) + " rows, A " +
+                                        std::to_string(n));
+        if (!bPower.allFinite() || !std::isfinite(dPower)) throw std::invalid_argument(name + ": a power-input entry is not finite");
     }
 };
 
@@ -52,6 +64,8 @@ inline DiscreteStateSpace staticGain(double gain) {
 
 // first then second: y = second(first(u)).
 inline DiscreteStateSpace series(const DiscreteStateSpace& first, const DiscreteStateSpace& second) {
+    if (first.hasPowerInput() || second.hasPowerInput())
+        throw std::invalid_argument("series: a dual-input system is not a link of a single-input chain");
     const Eigen::Index n1 = first.numStates(), n2 = second.numStates();
     DiscreteStateSpace s;
     s.a = Eigen::MatrixXd::Zero(n1 + n2, n1 + n2);

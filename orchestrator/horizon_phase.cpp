@@ -107,6 +107,8 @@ HorizonControllerPhase::HorizonControllerPhase(const PipelineContext& ctx, SeedA
                                    h_.horizon.backtrackByDamping ? "damp" : "halve"});
     if (h_.horizon.trajectoryWindow > 0) parts.push_back("window=" + std::to_string(h_.horizon.trajectoryWindow));
     if (std::isfinite(h_.imitationMaxUNrmse)) parts.push_back("imitation_max_u_nrmse=" + exact(h_.imitationMaxUNrmse));
+    if (h_.powerDelays >= 0)
+        parts.push_back("power=" + std::to_string(h_.powerDelays) + "," + exact(h_.powerWashoutS) + "," + exact(h_.powerScalePu));
     for (const auto& f : x.trainingScenarios) parts.push_back(readTextFile(f));
     for (const auto& p : x.trainingPoints)
         for (const auto& [k, v] : p.set) parts.push_back(k + "=" + exact(v));
@@ -338,6 +340,9 @@ void HorizonControllerPhase::run() {
     ncStructure.speedWashoutS = h_.speedWashoutS;
     ncStructure.speedDelays = h_.controllerSpeedDelays;
     ncStructure.outputDelays = h_.controllerOutputDelays;
+    ncStructure.powerDelays = h_.powerDelays;
+    ncStructure.powerWashoutS = h_.powerWashoutS;
+    ncStructure.powerScalePu = h_.powerScalePu;
     ann::NeuralController nc(ncStructure, Ts, h_.dwScalePu, -x.upssLimitPu, x.upssLimitPu);
     ann::LmSettings imitationLm;
     imitationLm.maxEpochs = 200;
@@ -463,6 +468,9 @@ void HorizonControllerPhase::run() {
     ImitationAttempt chosen;
     {
         for (int attempt = 0; attempt <= h_.imitationRestarts; ++attempt) {
+            // With a power input (power_delays), the power is among the
+            // inputs of the fit too (docs/ANN.md "A power input": a start
+            // with its weights at zero trained worse).
             ann::NeuralController c = nc;
             c.network().initialise(art_.seed + 7919ULL * static_cast<std::uint64_t>(attempt));
             const ann::ImitationReport rep = ann::imitateLeadLag(c, imitationRecords, teacher, imitationLm);
@@ -647,6 +655,10 @@ void HorizonControllerPhase::run() {
                                                 {"synthetic_swings", h_.imitationSwings},
                                                 {"synthetic_swing_peak_pu", swingPeakPu}}}}},
                     {"controller_speed_washout_s", h_.speedWashoutS},
+                    {"controller_power_input", h_.powerDelays < 0 ? json(nullptr)
+                                                                  : json{{"delays", h_.powerDelays},
+                                                                         {"washout_s", h_.powerWashoutS},
+                                                                         {"scale_pu", h_.powerScalePu}}},
                     {"identifier_refit", refit},
                     {"training_set_itae_start", rounds.front()["plant_itae"]},
                     {"training_set_itae_final", keep.bestCost()},

@@ -514,7 +514,7 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
                                                     "dw/du size / plant's", "closed-loop free-run NRMSE, test (worst point)",
                                                     "closed-loop free-run NRMSE, validation"}};
     std::set<std::string> fitBounds;  // imitation_max_u_nrmse of the variants that set one
-    std::vector<std::vector<std::string>> ctrl = {{"variant", "seed", "speed input", "update from", "imitation records", "imitation attempts", "imitation held-out u NRMSE",
+    std::vector<std::vector<std::string>> ctrl = {{"variant", "seed", "inputs", "update from", "imitation records", "imitation attempts", "imitation held-out u NRMSE",
                                                    "training-set ITAE, start", "training-set ITAE, final", "updates kept / refused",
                                                    "least damping deployed (required)", "untrusted starts before / after refit"}};
     std::string validationName;
@@ -555,6 +555,11 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
                 const double tw = t["controller_speed_washout_s"].get<double>();
                 speedInput = tw > 0.0 ? "dw through a washout, Tw " + num(tw, 3) + " s" : "dw";
             }
+            if (t.contains("controller_power_input") && t["controller_power_input"].is_object()) {
+                const json& pw = t["controller_power_input"];
+                speedInput += "; and Pe through a washout, Tw " + number(pw, "washout_s") + " s, " +
+                              std::to_string(pw.value("delays", 0) + 1) + " samples";
+            }
             std::string imitationRecords = "—";
             if (im.contains("records") && im["records"].is_object()) {
                 const json& r = im["records"];
@@ -591,7 +596,7 @@ void horizonTrainingSection(const ReportData& d, Heading heading, Para para, Tab
          "identifier run free with the controller, or from the plant's own closed-loop records with the identifier's "
          "derivatives: column 'update from') kept only if the training-set ITAE measured on the plant falls (pu s², the sum over the training "
          "disturbances and operating points). Least damping: of every oscillatory mode of the deployed controller's loop "
-         "linearised at rest at the training points. Speed input: what the network takes; imitation records: what the "
+         "linearised at rest at the training points. Inputs: what the network takes (the speed, and the electrical power when it has a power input); imitation records: what the "
          "imitation was fitted on (identification records, and the imitated CPSS's own responses to the training "
          "disturbances at the training points).");
     table(ctrl);

@@ -36,6 +36,32 @@ LinearPlant linearisePlant(SmibPlant& plant) {
     lp.speedState = MachineModel::kSpeed;
     lp.c = Eigen::RowVectorXd::Zero(n);
     lp.c(lp.speedState) = 1.0;
+
+    // The electrical power's row, by central differences of the plant's
+    // outputs at x0 (a relative step, as stateJacobian's).
+    lp.cPower.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const double h = 1e-7 * std::max(1.0, std::abs(x0[k]));
+        x = x0;
+        x[k] = x0[k] + h;
+        const double up = plant.outputs(0.0, x.data()).pePu;
+        x[k] = x0[k] - h;
+        const double down = plant.outputs(0.0, x.data()).pePu;
+        lp.cPower(i) = (up - down) / (2.0 * h);
+    }
+    x = x0;
+    if (!lp.cPower.allFinite()) throw std::runtime_error("output row: a derivative of the electrical power is not finite");
+    // Pe must not depend on UPSS at a fixed state (the loop's D would be
+    // algebraic): checked, not assumed.
+    plant.setExternalUpss(du);
+    const double peUp = plant.outputs(0.0, x.data()).pePu;
+    plant.setExternalUpss(-du);
+    const double peDown = plant.outputs(0.0, x.data()).pePu;
+    plant.setExternalUpss(upssBefore);
+    if (std::abs(peUp - peDown) / (2.0 * du) > 1e-6)
+        throw std::runtime_error("output row: the electrical power depends on UPSS directly (dPe/dUPSS = " +
+                                 std::to_string((peUp - peDown) / (2.0 * du)) + " at a fixed state); a power-input loop is not modelled so");
     return lp;
 }
 
@@ -65,6 +91,9 @@ SampledModalResult analyseSampledModes(const LinearPlant& plant, const control::
         throw std::invalid_argument("analyseSampledModes: the plant's output row or state names do not match A");
     if (!plant.c.allFinite()) throw std::invalid_argument("analyseSampledModes: the plant's output row is not finite");
     controller.validate("analyseSampledModes: the stabilizer");
+    if (controller.hasPowerInput() && plant.cPower.size() != n)
+        throw std::invalid_argument("analyseSampledModes: the stabilizer takes the electrical power and the plant has no power "
+                                    "output row");
     if (computationDelaySteps > 1000)
         throw std::invalid_argument("analyseSampledModes: computation delay of " + std::to_string(computationDelaySteps) +
                                     " steps is beyond 1000");
@@ -92,9 +121,16 @@ SampledModalResult analyseSampledModes(const LinearPlant& plant, const control::
     // d > 0: x(k+1) = Ad x(k) + Bd q_d(k), q_1(k+1) = u(k), q_i(k+1) = q_{i-1}(k).
     Eigen::MatrixXd& f = r.closedLoop;
     f = Eigen::MatrixXd::Zero(N, N);
-    const Eigen::RowVectorXd uFromX = controller.d * plant.c;  // u's row over x
+    // The controller's inputs from the plant's state: dw = c x and, with a
+    // power input, dPe = cPower x.
+    Eigen::RowVectorXd uFromX = controller.d * plant.c;  // u's row over x
+    Eigen::MatrixXd xcFromX = controller.b * plant.c;
+    if (controller.hasPowerInput()) {
+        uFromX += controller.dPower * plant.cPower;
+        xcFromX += controller.bPower * plant.cPower;
+    }
     f.topLeftCorner(n, n) = r.plant.ad;
-    f.block(n, 0, m, n) = controller.b * plant.c;
+    f.block(n, 0, m, n) = xcFromX;
     f.block(n, n, m, m) = controller.a;
     if (d == 0) {
         f.topLeftCorner(n, n) += r.plant.bd * uFromX;

@@ -28,6 +28,9 @@ struct LinearPlant {
     Eigen::MatrixXd a;     // df/dx
     Eigen::VectorXd b;     // df/dUPSS (the external stabilizer input)
     Eigen::RowVectorXd c;  // dw = c x
+    // dPe = cPower x: the electrical power at the terminals, for a stabilizer
+    // with a power input (UPSS reaches Pe only through the states).
+    Eigen::RowVectorXd cPower;
     std::vector<std::string> stateNames;
     Eigen::Index speedState = 0;  // the state c reads
 };

@@ -15,7 +15,8 @@ AnnStabilizer::AnnStabilizer(AnnModel model, std::unique_ptr<Stabilizer> fallbac
       assurance_(assurance),
       stepS_(stepS),
       supervisor_(assurance, model_.identifier.residualSigmaPu, model_.identifier.omegaScale()),
-      speedWashout_(model_.controller.speedWashout(), model_.controller.sampleTimeS()) {
+      speedWashout_(model_.controller.speedWashout(), model_.controller.sampleTimeS()),
+      powerWashout_(model_.controller.powerWashout(), model_.controller.sampleTimeS()) {
     assurance_.validate();
     if (!fallback_ && assurance_.supervisorEnabled)
         throw std::invalid_argument("the neural PSS's supervisor needs a fallback stabilizer");
@@ -43,6 +44,8 @@ std::vector<std::string> AnnStabilizer::eventLog() const {
 void AnnStabilizer::reset() {
     history_.reset(1.0, 0.0);
     washedSpeed_.assign(static_cast<std::size_t>(model_.controller.structure().speedDelays + 1), 0.0);
+    washedPower_.assign(static_cast<std::size_t>(model_.controller.structure().numPowerInputs()), 0.0);
+    lastPePu_ = 0.0;
     started_ = false;
     predictedOmega_ = lastResidual_ = std::numeric_limits<double>::quiet_NaN();
     lastOutput_ = transferOffset_ = handOverTimeS_ = 0.0;
@@ -74,9 +77,15 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
             h.pop_back();
         }
     }
+    // The power input: a non-finite Pe is replaced by the last finite one
+    // (the hand-over below fires at once on a non-finite speed only: the
+    // identifier's channels are replaced the same way).
+    const bool powerInput = model_.controller.structure().hasPowerInput();
+    const double pe = std::isfinite(in.pePu) ? in.pePu : (started_ ? lastPePu_ : 0.0);
     if (!started_) {
         history_.reset(omega, 0.0);  // at rest before the first sample
         speedWashout_.reset(omega - 1.0);
+        powerWashout_.reset(pe);
         started_ = true;
     } else {
         history_.pushOmega(omega);
@@ -85,7 +94,12 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
             washedSpeed_.push_front(speedWashout_.step(omega - 1.0));
             washedSpeed_.pop_back();
         }
+        if (powerInput) {
+            washedPower_.push_front(powerWashout_.step(pe));
+            washedPower_.pop_back();
+        }
     }
+    lastPePu_ = pe;
     lastResidual_ = omega - predictedOmega_;
     const double uFallback = fallback_ ? fallback_->step(in) : 0.0;
     const double uMin = model_.controller.upssMinPu(), uMax = model_.controller.upssMaxPu();
@@ -101,13 +115,15 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
         const bool washed = c.washedSpeed();
         for (std::size_t j = 0; j < dw.size(); ++j) dw[j] = washed ? washedSpeed_[j] : history_.omega()[j] - 1.0;
         for (std::size_t j = 0; j < pastU.size(); ++j) pastU[j] = history_.upss()[j];
+        std::vector<double>& power = powerScratch_;
+        power.assign(washedPower_.begin(), washedPower_.end());
         double uNeural;
         if (trainer_) {
             const TrainingStep s = trainer_->step(history_);
             trainingLog_.push_back(s);
             uNeural = s.upssPu;
         } else {
-            uNeural = model_.controller.output(dw.data(), pastU.data());
+            uNeural = model_.controller.output(dw.data(), pastU.data(), powerInput ? power.data() : nullptr);
         }
         std::optional<std::string> reason;
         if (!std::isfinite(uNeural) || !inputFinite) {
@@ -155,49 +171,88 @@ double AnnStabilizer::step(const StabilizerInput& inRaw) {
 
 std::optional<control::DiscreteStateSpace> AnnStabilizer::smallSignalModel() const {
     const NeuralController& nc = model_.controller;
-    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays;
-    // The rest output: the fixed point u* = NC(0, u*, ..., u*).
+    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays, q = nc.structure().numPowerInputs();
+    // The rest output: the fixed point u* = NC(0, u*, ..., u*, 0), every
+    // washed input at rest at 0.
     std::vector<double> dw(static_cast<std::size_t>(m + 1), 0.0), past(static_cast<std::size_t>(std::max(p, 1)), 0.0);
+    std::vector<double> power(static_cast<std::size_t>(std::max(q, 1)), 0.0);
+    const double* pw = q > 0 ? power.data() : nullptr;
     double u = 0.0;
     for (int it = 0; it < 200; ++it) {
         std::fill(past.begin(), past.end(), u);
-        const double next = nc.output(dw.data(), past.data());
+        const double next = nc.output(dw.data(), past.data(), pw);
         if (!std::isfinite(next)) return std::nullopt;
         if (std::abs(next - u) < 1e-15) break;
         u = next;
     }
     std::fill(past.begin(), past.end(), u);
     DenseNetwork::Trace trace;
-    nc.output(dw.data(), past.data(), trace);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(nc.network().numWeights()), ddw, dpu;
-    nc.backward(trace, 1.0, g, ddw, dpu);  // du/d dw(k-j), du/d u(k-1-j)
-    const Eigen::Index n = m + p;
+    nc.output(dw.data(), past.data(), trace, pw);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(nc.network().numWeights()), ddw, dpu, dpw;
+    nc.backward(trace, 1.0, g, ddw, dpu, &dpw);  // du/d x(k-j), du/d u(k-1-j), du/d xp(k-j)
+    // The network's own states z = [x(k-1..k-m), u(k-1..k-p), xp(k-1..k-q)],
+    // its inputs x(k) (the speed input) and xp(k) (the power input):
+    //   u(k) = Cz z + Dx x(k) + Dp xp(k).
+    const Eigen::Index nz = m + p + std::max(q - 1, 0);
+    const Eigen::Index zPower = m + p;  // the first xp(k-1) slot
+    Eigen::MatrixXd az = Eigen::MatrixXd::Zero(nz, nz);
+    Eigen::VectorXd bx = Eigen::VectorXd::Zero(nz), bp = Eigen::VectorXd::Zero(nz);
+    Eigen::RowVectorXd cz = Eigen::RowVectorXd::Zero(nz);
+    const double dx = ddw[0], dp = q > 0 ? dpw[0] : 0.0;
+    for (int j = 1; j <= m; ++j) cz[j - 1] = ddw[j];
+    for (int j = 1; j <= p; ++j) cz[m + j - 1] = dpu[j - 1];
+    for (int j = 1; j < q; ++j) cz[zPower + j - 1] = dpw[j];
+    if (m > 0) {  // x(k) enters the first speed state
+        bx[0] = 1.0;
+        for (int j = 1; j < m; ++j) az(j, j - 1) = 1.0;
+    }
+    if (p > 0) {  // u(k) enters the first output state
+        az.row(m) = cz;
+        bx[m] = dx;
+        bp[m] = dp;
+        for (int j = 1; j < p; ++j) az(m + j, m + j - 1) = 1.0;
+    }
+    if (q > 1) {  // xp(k) enters the first power state
+        bp[zPower] = 1.0;
+        for (int j = 1; j < q - 1; ++j) az(zPower + j, zPower + j - 1) = 1.0;
+    }
+    std::vector<std::string> names;
+    const std::string x = nc.structure().washedSpeed() ? "nc_x(k-" : "nc_dw(k-";
+    for (int j = 1; j <= m; ++j) names.push_back(x + std::to_string(j) + ")");
+    for (int j = 1; j <= p; ++j) names.push_back("nc_u(k-" + std::to_string(j) + ")");
+    for (int j = 1; j < q; ++j) names.push_back("nc_xp(k-" + std::to_string(j) + ")");
+    const double ts = nc.sampleTimeS();
+    // In front of the network: the washouts, x = W(dw) (or dw itself) and
+    // xp = Wp(dPe): each a first-order section (cW, dW) or a gain of 1.
+    const auto speedIn = nc.structure().washedSpeed() ? control::stateSpace(nc.speedWashout(), ts, "nc_washout")
+                                                      : control::staticGain(1.0);
+    const auto powerIn = q > 0 ? control::stateSpace(nc.powerWashout(), ts, "nc_power_washout") : control::staticGain(0.0);
+    const Eigen::Index ns = speedIn.numStates(), np = powerIn.numStates(), n = ns + np + nz;
     control::DiscreteStateSpace s;
     s.a = Eigen::MatrixXd::Zero(n, n);
     s.b = Eigen::VectorXd::Zero(n);
     s.c = Eigen::RowVectorXd::Zero(n);
-    s.d = ddw[0];
-    for (int j = 1; j <= m; ++j) s.c[j - 1] = ddw[j];
-    for (int j = 1; j <= p; ++j) s.c[m + j - 1] = dpu[j - 1];
-    // dw(k) enters the first speed state; u(k) = C x + D dw(k) the first output state.
-    if (m > 0) {
-        s.b[0] = 1.0;
-        for (int j = 1; j < m; ++j) s.a(j, j - 1) = 1.0;
+    s.a.topLeftCorner(ns, ns) = speedIn.a;
+    s.a.block(ns, ns, np, np) = powerIn.a;
+    s.a.block(ns + np, 0, nz, ns) = bx * speedIn.c;
+    s.a.block(ns + np, ns, nz, np) = bp * powerIn.c;
+    s.a.bottomRightCorner(nz, nz) = az;
+    s.b.head(ns) = speedIn.b;
+    s.b.tail(nz) = bx * speedIn.d;
+    s.c.head(ns) = dx * speedIn.c;
+    s.c.segment(ns, np) = dp * powerIn.c;
+    s.c.tail(nz) = cz;
+    s.d = dx * speedIn.d;
+    if (q > 0) {
+        s.bPower = Eigen::VectorXd::Zero(n);
+        s.bPower.segment(ns, np) = powerIn.b;
+        s.bPower.tail(nz) = bp * powerIn.d;
+        s.dPower = dp * powerIn.d;
     }
-    if (p > 0) {
-        s.a.row(m) = s.c;
-        s.b[m] = s.d;
-        for (int j = 1; j < p; ++j) s.a(m + j, m + j - 1) = 1.0;
-    }
-    const std::string x = nc.structure().washedSpeed() ? "nc_x(k-" : "nc_dw(k-";
-    for (int j = 1; j <= m; ++j) s.stateNames.push_back(x + std::to_string(j) + ")");
-    for (int j = 1; j <= p; ++j) s.stateNames.push_back("nc_u(k-" + std::to_string(j) + ")");
-    s.sampleTimeS = nc.sampleTimeS();
-    if (nc.structure().washedSpeed()) {
-        // The network above takes x, the washed speed: dw -> washout -> network.
-        s = control::series(control::stateSpace(control::Washout(nc.structure().speedWashoutS), nc.sampleTimeS(), "nc_washout"), s);
-        s.sampleTimeS = nc.sampleTimeS();
-    }
+    s.stateNames = speedIn.stateNames;
+    s.stateNames.insert(s.stateNames.end(), powerIn.stateNames.begin(), powerIn.stateNames.end());
+    s.stateNames.insert(s.stateNames.end(), names.begin(), names.end());
+    s.sampleTimeS = ts;
     return s;
 }
 

@@ -63,6 +63,10 @@ private:
     // with a speed washout; otherwise it takes dw from history_).
     std::deque<double> washedSpeed_;
     control::DiscreteWashout speedWashout_;
+    // The controller's power input (when it has one): Pe washed out, newest first.
+    std::deque<double> washedPower_;
+    control::DiscreteWashout powerWashout_;
+    double lastPePu_ = 0.0;  // the last finite Pe
     double predictedOmega_ = std::numeric_limits<double>::quiet_NaN();
     double lastResidual_ = std::numeric_limits<double>::quiet_NaN();
     double lastOutput_ = 0.0;
@@ -70,7 +74,7 @@ private:
     double handOverTimeS_ = 0.0;
     bool started_ = false;
     std::vector<HandOver> handOvers_;
-    std::vector<double> dwScratch_, pastUScratch_;  // per-step network inputs, reused
+    std::vector<double> dwScratch_, pastUScratch_, powerScratch_;  // per-step network inputs, reused
     std::vector<std::deque<double>> channelHistory_;  // the identifier's channels, newest first
     std::vector<TrainingStep> trainingLog_;
 };

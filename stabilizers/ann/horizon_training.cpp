@@ -13,26 +13,42 @@ namespace {
 
 // The loop's forward sensitivities to the controller's weights, histories
 // newest first: Sy row c H + i = d y_c(k-i), Su row i = d u(k-1-i), Sx row i =
-// d x(k-i) (x: the controller's speed input, dw or dw washed out). One
+// d x(k-i) (x: the controller's speed input, dw or dw washed out), Sp row i =
+// d xp(k-i) (xp: the power input, Pe washed out, when it has one). One
 // recursion for the identifier's free runs (cost) and for the plant's records
 // (trajectoryCost); only where the values come from differs.
 class LoopSensitivity {
 public:
     LoopSensitivity(const NarxIdentifier& ni, const NeuralController& nc, int history)
         : n_(ni.structure().delays), channels_(ni.structure().numChannels()), m_(nc.structure().speedDelays),
-          p_(nc.structure().outputDelays), H_(history), washed_(nc.structure().washedSpeed()), xGain_(nc.speedInputGain()),
-          xPole_(nc.speedInputPole()), weights_(nc.network().numWeights()) {}
+          p_(nc.structure().outputDelays), q_(nc.structure().numPowerInputs()), H_(history), washed_(nc.structure().washedSpeed()),
+          xGain_(nc.speedInputGain()), xPole_(nc.speedInputPole()), pGain_(nc.powerInputGain()), pPole_(nc.powerInputPole()),
+          powerChannel_(powerChannelOf(ni, nc)), weights_(nc.network().numWeights()) {}
+    // The identifier's channel a power input follows; -1 without one.
+    static int powerChannelOf(const NarxIdentifier& ni, const NeuralController& nc) {
+        if (!nc.structure().hasPowerInput()) return -1;
+        const auto& ch = ni.structure().channels;
+        const auto it = std::find(ch.begin(), ch.end(), Channel::Pe);
+        if (it == ch.end())
+            throw std::invalid_argument("horizon training: the controller takes the electrical power and the identifier has no "
+                                        "pe channel to give its derivatives");
+        return static_cast<int>(it - ch.begin());
+    }
     void reset() {
         Sy_.setZero(channels_ * H_, weights_);
         Su_.setZero(H_, weights_);
         Sx_.setZero(H_, weights_);
+        Sp_.setZero(q_ > 0 ? H_ : 0, weights_);
     }
     // d u(k) / d weights, from the controller's derivatives with respect to
-    // its weights (gW), its speed inputs (gDw) and its past outputs (gPu).
-    const Eigen::VectorXd& output(const Eigen::VectorXd& gW, const Eigen::VectorXd& gDw, const Eigen::VectorXd& gPu) {
+    // its weights (gW), its speed inputs (gDw), its past outputs (gPu) and
+    // its power inputs (gPw, empty without them).
+    const Eigen::VectorXd& output(const Eigen::VectorXd& gW, const Eigen::VectorXd& gDw, const Eigen::VectorXd& gPu,
+                                  const Eigen::VectorXd& gPw = Eigen::VectorXd()) {
         du_ = gW;
         for (int j = 0; j <= m_; ++j) du_.noalias() += gDw[j] * Sx_.row(j).transpose();
         for (int j = 0; j < p_; ++j) du_.noalias() += gPu[j] * Su_.row(j).transpose();
+        for (int j = 0; j < q_; ++j) du_.noalias() += gPw[j] * Sp_.row(j).transpose();
         return du_;
     }
     // d y(k+1) / d weights (channels x weights), from the identifier's
@@ -51,6 +67,11 @@ public:
             washed_ ? Eigen::RowVectorXd(xGain_ * (dNext_.row(0) - Sy_.row(0)) + xPole_ * Sx_.row(0)) : Eigen::RowVectorXd(dNext_.row(0));
         for (int j = H_ - 1; j > 0; --j) Sx_.row(j) = Sx_.row(j - 1);
         Sx_.row(0) = sxNext;
+        if (q_ > 0) {  // the power input follows the electrical power through its washout
+            const Eigen::RowVectorXd spNext = pGain_ * (dNext_.row(powerChannel_) - Sy_.row(powerChannel_ * H_)) + pPole_ * Sp_.row(0);
+            for (int j = H_ - 1; j > 0; --j) Sp_.row(j) = Sp_.row(j - 1);
+            Sp_.row(0) = spNext;
+        }
         for (int c = 0; c < channels_; ++c) {
             for (int j = H_ - 1; j > 0; --j) Sy_.row(c * H_ + j) = Sy_.row(c * H_ + j - 1);
             Sy_.row(c * H_) = dNext_.row(c);
@@ -60,13 +81,24 @@ public:
     }
 
 private:
-    int n_, channels_, m_, p_, H_;
+    int n_, channels_, m_, p_, q_, H_;
     bool washed_;
-    double xGain_, xPole_;
+    double xGain_, xPole_, pGain_, pPole_;
+    int powerChannel_;
     Eigen::Index weights_;
-    Eigen::MatrixXd Sy_, Su_, Sx_, dNext_;
+    Eigen::MatrixXd Sy_, Su_, Sx_, Sp_, dNext_;
     Eigen::VectorXd du_;
 };
+
+// The controller's power inputs over a record (empty without a power input);
+// a record without the electrical power cannot feed one.
+std::vector<double> powerInputsOf(const NeuralController& nc, const Dataset& d) {
+    if (!nc.structure().hasPowerInput()) return {};
+    if (d.pePu.size() != d.size())
+        throw std::invalid_argument("the controller takes the electrical power and a record has none (a synthetic swing record, "
+                                    "imitation_swings, has only speed)");
+    return nc.powerInputs(d.pePu);
+}
 
 // The CPSS's output on a record's speed, from rest.
 std::vector<double> leadLagOutput(const Dataset& d, const LeadLagPssParams& p) {
@@ -86,19 +118,22 @@ ImitationSums imitationSums(const NeuralController& nc, const Dataset& d, const 
                             std::size_t last) {
     const std::vector<double> target = leadLagOutput(d, cpss);
     const std::vector<double> x = nc.speedInputs(d.omegaPu);
-    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays;
-    const std::size_t lag = static_cast<std::size_t>(std::max(m, p));
+    const std::vector<double> xp = powerInputsOf(nc, d);
+    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays, q = nc.structure().numPowerInputs();
+    const std::size_t lag = static_cast<std::size_t>(std::max({m, p, q - 1}));
     first = std::max(first, lag);
     last = std::min(last, d.size());
     if (last <= first + 1) throw std::invalid_argument("imitation error: too few samples");
     // The controller's own past outputs, started from the CPSS's.
     std::vector<double> own(target.begin(), target.begin() + static_cast<std::ptrdiff_t>(first));
     std::vector<double> dw(static_cast<std::size_t>(m + 1)), past(static_cast<std::size_t>(std::max(p, 1)));
+    std::vector<double> power(static_cast<std::size_t>(std::max(q, 1)));
     double se = 0.0, sum = 0.0, sumSq = 0.0;
     for (std::size_t k = first; k < last; ++k) {
         for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = x[k - static_cast<std::size_t>(j)];
         for (int j = 0; j < p; ++j) past[static_cast<std::size_t>(j)] = own[k - 1 - static_cast<std::size_t>(j)];
-        own.push_back(nc.output(dw.data(), past.data()));
+        for (int j = 0; j < q; ++j) power[static_cast<std::size_t>(j)] = xp[k - static_cast<std::size_t>(j)];
+        own.push_back(nc.output(dw.data(), past.data(), q > 0 ? power.data() : nullptr));
         const double e = target[k] - own.back();
         se += e * e;
         sum += target[k];
@@ -145,23 +180,26 @@ double imitationError(const NeuralController& nc, const Dataset& d, const LeadLa
 ImitationReport imitateLeadLag(NeuralController& nc, const std::vector<Dataset>& records, const LeadLagPssParams& cpss,
                                const LmSettings& lm) {
     if (records.empty()) throw std::invalid_argument("imitation: no records");
-    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays;
-    const std::size_t lag = static_cast<std::size_t>(std::max(m, p));
+    const int m = nc.structure().speedDelays, p = nc.structure().outputDelays, q = nc.structure().numPowerInputs();
+    const std::size_t lag = static_cast<std::size_t>(std::max({m, p, q - 1}));
     const double mid = 0.5 * (nc.upssMaxPu() + nc.upssMinPu()), half = 0.5 * (nc.upssMaxPu() - nc.upssMinPu());
     std::vector<Eigen::VectorXd> xs;
     std::vector<double> ts;
     std::vector<bool> heldOut;
     std::vector<double> dw(static_cast<std::size_t>(m + 1)), past(static_cast<std::size_t>(std::max(p, 1)));
+    std::vector<double> power(static_cast<std::size_t>(std::max(q, 1)));
     for (const auto& d : records) {
         if (std::abs(d.sampleTimeS - nc.sampleTimeS()) > 1e-9 * nc.sampleTimeS())
             throw std::invalid_argument("imitation: a record's sample time differs from the controller's");
         const std::vector<double> target = leadLagOutput(d, cpss);
         const std::vector<double> x = nc.speedInputs(d.omegaPu);
+        const std::vector<double> xp = powerInputsOf(nc, d);
         const std::size_t split = d.size() - d.size() * 15 / 100;
         for (std::size_t k = lag; k < d.size(); ++k) {
             for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = x[k - static_cast<std::size_t>(j)];
             for (int j = 0; j < p; ++j) past[static_cast<std::size_t>(j)] = target[k - 1 - static_cast<std::size_t>(j)];
-            xs.push_back(nc.regressor(dw.data(), past.data()));
+            for (int j = 0; j < q; ++j) power[static_cast<std::size_t>(j)] = xp[k - static_cast<std::size_t>(j)];
+            xs.push_back(nc.regressor(dw.data(), past.data(), q > 0 ? power.data() : nullptr));
             // The tanh output reaches the limits only asymptotically.
             ts.push_back(std::clamp((target[k] - mid) / half, -0.99, 0.99));
             heldOut.push_back(k >= split);
@@ -211,10 +249,15 @@ HorizonTrainer::HorizonTrainer(const NarxIdentifier& identifier, NeuralControlle
     if (std::abs(ni_.sampleTimeS() - nc_.sampleTimeS()) > 1e-9 * nc_.sampleTimeS())
         throw std::invalid_argument("horizon training: the identifier's sample time differs from the controller's");
     const int n = ni_.structure().delays, m = nc_.structure().speedDelays, p = nc_.structure().outputDelays;
-    history_ = std::max({n + 1, m + 1, p + 1});
+    history_ = std::max({n + 1, m + 1, p + 1, nc_.structure().numPowerInputs()});
     const auto span = static_cast<std::size_t>(std::llround(s_.startSpanS / nc_.sampleTimeS()));
     for (const auto& r : records_) speedIn_.push_back(nc_.speedInputs(r.data.omegaPu));
+    for (const auto& r : records_) powerIn_.push_back(powerInputsOf(nc_, r.data));
     const bool onTrajectories = s_.gradient == HorizonSettings::Gradient::PlantTrajectory;
+    if (nc_.structure().hasPowerInput() && !onTrajectories)
+        throw std::invalid_argument("horizon training: a controller with a power input is trained along the plant's trajectories "
+                                    "(gradient: plant_trajectory): the identifier's free runs do not feed it the power");
+    LoopSensitivity::powerChannelOf(ni_, nc_);  // a power input needs the identifier's pe channel
     if (onTrajectories && !(s_.trajectoryDamping > 0.0 && std::isfinite(s_.trajectoryDamping)))
         throw std::invalid_argument("horizon training: trajectory damping must be > 0");
     if (onTrajectories && !(s_.itaeFloorPu > 0.0 && std::isfinite(s_.itaeFloorPu)))
@@ -402,10 +445,12 @@ double HorizonTrainer::trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte
     // each window's start when a window is set.
     LoopSensitivity sens(ni_, nc_, H);
     Eigen::MatrixXd dY, dU;
-    Eigen::VectorXd gW, gDw, gPu;
+    Eigen::VectorXd gW, gDw, gPu, gPw;
     DenseNetwork::Trace trace;
+    const int q = nc_.structure().numPowerInputs();
     std::vector<double> yIn(static_cast<std::size_t>(nc * (n + 1))), uIn(static_cast<std::size_t>(n + 1));
     std::vector<double> dw(static_cast<std::size_t>(m + 1)), pu(static_cast<std::size_t>(std::max(p, 1)));
+    std::vector<double> pw(static_cast<std::size_t>(std::max(q, 1)));
     std::vector<const std::vector<double>*> channel(static_cast<std::size_t>(nc));
     double sum = 0.0;
     for (std::size_t r = 0; r < records_.size(); ++r) {
@@ -415,6 +460,7 @@ double HorizonTrainer::trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte
         for (int c = 0; c < nc; ++c) channel[static_cast<std::size_t>(c)] = &d.channel(st.channels[static_cast<std::size_t>(c)]);
         const double t0 = std::isfinite(rec.itaeFromS) ? rec.itaeFromS : d.timeS[rec.segments.front().first];
         const std::vector<double>& x = speedIn_[r];
+        const std::vector<double>& xp = powerIn_[r];
         for (const Segment& sg : rec.segments) {
             const std::size_t from = sg.first + static_cast<std::size_t>(H);
             if (sg.last > d.size() || sg.last <= from + 1) continue;
@@ -432,10 +478,11 @@ double HorizonTrainer::trajectoryCost(Eigen::MatrixXd* jtj, Eigen::VectorXd* jte
                 // The controller at the recorded inputs: its derivative only.
                 for (int j = 0; j <= m; ++j) dw[static_cast<std::size_t>(j)] = x[k - static_cast<std::size_t>(j)];
                 for (int j = 0; j < p; ++j) pu[static_cast<std::size_t>(j)] = d.upssPu[k - 1 - static_cast<std::size_t>(j)];
-                const double u = nc_.output(dw.data(), pu.data(), trace);
+                for (int j = 0; j < q; ++j) pw[static_cast<std::size_t>(j)] = xp[k - static_cast<std::size_t>(j)];
+                const double u = nc_.output(dw.data(), pu.data(), trace, q > 0 ? pw.data() : nullptr);
                 gW.setZero(np);
-                nc_.backward(trace, 1.0, gW, gDw, gPu);
-                sens.output(gW, gDw, gPu);
+                nc_.backward(trace, 1.0, gW, gDw, gPu, &gPw);
+                sens.output(gW, gDw, gPu, gPw);
                 // The identifier's Jacobians at the recorded inputs.
                 for (int c = 0; c < nc; ++c)
                     for (int j = 0; j <= n; ++j)

@@ -167,6 +167,7 @@ private:
     HorizonSettings s_;
     std::vector<HorizonRecord> records_;
     std::vector<std::vector<double>> speedIn_;  // per record: the controller's speed input at each sample
+    std::vector<std::vector<double>> powerIn_;  // per record: its power input (empty without one)
     std::vector<Start> starts_;
     std::size_t untrusted_ = 0;
     std::size_t trajectorySamples_ = 0;  // plant_trajectory: recorded samples in the cost

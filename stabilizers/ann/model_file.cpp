@@ -142,7 +142,7 @@ json toJson(const NarxIdentifier& id, const json& training) {
         }
     }
     return {{"format", kModelFormat},
-            {"version", st.speedOnly() ? kModelVersion : kModelVersionLatest},
+            {"version", st.speedOnly() ? kModelVersion : kModelVersion2},
             {"role", "identifier"},
             {"network", networkJson(id.network())},
             {"identifier", ident},
@@ -150,9 +150,9 @@ json toJson(const NarxIdentifier& id, const json& training) {
 }
 
 json toJson(const NeuralController& c, const json& training) {
-    const bool washed = c.structure().washedSpeed();
+    const bool washed = c.structure().washedSpeed(), power = c.structure().hasPowerInput();
     json j = {{"format", kModelFormat},
-            {"version", washed ? kModelVersionLatest : kModelVersion},
+            {"version", power ? kModelVersionLatest : washed ? kModelVersion2 : kModelVersion},
             {"role", "controller"},
             {"network", networkJson(c.network())},
             {"controller",
@@ -168,6 +168,11 @@ json toJson(const NeuralController& c, const json& training) {
     // A version-1 reader would ignore the washout and run another controller:
     // a washed controller is a version-2 document.
     if (washed) j["controller"]["speed_washout_s"] = c.structure().speedWashoutS;
+    if (power) {
+        j["controller"]["power_delays"] = c.structure().powerDelays;
+        j["controller"]["power_washout_s"] = c.structure().powerWashoutS;
+        j["controller"]["power_scale_pu"] = c.structure().powerScalePu;
+    }
     return j;
 }
 
@@ -232,6 +237,13 @@ NeuralController controllerFromJson(const json& j, const std::string& source) {
     if (s.has("speed_washout_s")) {
         st.speedWashoutS = s.number("speed_washout_s");
         if (!(st.speedWashoutS > 0.0) || !std::isfinite(st.speedWashoutS)) s.fail("must be a finite time > 0 s", "speed_washout_s");
+    }
+    if (s.has("power_delays")) {
+        st.powerDelays = s.integer("power_delays", 0, 50);
+        st.powerWashoutS = s.number("power_washout_s");
+        if (!(st.powerWashoutS > 0.0) || !std::isfinite(st.powerWashoutS)) s.fail("must be a finite time > 0 s", "power_washout_s");
+        st.powerScalePu = s.number("power_scale_pu");
+        if (!(st.powerScalePu > 0.0) || !std::isfinite(st.powerScalePu)) s.fail("must be > 0 pu", "power_scale_pu");
     }
     const double h = s.number("sample_time_s");
     if (!(h > 0.0)) s.fail("must be > 0", "sample_time_s");

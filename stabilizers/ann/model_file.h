@@ -24,7 +24,10 @@ constexpr int kModelVersion = 1;
 // Version 2 adds the identifier's channels, increments and increment scales
 // (written only for identifiers that use them) and the controller's speed
 // washout (written only for a controller that has one).
-constexpr int kModelVersionLatest = 2;
+constexpr int kModelVersion2 = 2;
+// Version 3 adds the controller's power input (written only for a
+// controller that has one: a version-2 reader would run it without).
+constexpr int kModelVersionLatest = 3;
 
 class ModelFileError : public std::runtime_error {
 public:

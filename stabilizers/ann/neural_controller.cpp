@@ -16,6 +16,16 @@ NeuralController::NeuralController(ControllerStructure structure, double sampleT
     if (!(structure_.speedWashoutS >= 0.0) || !std::isfinite(structure_.speedWashoutS))
         throw std::invalid_argument("controller speed washout must be a finite time >= 0 s (0: none)");
     if (structure_.washedSpeed()) speedWashout_ = control::Washout(structure_.speedWashoutS, "controller speed washout");
+    if (structure_.powerDelays < -1 || structure_.powerDelays > 50)
+        throw std::invalid_argument("controller power delays must be in 0..50 (-1: no power input)");
+    if (structure_.hasPowerInput()) {
+        if (!(structure_.powerWashoutS > 0.0) || !std::isfinite(structure_.powerWashoutS))
+            throw std::invalid_argument("controller power washout must be a finite time > 0 s: the electrical power's operating "
+                                        "value is not zero, so the power input is always washed out");
+        if (!(structure_.powerScalePu > 0.0) || !std::isfinite(structure_.powerScalePu))
+            throw std::invalid_argument("controller power scale must be > 0 pu");
+        powerWashout_ = control::Washout(structure_.powerWashoutS, "controller power washout");
+    }
     if (!(dwScalePu_ > 0.0) || !std::isfinite(dwScalePu_)) throw std::invalid_argument("controller dw scale must be > 0");
     if (!std::isfinite(uMin_) || !std::isfinite(uMax_) || !(uMax_ > uMin_))
         throw std::invalid_argument("controller output limits: need finite min < max");
@@ -28,6 +38,23 @@ double NeuralController::speedInputGain() const {
 
 double NeuralController::speedInputPole() const {
     return structure_.washedSpeed() ? control::DiscreteWashout::pole(speedWashout_, sampleTimeS_) : 0.0;
+}
+
+double NeuralController::powerInputGain() const {
+    return structure_.hasPowerInput() ? control::DiscreteWashout::gain(powerWashout_, sampleTimeS_) : 0.0;
+}
+
+double NeuralController::powerInputPole() const {
+    return structure_.hasPowerInput() ? control::DiscreteWashout::pole(powerWashout_, sampleTimeS_) : 0.0;
+}
+
+std::vector<double> NeuralController::powerInputs(const std::vector<double>& pePu) const {
+    if (!structure_.hasPowerInput()) return {};
+    std::vector<double> x(pePu.size());
+    control::DiscreteWashout washout(powerWashout_, sampleTimeS_);
+    washout.reset(pePu.empty() ? 0.0 : pePu.front());
+    for (std::size_t k = 0; k < pePu.size(); ++k) x[k] = washout.step(pePu[k]);
+    return x;
 }
 
 std::vector<double> NeuralController::speedInputs(const std::vector<double>& omegaPu) const {
@@ -43,33 +70,36 @@ std::vector<double> NeuralController::speedInputs(const std::vector<double>& ome
     return x;
 }
 
-Eigen::VectorXd NeuralController::regressor(const double* dw, const double* pastU) const {
-    const int m = structure_.speedDelays + 1, p = structure_.outputDelays;
+Eigen::VectorXd NeuralController::regressor(const double* dw, const double* pastU, const double* power) const {
+    const int m = structure_.speedDelays + 1, p = structure_.outputDelays, q = structure_.numPowerInputs();
+    if (q > 0 && !power) throw std::invalid_argument("the neural controller has a power input and was given no power");
     const double mid = 0.5 * (uMax_ + uMin_), half = 0.5 * (uMax_ - uMin_);
-    Eigen::VectorXd x(m + p);
+    Eigen::VectorXd x(m + p + q);
     for (int i = 0; i < m; ++i) x[i] = dw[i] / dwScalePu_;
     for (int i = 0; i < p; ++i) x[m + i] = (pastU[i] - mid) / half;
+    for (int i = 0; i < q; ++i) x[m + p + i] = power[i] / structure_.powerScalePu;
     return x;
 }
 
-double NeuralController::output(const double* dw, const double* pastU) const {
+double NeuralController::output(const double* dw, const double* pastU, const double* power) const {
     DenseNetwork::Trace t;
-    return output(dw, pastU, t);
+    return output(dw, pastU, t, power);
 }
 
-double NeuralController::output(const double* dw, const double* pastU, DenseNetwork::Trace& trace) const {
-    net_.forward(regressor(dw, pastU), trace);
+double NeuralController::output(const double* dw, const double* pastU, DenseNetwork::Trace& trace, const double* power) const {
+    net_.forward(regressor(dw, pastU, power), trace);
     return 0.5 * (uMax_ + uMin_) + 0.5 * (uMax_ - uMin_) * trace.activations.back()[0];
 }
 
 void NeuralController::backward(const DenseNetwork::Trace& trace, double dLossDu, Eigen::VectorXd& gradWeights,
-                                Eigen::VectorXd& dLossDdw, Eigen::VectorXd& dLossDpastU) const {
-    const int m = structure_.speedDelays + 1, p = structure_.outputDelays;
+                                Eigen::VectorXd& dLossDdw, Eigen::VectorXd& dLossDpastU, Eigen::VectorXd* dLossDpower) const {
+    const int m = structure_.speedDelays + 1, p = structure_.outputDelays, q = structure_.numPowerInputs();
     const double half = 0.5 * (uMax_ - uMin_);
     Eigen::VectorXd gIn;
     net_.backward(trace, Eigen::VectorXd::Constant(1, dLossDu * half), &gradWeights, &gIn);
     dLossDdw = gIn.head(m) / dwScalePu_;
-    dLossDpastU = gIn.tail(p) / half;
+    dLossDpastU = gIn.segment(m, p) / half;
+    if (dLossDpower) *dLossDpower = gIn.tail(q) / structure_.powerScalePu;
 }
 
 void SignalHistory::reset(double omegaPu, double upssPu) {
@@ -88,9 +118,9 @@ void SignalHistory::pushUpss(double upssPu) {
 ControllerTrainer::ControllerTrainer(const NarxIdentifier& identifier, NeuralController& controller,
                                      ControllerTrainingSettings settings)
     : ni_(identifier), nc_(controller), settings_(settings) {
-    if (nc_.structure().washedSpeed())
-        throw std::invalid_argument("online controller training takes the study's controller, on dw itself: a speed washout is "
-                                    "for a controller trained over a horizon");
+    if (nc_.structure().washedSpeed() || nc_.structure().hasPowerInput())
+        throw std::invalid_argument("online controller training takes the study's controller, on dw itself: a speed washout or "
+                                    "a power input is for a controller trained over a horizon");
     if (!ni_.structure().speedOnly())
         throw std::invalid_argument("online controller training needs a speed-only identifier (the study's form); "
                                     "one with more channels or increments is trained over a horizon (horizon_training.h)");

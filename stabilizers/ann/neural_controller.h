@@ -6,9 +6,13 @@
 // sTw / (1 + sTw) (bilinear at Ts) when the structure names one: every
 // PSS washes its speed out, and a washout keeps the slow part of the
 // speed's history that the output cannot carry while it sits at a limit
-// (docs/ANN.md). Inputs scaled by dwScalePu and by the output range, 10
-// tanh hidden neurons by default; the tanh output keeps u inside the PSS
-// limits [uMin, uMax] by construction.
+// (docs/ANN.md). Optionally a second input, as the industry's dual-input
+// PSS2B has: the electrical power Pe through a washout of its own,
+// xp(k..k-q), after the past outputs in the regressor (the power's
+// operating value is not zero, so it is always washed out). Inputs scaled
+// by dwScalePu, by the output range and by powerScalePu, 10 tanh hidden
+// neurons by default; the tanh output keeps u inside the PSS limits
+// [uMin, uMax] by construction.
 //
 // Training (ControllerTrainer), online at every exchange step in closed loop
 // with the plant, through a frozen neural identifier (NI):
@@ -39,7 +43,14 @@ struct ControllerStructure {
     int hiddenNeurons = 10;
     // Tw of the washout on the speed input (s); 0: none, x = dw.
     double speedWashoutS = 0.0;
-    int numInputs() const { return speedDelays + 1 + outputDelays; }
+    // q: the washed electrical power xp(k..k-q); -1: no power input (the
+    // study's form, and every controller before the power input existed).
+    int powerDelays = -1;
+    double powerWashoutS = 0.0;  // Tw of the power's washout (s); > 0 with a power input
+    double powerScalePu = 0.1;   // the power input's scale
+    bool hasPowerInput() const { return powerDelays >= 0; }
+    int numPowerInputs() const { return hasPowerInput() ? powerDelays + 1 : 0; }
+    int numInputs() const { return speedDelays + 1 + outputDelays + numPowerInputs(); }
     bool washedSpeed() const { return speedWashoutS > 0.0; }
 };
 
@@ -70,19 +81,34 @@ public:
     double speedInputPole() const;
     // x over a record of speeds, from rest at its first sample.
     std::vector<double> speedInputs(const std::vector<double>& omegaPu) const;
+    // The power input xp(k) from Pe(k), Pe(k-1) and xp(k-1) (the power's
+    // washout), with its partial derivatives as for the speed; xp over a
+    // record of Pe from rest at its first sample (empty without a power input).
+    double powerInput(double pePu, double pePrevPu, double xpPrev) const {
+        return control::DiscreteWashout::next(powerWashout_, sampleTimeS_, pePu, pePrevPu, xpPrev);
+    }
+    const control::Washout& powerWashout() const { return powerWashout_; }  // meaningful when hasPowerInput()
+    double powerInputGain() const;
+    double powerInputPole() const;
+    std::vector<double> powerInputs(const std::vector<double>& pePu) const;
 
-    // Arguments: the speed inputs x (dw itself without a washout), newest first.
-    Eigen::VectorXd regressor(const double* dwNewestFirst, const double* pastUpssNewestFirst) const;
-    double output(const double* dwNewestFirst, const double* pastUpssNewestFirst) const;
+    // Arguments: the speed inputs x (dw itself without a washout), the past
+    // outputs and, with a power input, the power inputs xp, newest first.
+    Eigen::VectorXd regressor(const double* dwNewestFirst, const double* pastUpssNewestFirst,
+                              const double* powerNewestFirst = nullptr) const;
+    double output(const double* dwNewestFirst, const double* pastUpssNewestFirst, const double* powerNewestFirst = nullptr) const;
     // Output and its trace for back-propagation.
-    double output(const double* dwNewestFirst, const double* pastUpssNewestFirst, DenseNetwork::Trace& trace) const;
-    // Given dL/du, adds dL/dweights and writes dL/d(dw(k-i)) and dL/d(u(k-1-i)).
+    double output(const double* dwNewestFirst, const double* pastUpssNewestFirst, DenseNetwork::Trace& trace,
+                  const double* powerNewestFirst = nullptr) const;
+    // Given dL/du, adds dL/dweights and writes dL/d(dw(k-i)), dL/d(u(k-1-i))
+    // and, when dLossDpower is not null, dL/d(xp(k-i)) (empty without a power input).
     void backward(const DenseNetwork::Trace& trace, double dLossDu, Eigen::VectorXd& gradWeights,
-                  Eigen::VectorXd& dLossDdw, Eigen::VectorXd& dLossDpastU) const;
+                  Eigen::VectorXd& dLossDdw, Eigen::VectorXd& dLossDpastU, Eigen::VectorXd* dLossDpower = nullptr) const;
 
 private:
     ControllerStructure structure_;
     control::Washout speedWashout_;  // the structure's speed washout (when it has one)
+    control::Washout powerWashout_;  // the power input's washout (when it has one)
     double sampleTimeS_ = 0.01;
     double dwScalePu_ = 0.01;
     double uMin_ = -0.1, uMax_ = 0.1;

@@ -979,6 +979,32 @@ TEST(ExperimentVariants, HorizonSpeedWashoutAndImitationRecordKeys) {
     }
 }
 
+// The controller's power input (power_delays): none unless asked; its
+// washout and scale checked; and refused, naming the field and what to
+// change, where nothing can feed it or train it.
+TEST(ExperimentVariants, HorizonPowerInputKeys) {
+    const Experiment none = loadExperiment(experimentWith("    - {name: a, method: horizon}\n"));
+    EXPECT_EQ(none.variants[0].horizonMethod->powerDelays, -1);
+    const Experiment p = loadExperiment(experimentWith(
+        "    - {name: a, method: horizon, gradient: plant_trajectory, power_delays: 1, power_washout: 5, power_scale: 0.2}\n"));
+    EXPECT_EQ(p.variants[0].horizonMethod->powerDelays, 1);
+    EXPECT_EQ(p.variants[0].horizonMethod->powerWashoutS, 5.0);
+    EXPECT_EQ(p.variants[0].horizonMethod->powerScalePu, 0.2);
+    const std::pair<const char*, const char*> bad[] = {
+        {"gradient: plant_trajectory, power_delays: 1.5", "power_delays: must be a whole number in 0..50"},
+        {"gradient: plant_trajectory, power_delays: 51", "power_delays: must be a whole number in 0..50"},
+        {"gradient: plant_trajectory, power_delays: 1, power_washout: 0", "power_washout: must be a finite time > 0 s"},
+        {"gradient: plant_trajectory, power_delays: 1, power_scale: -1", "power_scale: must be > 0 pu"},
+        {"power_delays: 1", "power_delays: a power input is trained along the plant's trajectories: set gradient: plant_trajectory"},
+        {"gradient: plant_trajectory, power_delays: 1, imitation_swings: 5", "power_delays: the synthetic swings of imitation_swings"},
+        {"gradient: plant_trajectory, power_delays: 1, channels: [omega, vt]", "power_delays: a power input needs the identifier's pe channel"},
+    };
+    for (const auto& [keys, want] : bad) {
+        const std::string msg = experimentError(std::string("    - {name: a, method: horizon, ") + keys + "}\n");
+        EXPECT_NE(msg.find(std::string("controller.variants[1].") + want), std::string::npos) << keys << ": " << msg;
+    }
+}
+
 TEST(ScenarioTraining, TheOldKeyEffortNamesItsNewName) {
     ScenarioText t;
     t.pss = "{model: none}";

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <random>
 
@@ -235,4 +237,59 @@ TEST(SampledModal, RefusesAnEmbeddedPssOrAMissingCosimCpssNamingTheField) {
     const plant::LinearPlant lp = plant::linearisePlant(*p);
     EXPECT_THROW(plant::analyseSampledModes(lp, control::staticGain(0.0), 0.0, 0), std::invalid_argument);
     EXPECT_THROW(plant::analyseSampledModes(lp, control::staticGain(std::nan("")), 0.01, 0), std::invalid_argument);
+}
+
+// A stabilizer's power input enters the loop through the plant's power row:
+// a controller on the power alone has the closed-loop modes of the same
+// controller on the speed of a plant whose speed row is that power row; and
+// that row is the plant's own first-order change of Pe (its outputs moved
+// off the operating point along each state).
+TEST(SampledModal, APowerInputEntersThroughThePlantsPowerRow) {
+    config::Scenario sc = config::loadScenario(kScenarioDir + "cosim_cpss_a.yaml");
+    auto p = config::buildPlant(sc);
+    const plant::LinearPlant lp = plant::linearisePlant(*p);
+    ASSERT_EQ(lp.cPower.size(), lp.a.rows());
+    const std::vector<double>& x0 = p->initialState();
+    const double pe0 = p->outputs(0.0, x0.data()).pePu;
+    std::mt19937 rng(5);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (int trial = 0; trial < 3; ++trial) {
+        std::vector<double> x = x0;
+        Eigen::VectorXd dx(lp.a.rows());
+        for (Eigen::Index i = 0; i < dx.size(); ++i) {
+            dx[i] = 1e-6 * normal(rng) * std::max(1.0, std::abs(x0[static_cast<std::size_t>(i)]));
+            x[static_cast<std::size_t>(i)] += dx[i];
+        }
+        const double dPe = p->outputs(0.0, x.data()).pePu - pe0;
+        EXPECT_NEAR(lp.cPower.dot(dx), dPe, 1e-4 * std::abs(dPe) + 1e-13);
+    }
+    ASSERT_GT(lp.cPower.norm(), 0.0);
+    // A washout and a gain on the power: -0.5 pu/pu through sT/(1+sT), T = 2 s, at 20 ms.
+    const double h = 0.02;
+    control::DiscreteStateSpace washout = control::stateSpace(control::Washout(2.0), h, "w");
+    for (double* v : {&washout.c[0], &washout.d}) *v *= -0.5;
+    control::DiscreteStateSpace onPower = washout;
+    onPower.b = Eigen::VectorXd::Zero(1);
+    onPower.d = 0.0;
+    onPower.bPower = washout.b;
+    onPower.dPower = washout.d;
+    plant::LinearPlant powerAsSpeed = lp;
+    powerAsSpeed.c = lp.cPower;
+    const plant::SampledModalResult a = plant::analyseSampledModes(lp, onPower, h, 0);
+    const plant::SampledModalResult b = plant::analyseSampledModes(powerAsSpeed, washout, h, 0);
+    ASSERT_EQ(a.eigenvaluesZ.size(), b.eigenvaluesZ.size());
+    auto sorted = [](Eigen::VectorXcd z) {
+        std::vector<std::complex<double>> v(z.data(), z.data() + z.size());
+        std::sort(v.begin(), v.end(), [](auto l, auto r) { return l.real() != r.real() ? l.real() < r.real() : l.imag() < r.imag(); });
+        return v;
+    };
+    const auto za = sorted(a.eigenvaluesZ), zb = sorted(b.eigenvaluesZ);
+    for (std::size_t i = 0; i < za.size(); ++i) EXPECT_LT(std::abs(za[i] - zb[i]), 1e-9) << i;
+    // And the power path moves the modes: the loop without it differs.
+    const plant::SampledModalResult without = plant::analyseSampledModes(lp, control::staticGain(0.0), h, 0);
+    EXPECT_GT(std::abs(plant::dominantMode(a)->dampingRatio - plant::dominantMode(without)->dampingRatio), 1e-4);
+    // A power-input stabilizer on a plant without a power row is refused.
+    plant::LinearPlant noRow = lp;
+    noRow.cPower.resize(0);
+    EXPECT_THROW(plant::analyseSampledModes(noRow, onPower, h, 0), std::invalid_argument);
 }

@@ -114,14 +114,16 @@ struct SmallLoop {
     HorizonRecord record;
 };
 
-SmallLoop smallLoop(double speedWashoutS = 0.0) {
+// powerDelays >= 0: the controller also takes the electrical power through
+// a 2 s washout, xp(k..k-powerDelays).
+SmallLoop smallLoop(double speedWashoutS = 0.0, int powerDelays = -1) {
     NarxStructure st;
     st.channels = {Channel::Omega, Channel::Pe};
     st.increments = true;
     st.delays = 2;
     st.hiddenNeurons = 5;
     SmallLoop l{NarxIdentifier(st, 0.04, {MinMax{0.99, 1.01}, MinMax{0.5, 1.3}}, MinMax{-0.1, 0.1}, {1e-3, 0.05}),
-                NeuralController(ControllerStructure{2, 2, 5, speedWashoutS}, 0.04, 0.01, -0.1, 0.1), {}};
+                NeuralController(ControllerStructure{2, 2, 5, speedWashoutS, powerDelays, 2.0, 0.1}, 0.04, 0.01, -0.1, 0.1), {}};
     l.model.network().initialise(11);
     l.nc.network().initialise(12);
     Dataset& d = l.record.data;
@@ -214,9 +216,12 @@ Dataset closedLoopOfTheModel(const SmallLoop& l, std::size_t samples) {
     for (std::size_t k = 0; k < static_cast<std::size_t>(H); ++k) d.upssPu.push_back(r.upssPu[k]);
     for (std::size_t k = static_cast<std::size_t>(H); k + 1 < samples; ++k) {
         const std::vector<double> x = l.nc.speedInputs(d.omegaPu);
+        const std::vector<double> xp = l.nc.powerInputs(d.pePu);  // empty without a power input
         const double dw[3] = {x[k], x[k - 1], x[k - 2]};
         const double past[2] = {d.upssPu[k - 1], d.upssPu[k - 2]};
-        d.upssPu.push_back(l.nc.output(dw, past));
+        double power[3] = {0.0, 0.0, 0.0};
+        for (int j = 0; j < l.nc.structure().numPowerInputs(); ++j) power[j] = xp[k - static_cast<std::size_t>(j)];
+        d.upssPu.push_back(l.nc.output(dw, past, l.nc.structure().hasPowerInput() ? power : nullptr));
         const double y[6] = {d.omegaPu[k], d.omegaPu[k - 1], d.omegaPu[k - 2], d.pePu[k], d.pePu[k - 1], d.pePu[k - 2]};
         const double u[3] = {d.upssPu[k], d.upssPu[k - 1], d.upssPu[k - 2]};
         const Eigen::VectorXd next = l.model.predictNext(y, u);
@@ -227,20 +232,29 @@ Dataset closedLoopOfTheModel(const SmallLoop& l, std::size_t samples) {
     return d;
 }
 
-class TrajectoryGradient : public ::testing::TestWithParam<double> {};
-
-// On a plant that is the identifier, the gradient along the recorded
-// trajectory is the exact derivative of the trajectory's ITAE surrogate
-// (weights fixed at the record): finite differences of the closed loop run
-// again from the same first samples with perturbed controller weights.
-TEST_P(TrajectoryGradient, IsTheDerivativeOfTheRecordedTrajectoryOnAPlantThatIsTheModel) {
-    SmallLoop l = smallLoop(GetParam());
-    HorizonSettings s;
-    s.gradient = HorizonSettings::Gradient::PlantTrajectory;
+// The record of the model's own closed loop (60 samples), its ITAE from 0.1 s.
+HorizonRecord modelTrajectory(const SmallLoop& l) {
     HorizonRecord rec;
     rec.data = closedLoopOfTheModel(l, 60);
     rec.segments = {{0, 60}};
     rec.itaeFromS = 0.1;
+    return rec;
+}
+
+// {speed washout (s), power delays (-1: no power input)}
+class TrajectoryGradient : public ::testing::TestWithParam<std::pair<double, int>> {};
+
+// On a plant that is the identifier, the gradient along the recorded
+// trajectory is the exact derivative of the trajectory's ITAE surrogate
+// (weights fixed at the record): finite differences of the closed loop run
+// again from the same first samples with perturbed controller weights. With
+// a power input, the derivative runs also through the identifier's power
+// channel and the power's washout.
+TEST_P(TrajectoryGradient, IsTheDerivativeOfTheRecordedTrajectoryOnAPlantThatIsTheModel) {
+    SmallLoop l = smallLoop(GetParam().first, GetParam().second);
+    HorizonSettings s;
+    s.gradient = HorizonSettings::Gradient::PlantTrajectory;
+    const HorizonRecord rec = modelTrajectory(l);
     const Dataset base = rec.data;
     HorizonTrainer t(l.model, l.nc, s, {rec});
     Eigen::MatrixXd jtj;
@@ -295,7 +309,53 @@ TEST_P(TrajectoryGradient, IsTheDerivativeOfTheRecordedTrajectoryOnAPlantThatIsT
     }
     EXPECT_LT((fdJ.transpose() * fdJ - jtj).norm() / jtj.norm(), 1e-6) << "relative error of J'J along the trajectory";
 }
-INSTANTIATE_TEST_SUITE_P(SpeedWashout, TrajectoryGradient, ::testing::Values(0.0, 1.4));
+INSTANTIATE_TEST_SUITE_P(SpeedWashoutAndPowerInput, TrajectoryGradient,
+                         ::testing::Values(std::make_pair(0.0, -1), std::make_pair(1.4, -1), std::make_pair(1.4, 0),
+                                           std::make_pair(1.4, 2), std::make_pair(0.0, 2)));
+
+// A power input makes a difference to the derivative (else the test above
+// would not see the power path at all): the same weights on the speed and
+// past outputs, the power's weights zero, give the speed-only controller's
+// J'e; non-zero power weights do not.
+TEST(TrajectoryGradient, ThePowerPathIsInTheDerivative) {
+    SmallLoop speedOnly = smallLoop(1.4), withPower = smallLoop(1.4, 2);
+    // Copy the speed-only network's weights into the power one, its power inputs' weights 0.
+    const DenseNetwork& a = speedOnly.nc.network();
+    DenseNetwork& b = withPower.nc.network();
+    Eigen::VectorXd w = b.weights();
+    ASSERT_EQ(w.size(), a.weights().size() + 3 * 5);  // 3 more inputs to 5 hidden neurons
+    // Layout: each layer's weight matrix (outputs x inputs, column-major) then its biases.
+    const int inA = 5, inB = 8, hidden = 5;
+    Eigen::Index ia = 0, ib = 0;
+    for (int col = 0; col < inB; ++col)
+        for (int row = 0; row < hidden; ++row, ++ib)
+            w[ib] = col < inA ? a.weights()[ia++] : 0.0;
+    for (Eigen::Index i = ia; i < a.weights().size(); ++i) w[ib++] = a.weights()[i];
+    b.setWeights(w);
+    HorizonSettings s;
+    s.gradient = HorizonSettings::Gradient::PlantTrajectory;
+    const HorizonRecord rec = modelTrajectory(speedOnly);
+    // The two controllers give the same output on the record.
+    const Dataset again = closedLoopOfTheModel(withPower, 60);
+    for (std::size_t k = 0; k < 60; ++k) ASSERT_NEAR(again.upssPu[k], rec.data.upssPu[k], 1e-15) << "the weight layout assumed above";
+    Eigen::MatrixXd jtjA, jtjB;
+    Eigen::VectorXd jteA, jteB;
+    HorizonTrainer(speedOnly.model, speedOnly.nc, s, {rec}).trajectoryCost(&jtjA, &jteA);
+    HorizonTrainer(withPower.model, withPower.nc, s, {rec}).trajectoryCost(&jtjB, &jteB);
+    // The speed and output weights' entries agree; the power weights' are not zero.
+    Eigen::VectorXd shared(jteA.size());
+    Eigen::Index ja = 0;
+    double powerPart = 0.0;
+    ib = 0;
+    for (int col = 0; col < inB; ++col)
+        for (int row = 0; row < hidden; ++row, ++ib) {
+            if (col < inA) shared[ja++] = jteB[ib];
+            else powerPart = std::max(powerPart, std::abs(jteB[ib]));
+        }
+    for (; ib < jteB.size(); ++ib) shared[ja++] = jteB[ib];
+    EXPECT_LT((shared - jteA).norm(), 1e-9 * jteA.norm());
+    EXPECT_GT(powerPart, 1e-6 * jteA.norm());
+}
 
 // A sensitivity window restarts the sensitivities every W samples: the same
 // cost, J'J and J'e as the record cut into segments at the window starts
@@ -495,7 +555,7 @@ TEST(Imitation, SyntheticSwingsAreSeededBoundedAndInTheirBand) {
 TEST(ControllerSpeedWashout, RoundTripsInItsModelFileAndTheOnlineTrainerRefusesIt) {
     SmallLoop l = smallLoop(1.4);
     const nlohmann::json j = toJson(l.nc);
-    EXPECT_EQ(j["version"], kModelVersionLatest);
+    EXPECT_EQ(j["version"], kModelVersion2);
     const NeuralController back = controllerFromJson(j, "mem");
     EXPECT_EQ(back.structure().speedWashoutS, 1.4);
     EXPECT_EQ(toJson(back).dump(), j.dump());
@@ -511,6 +571,46 @@ TEST(ControllerSpeedWashout, RoundTripsInItsModelFileAndTheOnlineTrainerRefusesI
     }
     const NarxIdentifier speedOnly(NarxStructure{}, 0.04, MinMax{0.99, 1.01}, MinMax{-0.1, 0.1});
     EXPECT_THROW(ControllerTrainer(speedOnly, l.nc, ControllerTrainingSettings{}), std::invalid_argument);
+}
+
+// A controller with a power input is a version-3 document (a version-2
+// reader would run it without the power); it reads back the same; a bad
+// power field is named; the online trainer and the identifier's free runs
+// refuse it, and so does the imitation on a record without power.
+TEST(ControllerPowerInput, RoundTripsAsVersion3AndWhatCannotFeedItRefusesIt) {
+    SmallLoop l = smallLoop(1.4, 2);
+    const nlohmann::json j = toJson(l.nc);
+    EXPECT_EQ(j["version"], kModelVersionLatest);
+    EXPECT_EQ(kModelVersionLatest, 3);
+    const NeuralController back = controllerFromJson(j, "mem");
+    EXPECT_EQ(back.structure().powerDelays, 2);
+    EXPECT_EQ(back.structure().powerWashoutS, 2.0);
+    EXPECT_EQ(back.structure().powerScalePu, 0.1);
+    EXPECT_EQ(toJson(back).dump(), j.dump());
+    EXPECT_FALSE(toJson(smallLoop(1.4).nc)["controller"].contains("power_delays"));
+    for (const char* field : {"power_washout_s", "power_scale_pu"}) {
+        nlohmann::json bad = j;
+        bad["controller"][field] = 0.0;
+        try {
+            controllerFromJson(bad, "mem");
+            ADD_FAILURE() << field << " 0 was accepted";
+        } catch (const ModelFileError& e) {
+            EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_THROW(NeuralController(ControllerStructure{2, 2, 5, 1.4, 2, 0.0, 0.1}, 0.04, 0.01, -0.1, 0.1), std::invalid_argument);
+    const NarxIdentifier speedOnly(NarxStructure{}, 0.04, MinMax{0.99, 1.01}, MinMax{-0.1, 0.1});
+    EXPECT_THROW(ControllerTrainer(speedOnly, l.nc, ControllerTrainingSettings{}), std::invalid_argument);
+    HorizonSettings rollout;  // the identifier's free runs
+    rollout.trustRatio = 1e9;
+    EXPECT_THROW(HorizonTrainer(l.model, l.nc, rollout, {l.record}), std::invalid_argument);
+    HorizonSettings along;
+    along.gradient = HorizonSettings::Gradient::PlantTrajectory;
+    EXPECT_THROW(HorizonTrainer(speedOnly, l.nc, along, {l.record}), std::invalid_argument) << "no pe channel";
+    Dataset noPower = l.record.data;
+    noPower.pePu.clear();
+    EXPECT_THROW(imitateLeadLag(l.nc, {noPower}, kundurCpss(), LmSettings{}), std::invalid_argument);
+    EXPECT_THROW(l.nc.output(std::vector<double>(3, 0.0).data(), std::vector<double>(2, 0.0).data()), std::invalid_argument);
 }
 
 TEST(HorizonTraining, LevenbergMarquardtLowersTheModelCost) {
@@ -574,45 +674,55 @@ namespace stabnet::stabilizers::ann {
 namespace {
 
 // The neural PSS's small-signal model is the network's own response to a
-// small speed impulse at rest: simulate both and compare.
-class AnnSmallSignal : public ::testing::TestWithParam<double> {};
+// small speed impulse at rest (and, with a power input, to a power
+// impulse): simulate both and compare. {speed washout (s), power delays (-1: none)}
+class AnnSmallSignal : public ::testing::TestWithParam<std::pair<double, int>> {};
 
-TEST_P(AnnSmallSignal, ModelMatchesTheNetworksImpulseResponseAtRest) {
-    SmallLoop l = smallLoop(GetParam());
+TEST_P(AnnSmallSignal, ModelMatchesTheNetworksImpulseResponsesAtRest) {
+    SmallLoop l = smallLoop(GetParam().first, GetParam().second);
     AssuranceSettings a;
     a.supervisorEnabled = false;
     a.rateLimitPuPerS = 0.0;
-    AnnStabilizer s(AnnModel{l.model, l.nc}, nullptr, a, 0.04);
-    const auto m = s.smallSignalModel();
+    const auto m = AnnStabilizer(AnnModel{l.model, l.nc}, nullptr, a, 0.04).smallSignalModel();
     ASSERT_TRUE(m.has_value());
     EXPECT_EQ(m->sampleTimeS, 0.04);
-    // The network at rest (dw = 0) settles to its rest output u*; then a 1e-6 pu impulse.
-    std::vector<double> rest, pulsed;
-    AnnStabilizer r(AnnModel{l.model, l.nc}, nullptr, a, 0.04);
-    for (int k = 0; k < 400; ++k) {
-        StabilizerInput in;
-        in.step = static_cast<std::uint64_t>(k);
-        in.tS = 0.04 * k;
-        in.pePu = 0.9;
-        rest.push_back(r.step(in));
-        in.dwPu = k == 300 ? 1e-6 : 0.0;
-        pulsed.push_back(s.step(in));
+    const int q = GetParam().second;
+    EXPECT_EQ(m->hasPowerInput(), q >= 0);
+    m->validate("the model");
+    for (const bool powerPulse : {false, true}) {
+        if (powerPulse && q < 0) continue;
+        AnnStabilizer r(AnnModel{l.model, l.nc}, nullptr, a, 0.04), s(AnnModel{l.model, l.nc}, nullptr, a, 0.04);
+        std::vector<double> rest, pulsed;
+        for (int k = 0; k < 400; ++k) {
+            StabilizerInput in;
+            in.step = static_cast<std::uint64_t>(k);
+            in.tS = 0.04 * k;
+            in.pePu = 0.9;
+            rest.push_back(r.step(in));
+            if (k == 300) (powerPulse ? in.pePu : in.dwPu) += 1e-6;
+            pulsed.push_back(s.step(in));
+        }
+        Eigen::VectorXd x = Eigen::VectorXd::Zero(m->numStates());
+        double worst = 0.0, peak = 0.0;
+        for (int k = 300; k < 330; ++k) {
+            const double v = k == 300 ? 1e-6 : 0.0, dw = powerPulse ? 0.0 : v, dpe = powerPulse ? v : 0.0;
+            const double y = m->c.dot(x) + m->d * dw + (m->hasPowerInput() ? m->dPower * dpe : 0.0);
+            x = m->a * x + m->b * dw;
+            if (m->hasPowerInput()) x += m->bPower * dpe;
+            const double measured = pulsed[static_cast<std::size_t>(k)] - rest[static_cast<std::size_t>(k)];
+            worst = std::max(worst, std::abs(measured - y));
+            peak = std::max(peak, std::abs(y));
+        }
+        ASSERT_GT(peak, 0.0) << (powerPulse ? "power" : "speed");
+        EXPECT_LT(worst, 1e-4 * peak + 1e-15) << (powerPulse ? "power" : "speed") << " impulse: linear model against the network";
     }
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(m->numStates());
-    double worst = 0.0, peak = 0.0;
-    for (int k = 300; k < 330; ++k) {
-        const double dw = k == 300 ? 1e-6 : 0.0;
-        const double y = m->c.dot(x) + m->d * dw;
-        x = m->a * x + m->b * dw;
-        const double measured = pulsed[static_cast<std::size_t>(k)] - rest[static_cast<std::size_t>(k)];
-        worst = std::max(worst, std::abs(measured - y));
-        peak = std::max(peak, std::abs(y));
-    }
-    ASSERT_GT(peak, 0.0);
-    EXPECT_LT(worst, 1e-4 * peak + 1e-15) << "linear model against the network, relative to the response's peak";
-    EXPECT_EQ(m->numStates(), GetParam() > 0.0 ? 5 : 4) << "speed and output delays, and the washout's state";
+    // States: the speed delays, the output delays, the power delays, the washouts.
+    EXPECT_EQ(m->numStates(), 2 + 2 + std::max(q, 0) + (GetParam().first > 0.0 ? 1 : 0) + (q >= 0 ? 1 : 0));
 }
-INSTANTIATE_TEST_SUITE_P(SpeedWashout, AnnSmallSignal, ::testing::Values(0.0, 1.4));
+INSTANTIATE_TEST_SUITE_P(SpeedWashoutAndPowerDelays, AnnSmallSignal,
+                         ::testing::Values(std::make_pair(0.0, -1), std::make_pair(1.4, -1), std::make_pair(1.4, 2),
+                                           std::make_pair(0.0, 0), std::make_pair(1.4, 1)));
+
 
 }  // namespace
 }  // namespace stabnet::stabilizers::ann
@@ -626,7 +736,7 @@ TEST(ModelFileV2, AMultiChannelIdentifierRoundTripsAndBadFieldsAreNamed) {
     SmallLoop l = smallLoop();
     l.model.residualSigmaPu = 1.5e-5;
     const nlohmann::json j = toJson(l.model);
-    EXPECT_EQ(j["version"], kModelVersionLatest);
+    EXPECT_EQ(j["version"], kModelVersion2);
     const NarxIdentifier back = identifierFromJson(j, "mem");
     EXPECT_EQ(back.structure().channels, l.model.structure().channels);
     EXPECT_TRUE(back.structure().increments);
