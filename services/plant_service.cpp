@@ -700,6 +700,10 @@ void PlantService::publishResult() {
     // The record must reach the recorders before the result says "done".
     record_.waitForAcknowledgments(std::chrono::seconds(5));
     results_.write(result_);
+    // A --once plant leaves after this: the controller's result reader must
+    // have matched first (ServiceBase::waitForMatchedReader; at 1 % loss it
+    // had not, and the controller waited 60 s for a result that was gone).
+    waitForMatchedReader(results_, std::chrono::seconds(10));
     results_.waitForAcknowledgments(std::chrono::seconds(5));
 }
 

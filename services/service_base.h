@@ -86,6 +86,23 @@ protected:
     // lease ran out (a controller killed between PREPARE and START would
     // otherwise leave the service READY for nobody).
     bool controllerGone() const { return participant_.writerParticipantGone(runController_); }
+    // Blocks, at most `limit`, until `writer` has a matched reader, unless
+    // the run's controller has left or a stop is asked. What a --once service
+    // writes last (a transient-local result or events sample) reaches a
+    // reader that matches later only while the writer lives, and
+    // wait_for_acknowledgments returns at once while no reader is matched: at
+    // 1 % loss between hosts a controller's reader had not matched yet when
+    // the stabilizer's events (ctest packet_loss_between_namespace_hosts) and
+    // then the plant's result (packet_loss_keeps_the_trace) were written, and
+    // the service left with them. A matched reader may be another
+    // controller's (Fast DDS 2.9 has no get_matched_subscriptions); the cases
+    // seen had none at all.
+    template <class Writer>
+    void waitForMatchedReader(const Writer& writer, std::chrono::milliseconds limit) const {
+        const auto deadline = std::chrono::steady_clock::now() + limit;
+        while (writer.matchedReaders() == 0 && std::chrono::steady_clock::now() < deadline && !controllerGone() && !stopRequested())
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
     static std::string scenarioText(const cosim::RunControl& c) {
         return std::string(c.scenario_yaml().begin(), c.scenario_yaml().end());
     }

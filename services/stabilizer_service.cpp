@@ -152,16 +152,8 @@ void StabilizerService::finish(const std::string& runId) {
     cosim::StabilizerEvents e = eventsSample(runId, id_, events);
     events_.write(e);
     // Transient-local, so a controller that matches later still gets it,
-    // but only while this process lives: at 1 % loss between namespace
-    // hosts the controller's events reader had not matched this writer when
-    // a --once service wrote them and left, and the controller waited 15 s
-    // for events that were gone (ctest packet_loss_between_namespace_hosts,
-    // 2026-12-18). So wait (bounded) for a reader before the
-    // acknowledgements. A matched reader may be another controller's; the
-    // case seen was none at all.
-    const auto matchDeadline = Clock::now() + std::chrono::seconds(10);
-    while (events_.matchedReaders() == 0 && Clock::now() < matchDeadline && !controllerGone() && !stopRequested())
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    // but only while this process lives (ServiceBase::waitForMatchedReader).
+    waitForMatchedReader(events_, std::chrono::seconds(10));
     events_.waitForAcknowledgments(std::chrono::seconds(5));
     if (runLog_) *runLog_ << "run " << runId << ": finished" << std::endl;
     run_.reset();
