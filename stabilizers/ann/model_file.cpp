@@ -239,6 +239,12 @@ NeuralController controllerFromJson(const json& j, const std::string& source) {
         if (!(st.speedWashoutS > 0.0) || !std::isfinite(st.speedWashoutS)) s.fail("must be a finite time > 0 s", "speed_washout_s");
     }
     if (s.has("power_delays")) {
+        // A version-2 reader would run the controller without its power:
+        // the writer puts the power in version 3 only, and so must a file.
+        if (f.integer("version", 0, 1000000) < kModelVersionLatest)
+            s.fail("is a version-3 field (the controller's power input): the document says version " +
+                       std::to_string(f.integer("version", 0, 1000000)),
+                   "power_delays");
         st.powerDelays = s.integer("power_delays", 0, 50);
         st.powerWashoutS = s.number("power_washout_s");
         if (!(st.powerWashoutS > 0.0) || !std::isfinite(st.powerWashoutS)) s.fail("must be a finite time > 0 s", "power_washout_s");

@@ -598,6 +598,16 @@ TEST(ControllerPowerInput, RoundTripsAsVersion3AndWhatCannotFeedItRefusesIt) {
             EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
         }
     }
+    {
+        nlohmann::json old = j;
+        old["version"] = kModelVersion2;
+        try {
+            controllerFromJson(old, "mem");
+            ADD_FAILURE() << "a power input in a version-2 document was accepted";
+        } catch (const ModelFileError& e) {
+            EXPECT_NE(std::string(e.what()).find("power_delays: is a version-3 field"), std::string::npos) << e.what();
+        }
+    }
     EXPECT_THROW(NeuralController(ControllerStructure{2, 2, 5, 1.4, 2, 0.0, 0.1}, 0.04, 0.01, -0.1, 0.1), std::invalid_argument);
     const NarxIdentifier speedOnly(NarxStructure{}, 0.04, MinMax{0.99, 1.01}, MinMax{-0.1, 0.1});
     EXPECT_THROW(ControllerTrainer(speedOnly, l.nc, ControllerTrainingSettings{}), std::invalid_argument);
