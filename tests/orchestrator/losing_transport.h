@@ -33,21 +33,10 @@ public:
     RunOutcome run(const config::Scenario& scenario, const std::string& runName, const StateSink& sink,
                    int worker = 0) override {
         if (!cutThisStart(runName)) return DirectTransport::run(scenario, runName, sink, worker);
-        const std::string step = std::to_string(cutAfter_ - 1);
-        struct Cut {};
-        int states = 0;
-        try {
-            DirectTransport::run(scenario, runName, [&](const services::StepState& s) {
-                sink(s);
-                if (++states < cutAfter_) return;
-                if (!abort_) throw services::ServiceLost("stabilizer lost-1 lost at step " + step, "lost-1");
-                throw Cut{};
-            }, worker);
-        } catch (const Cut&) {
-        }
+        startCut(sink, [&](const StateSink& cutting) { DirectTransport::run(scenario, runName, cutting, worker); });
         RunOutcome aborted;
         aborted.outcome = "aborted";
-        aborted.reason = "stabilizer silent for 10 s at step " + step;
+        aborted.reason = abortReason();
         return aborted;
     }
 
@@ -58,21 +47,12 @@ public:
                                    const stabilizers::ann::ControllerTrainingSettings& training, const std::string& episodeName,
                                    const StateSink& sink, int worker = 0) override {
         if (!cutThisStart(episodeName)) return DirectTransport::trainingEpisode(start, scenario, training, episodeName, sink, worker);
-        const std::string step = std::to_string(cutAfter_ - 1);
-        struct Cut {};
-        int states = 0;
-        try {
-            DirectTransport::trainingEpisode(start, scenario, training, episodeName, [&](const services::StepState& s) {
-                sink(s);
-                if (++states < cutAfter_) return;
-                if (!abort_) throw services::ServiceLost("stabilizer lost-1 lost at step " + step, "lost-1");
-                throw Cut{};
-            }, worker);
-        } catch (const Cut&) {
-        }
+        startCut(sink, [&](const StateSink& cutting) {
+            DirectTransport::trainingEpisode(start, scenario, training, episodeName, cutting, worker);
+        });
         EpisodeOutcome aborted;
         aborted.run.outcome = "aborted";
-        aborted.run.reason = "stabilizer silent for 10 s at step " + step;
+        aborted.run.reason = abortReason();
         aborted.controller = start.controller;
         aborted.controller.network().setWeights(1.5 * start.controller.network().weights());
         return aborted;
@@ -90,6 +70,25 @@ public:
     }
 
 private:
+    // Runs `begin(sink that cuts)`: the states pass on to `sink` until the
+    // cut, where the stabilizer is lost (ServiceLost, thrown on) or, with
+    // abort, the run stops (the caller reports it aborted).
+    template <class Begin>
+    void startCut(const StateSink& sink, const Begin& begin) const {
+        struct Cut {};
+        int states = 0;
+        try {
+            begin([&](const services::StepState& s) {
+                sink(s);
+                if (++states < cutAfter_) return;
+                if (!abort_) throw services::ServiceLost("stabilizer lost-1 lost at step " + std::to_string(cutAfter_ - 1), "lost-1");
+                throw Cut{};
+            });
+        } catch (const Cut&) {
+        }
+    }
+    std::string abortReason() const { return "stabilizer silent for 10 s at step " + std::to_string(cutAfter_ - 1); }
+
     bool cutThisStart(const std::string& runName) {
         std::lock_guard<std::mutex> lock(mu_);
         const int start = starts_[runName]++;
